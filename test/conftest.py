@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO / "test"))  # shared test helpers (procutil)
 for package in ("rhothetaphi_model", "rhothetaphi_control", "rhothetaphi_sim"):
     path = str(REPO / "src" / package)
     if path not in sys.path:

@@ -1,0 +1,27 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rhothetaphi_control</name>
+  <version>0.1.0</version>
+  <description>Potential-field control of redundant manipulators (paper section 4): synthesis library, controller node, offline closed loop.</description>
+  <maintainer email="dev@rhothetaphi.invalid">rhothetaphi developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rhothetaphi_model</exec_depend>
+  <exec_depend>rhothetaphi_msgs</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,1 @@
+"""Potential-field control of redundant manipulators (paper section 4)."""

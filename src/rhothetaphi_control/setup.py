@@ -1,0 +1,31 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "rhothetaphi_control"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
+        # Node parameter files live in the workspace's config/ and are installed here.
+        ("share/" + package_name + "/config", glob("../../config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="rhothetaphi developers",
+    maintainer_email="dev@rhothetaphi.invalid",
+    description="Potential-field control of redundant manipulators: synthesis, controller node.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "controller = rhothetaphi_control.controller_node:main",
+            "offline = rhothetaphi_control.offline:main",
+            "param_set = rhothetaphi_control.param_set:main",
+        ],
+    },
+)
