@@ -1,1 +1,26 @@
-"""Potential-field control of redundant manipulators (paper section 4)."""
+"""rhothetaphi_control: ROS-free control synthesis of the paper's §4 (and the controller node).
+
+Public API (ROS-free):
+    ControllerParameters, ParameterError, PARAMETER_DESCRIPTIONS   (parameters.py)
+    Controller, ControlOutput                                       (controller.py)
+    run_closed_loop, Trajectory                                     (offline.py)
+"""
+
+from .controller import Controller, ControlOutput
+from .parameters import (
+    PARAMETER_DESCRIPTIONS,
+    ControllerParameters,
+    ParameterDescription,
+    ParameterError,
+    default_parameters,
+)
+
+__all__ = [
+    "PARAMETER_DESCRIPTIONS",
+    "ControlOutput",
+    "Controller",
+    "ControllerParameters",
+    "ParameterDescription",
+    "ParameterError",
+    "default_parameters",
+]

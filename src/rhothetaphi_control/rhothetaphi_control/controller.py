@@ -1,0 +1,140 @@
+"""The control law of the paper's §4: Q = Q_p + Q_d + gravity compensation, clamped.
+
+    Q_p = -dU/dq                         (eq. 10; weighted sum, or prioritized: prioritized.py)
+    Q_d = -D(q) qd                       (damping.py: diagonal or critical)
+    Q_g = dU_g/dq                        (gravity compensation, the paper's -U_p)
+    Q   = clamp(Q_p + Q_d + Q_g, -effort_limits, effort_limits)
+
+Controller.compute is a pure function of (q, qd) and the parameter set in force: it keeps no
+state between calls, so a node and the offline loop that feed it the same states get the same
+efforts bit for bit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .damping import critical_damping, diagonal_damping
+from .parameters import ControllerParameters
+from .potential import evaluate_potential, gauss_newton_hessian
+from .prioritized import prioritized_force
+
+
+@dataclass(frozen=True, eq=False)
+class ControlOutput:
+    """One control step.  Forces in joint units (N m revolute, N prismatic per unit of x)."""
+
+    effort: np.ndarray            # Q after effort-limit clamping: what is applied
+    effort_potential: np.ndarray  # Q_p
+    effort_damping: np.ndarray    # Q_d = -D qd
+    effort_gravity: np.ndarray    # dU_g/dq (zeros without gravity compensation)
+    y: np.ndarray                 # Y = f(q)
+    z: np.ndarray                 # Z = h(q)
+    y_goal: np.ndarray            # Y^f
+    z_goal: np.ndarray            # Z^f
+    potential: float              # V (eq. 8)
+    kinetic_energy: float         # T = 1/2 qd^T A qd
+    converged: bool               # see Controller.compute
+    saturated: np.ndarray         # per joint: the unclamped effort exceeded its limit
+    damping_matrix: np.ndarray    # D(q)
+
+    @property
+    def any_saturated(self) -> bool:
+        return bool(np.any(self.saturated))
+
+
+class Controller:
+    """Potential-field controller with optimal damping for a model `robot` (MODEL-API.md)."""
+
+    def __init__(self, robot, parameters: ControllerParameters):
+        self.robot = robot
+        self._effort_limits = np.asarray(robot.effort_limits, dtype=float)
+        self.set_parameters(parameters)
+
+    @property
+    def parameters(self) -> ControllerParameters:
+        return self._parameters
+
+    def set_parameters(self, parameters: ControllerParameters) -> None:
+        """Put a validated parameter set in force (validation is ControllerParameters' job)."""
+        if not isinstance(parameters, ControllerParameters):
+            raise TypeError(f"expected ControllerParameters, got {type(parameters).__name__}")
+        if parameters.damping_gains.size != self.robot.n:
+            raise ValueError(f"parameters were validated for a robot with "
+                             f"{parameters.damping_gains.size} joints, this one has "
+                             f"{self.robot.n}")
+        self._parameters = parameters
+
+    def _check_state(self, name, value) -> np.ndarray:
+        array = np.asarray(value, dtype=float)
+        if array.shape != (self.robot.n,):
+            raise ValueError(f"{name} must have shape ({self.robot.n},), got {array.shape}")
+        if not np.all(np.isfinite(array)):
+            raise ValueError(f"{name} must be finite, got {array}")
+        return array
+
+    def compute(self, q, qd) -> ControlOutput:
+        """Efforts and diagnostics at the state (q, qd).
+
+        converged is True when every |y_j - y_j^f|, every |qd_i| and every |Q_p,i| / s are at
+        most convergence_tolerance, where s = max_i 2 w_i |J_i| is the force an error of one
+        task unit produces on the stiffest task (so z need not reach a conflicting Z^f, only
+        come to rest at the equilibrium).
+        """
+        q = self._check_state("q", q)
+        qd = self._check_state("qd", qd)
+        p = self._parameters
+        robot = self.robot
+
+        terms = evaluate_potential(robot, p.y_tasks, p.z_tasks, p.y_goal, p.z_goal,
+                                   p.y_weights, p.z_weights, q)
+        inertia = robot.inertia(q)
+        if p.task_mode == "prioritized":
+            effort_potential = prioritized_force(terms.force_y, terms.force_z,
+                                                 terms.jacobian_y, inertia)
+        else:
+            effort_potential = terms.force
+
+        if p.damping_mode == "critical":
+            stiffness = gauss_newton_hessian(terms, p.y_weights, p.z_weights)
+            damping = critical_damping(inertia, stiffness, p.damping_zeta,
+                                       p.damping_floor_ratio, p.damping_floor_frequency)
+        else:
+            damping = diagonal_damping(p.damping_gains)
+        effort_damping = -damping @ qd
+
+        if p.gravity_compensation:
+            effort_gravity = np.asarray(robot.gravity(q), dtype=float)
+        else:
+            effort_gravity = np.zeros(robot.n)
+
+        total = effort_potential + effort_damping + effort_gravity
+        effort = np.clip(total, -self._effort_limits, self._effort_limits)
+        saturated = np.abs(total) > self._effort_limits
+
+        tolerance = p.convergence_tolerance
+        row_norms = np.concatenate([2.0 * p.y_weights * np.linalg.norm(terms.jacobian_y, axis=1),
+                                    2.0 * p.z_weights * np.linalg.norm(terms.jacobian_z, axis=1)])
+        force_scale = max(float(np.max(row_norms)), 1e-300)
+        converged = bool(
+            np.all(np.abs(terms.error_y) <= tolerance)
+            and np.all(np.abs(qd) <= tolerance)
+            and np.all(np.abs(effort_potential) <= tolerance * force_scale)
+        )
+        return ControlOutput(
+            effort=effort,
+            effort_potential=effort_potential,
+            effort_damping=effort_damping,
+            effort_gravity=effort_gravity,
+            y=terms.y,
+            z=terms.z,
+            y_goal=p.y_goal,
+            z_goal=p.z_goal,
+            potential=terms.potential,
+            kinetic_energy=float(0.5 * qd @ inertia @ qd),
+            converged=converged,
+            saturated=saturated,
+            damping_matrix=damping,
+        )

@@ -1,0 +1,223 @@
+"""Offline closed loop (no ROS): the model as plant, the Controller sample-and-hold.
+
+    python -m rhothetaphi_control.offline --robot config/robots/rhothetaphi.yaml \\
+        --params config/controller.yaml --sim-params config/simulator.yaml \\
+        --duration 20 --out run.csv
+
+Arithmetic (the same as the simulator node in lockstep with control_rate == publish_rate):
+the plant integrates with integrate_step(robot, q, qd, effort, dt, integrator) at the
+simulator's dt; the controller is sampled every k = 1 / (control_rate dt) plant steps (k must be
+a whole number), starting at t = 0 from the initial state, and its clamped effort is held for
+those k steps.  Time is step_count * dt (no accumulated sums).
+
+The CSV has one row per control sample (t = 0, h, 2h, ..., duration; the last row is the final
+state, whose effort is computed but not applied): t, q_<joint>, qd_<joint>, effort_<joint>,
+y_<i>, z_<k> (1-based, as the paper's y1, z1, z2), V, T.  The last line printed is a JSON
+summary (metrics.py).  Bad parameters fail before the run with an error naming the parameter.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .controller import Controller
+from .metrics import transient_metrics
+from .parameter_files import (
+    ParameterFileError,
+    SimulationSettings,
+    read_ros_parameters,
+)
+from .parameters import ControllerParameters, ParameterError, unknown_parameters
+
+STEP_RATIO_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Closed-loop samples at the control instants (row k at t = k h)."""
+
+    t: np.ndarray          # (N+1,)
+    q: np.ndarray          # (N+1, n)
+    qd: np.ndarray         # (N+1, n)
+    effort: np.ndarray     # (N+1, n) clamped effort computed at row k, held over [t_k, t_k+1)
+    y: np.ndarray          # (N+1, m)
+    z: np.ndarray          # (N+1, p)
+    potential: np.ndarray  # V (N+1,)
+    kinetic_energy: np.ndarray  # T (N+1,)
+    converged: np.ndarray  # (N+1,) bool
+    saturated: np.ndarray  # (N+1, n) bool
+    control_period: float
+    steps_per_control: int
+
+
+def steps_per_control(control_rate: float, dt: float) -> int:
+    """k = 1 / (control_rate dt) as a whole number of plant steps, else ParameterError."""
+    ratio = 1.0 / (control_rate * dt)
+    k = round(ratio)
+    if k < 1 or abs(ratio - k) > STEP_RATIO_TOLERANCE * max(k, 1):
+        raise ParameterError("control_rate", f"{control_rate} Hz is not a whole fraction of "
+                                             f"the simulator rate 1/dt = {1.0 / dt} Hz "
+                                             f"(1/(control_rate dt) = {ratio:.9g})")
+    return k
+
+
+def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Trajectory:
+    """Run plant and controller for `duration` seconds (whole control periods, rounded down).
+
+    controller_params: ControllerParameters or a flat dict of controller ROS parameters.
+    sim_params: SimulationSettings or a flat dict of simulator ROS parameters.
+    """
+    from rhothetaphi_model.integration import integrate_step
+
+    if not isinstance(controller_params, ControllerParameters):
+        controller_params = ControllerParameters.from_dict(robot, controller_params)
+    if not isinstance(sim_params, SimulationSettings):
+        sim_params = SimulationSettings.from_dict(robot, sim_params)
+    if not (isinstance(duration, int | float) and math.isfinite(duration) and duration >= 0):
+        raise ValueError(f"duration must be a finite number >= 0, got {duration!r}")
+    dt = sim_params.dt
+    k = steps_per_control(controller_params.control_rate, dt)
+    period = k * dt
+    samples = int(math.floor(duration / period + 1e-9))
+    controller = Controller(robot, controller_params)
+
+    n, m, p = robot.n, len(controller_params.y_tasks), len(controller_params.z_tasks)
+    q_log, qd_log, effort_log = (np.empty((samples + 1, n)) for _ in range(3))
+    y_log, z_log = np.empty((samples + 1, m)), np.empty((samples + 1, p))
+    potential_log, kinetic_log = np.empty(samples + 1), np.empty(samples + 1)
+    converged_log = np.empty(samples + 1, dtype=bool)
+    saturated_log = np.empty((samples + 1, n), dtype=bool)
+
+    q = sim_params.initial_positions.copy()
+    qd = sim_params.initial_velocities.copy()
+    method = sim_params.integrator
+    for sample in range(samples + 1):
+        out = controller.compute(q, qd)
+        q_log[sample], qd_log[sample], effort_log[sample] = q, qd, out.effort
+        y_log[sample], z_log[sample] = out.y, out.z
+        potential_log[sample], kinetic_log[sample] = out.potential, out.kinetic_energy
+        converged_log[sample], saturated_log[sample] = out.converged, out.saturated
+        if sample == samples:
+            break
+        for _ in range(k):
+            q, qd = integrate_step(robot, q, qd, out.effort, dt, method)
+    t = np.arange(samples + 1) * k * dt
+    return Trajectory(t, q_log, qd_log, effort_log, y_log, z_log, potential_log, kinetic_log,
+                      converged_log, saturated_log, period, k)
+
+
+def summarize(trajectory: Trajectory, parameters: ControllerParameters, robot) -> dict:
+    """The JSON summary: final values and errors, transient metrics, convergence."""
+    values = np.hstack([trajectory.y, trajectory.z])
+    goals = np.concatenate([parameters.y_goal, parameters.z_goal])
+    names = [f"y_{i + 1}" for i in range(trajectory.y.shape[1])] + [
+        f"z_{k + 1}" for k in range(trajectory.z.shape[1])]
+    metrics = transient_metrics(trajectory.t, values, goals, trajectory.effort,
+                                trajectory.control_period, names)
+    not_converged = np.flatnonzero(~trajectory.converged)
+    if trajectory.converged[-1]:
+        first = 0 if not_converged.size == 0 else not_converged[-1] + 1
+        convergence_time = float(trajectory.t[first])
+    else:
+        convergence_time = None
+    return {
+        "final_y": trajectory.y[-1].tolist(),
+        "final_z": trajectory.z[-1].tolist(),
+        "y_error": (trajectory.y[-1] - parameters.y_goal).tolist(),
+        "z_error": (trajectory.z[-1] - parameters.z_goal).tolist(),
+        "final_q": dict(zip(robot.joint_names, trajectory.q[-1].tolist(), strict=True)),
+        "settling_time": metrics["settling_time"],
+        "overshoot_percent": metrics["overshoot_percent"],
+        "per_variable": metrics["per_variable"],
+        "peak_effort": dict(zip(robot.joint_names, metrics["peak_effort"], strict=True)),
+        "effort_integral": metrics["effort_integral"],
+        "saturated_samples": int(np.count_nonzero(np.any(trajectory.saturated, axis=1))),
+        "converged": bool(trajectory.converged[-1]),
+        "convergence_time": convergence_time,
+        "duration": float(trajectory.t[-1]),
+    }
+
+
+def write_csv(path, trajectory: Trajectory, robot) -> None:
+    joints = robot.joint_names
+    header = (["t"] + [f"q_{j}" for j in joints] + [f"qd_{j}" for j in joints]
+              + [f"effort_{j}" for j in joints]
+              + [f"y_{i + 1}" for i in range(trajectory.y.shape[1])]
+              + [f"z_{k + 1}" for k in range(trajectory.z.shape[1])] + ["V", "T"])
+    table = np.hstack([trajectory.t[:, None], trajectory.q, trajectory.qd, trajectory.effort,
+                       trajectory.y, trajectory.z, trajectory.potential[:, None],
+                       trajectory.kinetic_energy[:, None]])
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(header)
+        writer.writerows([repr(float(v)) for v in row] for row in table)
+
+
+def unknown_keys_note(controller_dict) -> str:
+    """A note listing parameters of the file that the control core does not use ('' if none)."""
+    unknown = unknown_parameters(controller_dict)
+    return f"note: not controller-core parameters (ignored here): {', '.join(unknown)}" \
+        if unknown else ""
+
+
+def load_setup(robot_file: str, params_file, sim_params_file):
+    """(robot, ControllerParameters, SimulationSettings) from the two ROS parameter files."""
+    from rhothetaphi_model import default_robot_file, load_robot
+
+    controller_dict = read_ros_parameters(params_file, "controller")
+    sim_dict = read_ros_parameters(sim_params_file, "simulator")
+    chosen = robot_file or controller_dict.get("robot_description_file", "") or sim_dict.get(
+        "robot_description_file", "")
+    if not isinstance(chosen, str):
+        raise ParameterError("robot_description_file", f"expected a string, got {chosen!r}")
+    robot = load_robot(chosen or default_robot_file())
+    try:
+        parameters = ControllerParameters.from_dict(robot, controller_dict)
+    except ParameterError as error:
+        raise ParameterFileError(params_file, error.reason, error.parameter) from error
+    settings = SimulationSettings.from_dict(robot, sim_dict, source=sim_params_file)
+    try:
+        steps_per_control(parameters.control_rate, settings.dt)
+    except ParameterError as error:
+        raise ParameterFileError(params_file, error.reason, error.parameter) from error
+    return robot, parameters, settings, unknown_keys_note(controller_dict)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m rhothetaphi_control.offline",
+                                     description=__doc__.split("\n\n")[0])
+    parser.add_argument("--robot", default="", help="robot description YAML (default: the "
+                        "controller file's robot_description_file, else RHOTHETAPHI)")
+    parser.add_argument("--params", default="config/controller.yaml",
+                        help="controller ROS parameter file")
+    parser.add_argument("--sim-params", default="config/simulator.yaml",
+                        help="simulator ROS parameter file")
+    parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds")
+    parser.add_argument("--out", default="", help="CSV output (none if omitted)")
+    args = parser.parse_args(argv)
+    try:
+        robot, parameters, settings, note = load_setup(args.robot, args.params,
+                                                       args.sim_params)
+        if note:
+            print(note, file=sys.stderr)
+        trajectory = run_closed_loop(robot, parameters, settings, args.duration)
+    except (ValueError, FileNotFoundError) as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        write_csv(args.out, trajectory, robot)
+    print(json.dumps(summarize(trajectory, parameters, robot)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,119 @@
+"""ROS 2 parameter files (`<node>: ros__parameters: ...`) and the simulator's settings.
+
+The same YAML files configure the nodes and the offline loop.  Nested dictionaries are
+flattened to dotted names, as rclpy does (`damping: {mode: critical}` -> "damping.mode").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+
+class ParameterFileError(ValueError):
+    """A parameter file that cannot be read; names the file (and the parameter if any)."""
+
+    def __init__(self, path, message: str, parameter: str | None = None):
+        where = f"{path}" + (f": parameter {parameter!r}" if parameter else "")
+        super().__init__(f"{where}: {message}")
+        self.path = str(path)
+        self.parameter = parameter
+
+
+def flatten(params: Mapping, prefix: str = "") -> dict:
+    """{'damping': {'mode': 'x'}} -> {'damping.mode': 'x'}."""
+    flat = {}
+    for key, value in params.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping):
+            flat.update(flatten(value, name + "."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def read_ros_parameters(path, node_name: str) -> dict:
+    """Flat ros__parameters of node_name (or of '/**', or of the file's only node)."""
+    path = Path(path)
+    try:
+        document = yaml.safe_load(path.read_text())
+    except OSError as error:
+        raise ParameterFileError(path, f"cannot read: {error.strerror}") from error
+    except yaml.YAMLError as error:
+        raise ParameterFileError(path, f"not valid YAML: {error}") from error
+    if not isinstance(document, Mapping) or not document:
+        raise ParameterFileError(path, "expected '<node>: ros__parameters: {...}'")
+    candidates = [node_name, f"/{node_name}", "/**"]
+    key = next((k for k in candidates if k in document), None)
+    if key is None:
+        if len(document) != 1:
+            raise ParameterFileError(path, f"no section for node {node_name!r} "
+                                           f"(found {', '.join(map(str, document))})")
+        key = next(iter(document))
+    section = document[key]
+    if not isinstance(section, Mapping) or not isinstance(section.get("ros__parameters"),
+                                                          Mapping):
+        raise ParameterFileError(path, f"section {key!r} has no 'ros__parameters' mapping")
+    return flatten(section["ros__parameters"])
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationSettings:
+    """The simulator parameters the closed loop needs (others, e.g. publish_rate, are ignored)."""
+
+    dt: float
+    integrator: str
+    initial_positions: np.ndarray
+    initial_velocities: np.ndarray
+    robot_description_file: str = ""
+
+    @classmethod
+    def from_dict(cls, robot, params: Mapping, source="simulator parameters"):
+        from rhothetaphi_model.integration import INTEGRATORS
+
+        def fail(name, message):
+            raise ParameterFileError(source, message, parameter=name)
+
+        dt = params.get("dt", 0.001)
+        if isinstance(dt, bool) or not isinstance(dt, int | float) or not math.isfinite(dt) \
+                or dt <= 0:
+            fail("dt", f"must be a finite number > 0, got {dt!r}")
+        integrator = params.get("integrator", "rk4")
+        if integrator not in INTEGRATORS:
+            fail("integrator", f"unknown integrator {integrator!r} (expected one of "
+                               f"{', '.join(INTEGRATORS)})")
+        arrays = {}
+        for name, default in (("initial_positions", None), ("initial_velocities", [0.0] * robot.n)):
+            value = params.get(name, default)
+            if value is None:
+                fail(name, "missing")
+            if isinstance(value, str) or not hasattr(value, "__iter__"):
+                fail(name, f"expected an array of {robot.n} numbers, got {value!r}")
+            items = list(value)
+            if len(items) != robot.n:
+                fail(name, f"wrong length: expected {robot.n} (one per joint), got {len(items)}")
+            if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in items):
+                fail(name, f"entries must be numbers, got {items!r}")
+            array = np.array(items, dtype=float)
+            if not np.all(np.isfinite(array)):
+                fail(name, f"entries must be finite, got {items!r}")
+            arrays[name] = array
+        lower = np.asarray(robot.lower_limits, dtype=float)
+        upper = np.asarray(robot.upper_limits, dtype=float)
+        outside = np.flatnonzero((arrays["initial_positions"] < lower)
+                                 | (arrays["initial_positions"] > upper))
+        if outside.size:
+            i = int(outside[0])
+            fail("initial_positions", f"entry {i} ({robot.joint_names[i]}) = "
+                                      f"{arrays['initial_positions'][i]} is outside the joint "
+                                      f"range [{lower[i]}, {upper[i]}]")
+        robot_file = params.get("robot_description_file", "")
+        if not isinstance(robot_file, str):
+            fail("robot_description_file", f"expected a string, got {robot_file!r}")
+        return cls(float(dt), integrator, arrays["initial_positions"],
+                   arrays["initial_velocities"], robot_file)

@@ -1,0 +1,326 @@
+"""Controller parameters: one validated, immutable set, built from flat ROS parameter names.
+
+The names are the controller node's ROS parameters, dotted as rclpy presents them.
+PARAMETER_DESCRIPTIONS gives, per name, its default (the paper's §5 experiment on RHOTHETAPHI),
+a description, its type and whether a change needs a restart (read-only), so the node can
+declare them with descriptors.  ControllerParameters.from_dict validates a full set and raises
+ParameterError (a ValueError) naming the parameter and what is wrong; with_updates validates a
+merged set atomically and returns a new object, so the set in force never changes on error.
+
+Task definitions are string arrays (grammar in tasks.py), e.g.
+    y_tasks: ["point telescope y 0.0 0.29 0.0"]
+    z_tasks: ["joint alpha2", "joint x3"]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+import numpy as np
+
+from .damping import DAMPING_MODES
+from .tasks import REACH_TOLERANCE, TaskDefinitionError, TaskSet, parse_task
+
+TASK_MODES = ("weighted_sum", "prioritized")
+
+
+class ParameterError(ValueError):
+    """A controller parameter with a bad value; .parameter is its name."""
+
+    def __init__(self, parameter: str, message: str):
+        super().__init__(f"parameter {parameter!r}: {message}")
+        self.parameter = parameter
+        self.reason = message
+
+
+@dataclass(frozen=True)
+class ParameterDescription:
+    """How the node declares one parameter (type names follow rcl_interfaces ParameterType)."""
+
+    name: str
+    default: object
+    type: str          # "bool" | "double" | "string" | "double_array" | "string_array"
+    description: str
+    read_only: bool = False
+    minimum: float | None = None   # inclusive bounds for a "double" (None = unbounded)
+    maximum: float | None = None
+
+
+def _description(name, default, kind, text, read_only=False, minimum=None, maximum=None):
+    return name, ParameterDescription(name, default, kind, text, read_only, minimum, maximum)
+
+
+PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(dict([
+    _description("robot_description_file", "", "string",
+                 "Robot description YAML; empty = the packaged RHOTHETAPHI description.",
+                 read_only=True),
+    _description("y_tasks", ("point telescope y 0.0 0.29 0.0",), "string_array",
+                 "Goal variables Y, one task per entry: 'joint <joint>', 'point <body> <x|y|z> "
+                 "[ox oy oz]' (base-frame coordinate of a point on a body, offset in the body "
+                 "frame, m) or 'limit_margin <joint>'.", read_only=True),
+    _description("z_tasks", ("joint alpha2", "joint x3"), "string_array",
+                 "Secondary variables Z, same grammar as y_tasks.", read_only=True),
+    _description("y_goal", (0.5,), "double_array",
+                 "Goal values Y^f, one per y task, inside the task's reach (unit of the task)."),
+    _description("z_goal", (math.pi / 4.0, 0.634), "double_array",
+                 "Constraint values Z^f, one per z task, inside the task's reach."),
+    _description("y_weights", (10.0,), "double_array",
+                 "Weights alpha_j of eq. (8), J per unit^2 of the task, >= 0."),
+    _description("z_weights", (10.0, 50.0), "double_array",
+                 "Weights beta_k of eq. (8), J per unit^2 of the task, >= 0."),
+    _description("task_mode", "weighted_sum", "string",
+                 "'weighted_sum' (eq. 8, the paper) or 'prioritized' (Z acts only in the "
+                 "dynamically consistent null space of Y, Y reaches Y^f exactly)."),
+    _description("damping.mode", "critical", "string",
+                 "'critical' (D = 2 zeta A^1/2 (A^-1/2 K A^-1/2)^1/2 A^1/2 each step) or "
+                 "'diagonal' (D = diag(damping.gains))."),
+    _description("damping.zeta", 1.0, "double",
+                 "Damping ratio of every linearised mode in critical mode (> 0).",
+                 minimum=1e-6, maximum=100.0),
+    _description("damping.gains", (4.0, 4.0, 8.0), "double_array",
+                 "Per-joint damping gains of diagonal mode, >= 0 (N m s/rad, N s/m).",),
+    _description("damping.floor_ratio", 0.1, "double",
+                 "Critical mode: null-space modes are damped as if their frequency were this "
+                 "fraction of the fastest mode's (0 < ratio <= 1).", minimum=1e-6, maximum=1.0),
+    _description("damping.floor_frequency", 0.1, "double",
+                 "Critical mode: frequency (rad/s) damping every mode when the potential has no "
+                 "stiffness at all (K = 0), > 0.", minimum=1e-9, maximum=1e6),
+    _description("gravity_compensation", True, "bool",
+                 "Add the gravity forces dU_g/dq (the paper's -U_p compensation)."),
+    _description("control_rate", 500.0, "double",
+                 "Control rate in Hz (sample-and-hold period 1/control_rate), > 0.",
+                 read_only=True, minimum=1e-3, maximum=1e6),
+    _description("convergence_tolerance", 1e-4, "double",
+                 "Converged when every |y - Y^f| and |qd| is below this and the potential "
+                 "force is stationary (see Controller).", minimum=1e-15, maximum=1e3),
+]))
+
+
+def default_parameters() -> dict:
+    """The defaults as a flat dict (lists for arrays)."""
+    return {name: (list(d.default) if isinstance(d.default, tuple) else d.default)
+            for name, d in PARAMETER_DESCRIPTIONS.items()}
+
+
+def unknown_parameters(params: Mapping) -> list[str]:
+    """Names in params that are not controller parameters (the node may own some)."""
+    return sorted(name for name in params if name not in PARAMETER_DESCRIPTIONS)
+
+
+# ---- typed readers: each raises ParameterError naming the parameter -------------------------
+
+def _is_number(value) -> bool:
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
+        value, bool | np.bool_)
+
+
+def _read_double(name, value) -> float:
+    if not _is_number(value):
+        raise ParameterError(name, f"expected a number, got {type(value).__name__} {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ParameterError(name, f"must be finite, got {value}")
+    return value
+
+
+def _read_positive(name, value, maximum=None) -> float:
+    value = _read_double(name, value)
+    if value <= 0.0:
+        raise ParameterError(name, f"must be > 0, got {value}")
+    if maximum is not None and value > maximum:
+        raise ParameterError(name, f"must be <= {maximum}, got {value}")
+    return value
+
+
+def _read_array(name, value, length: int | None, what: str) -> np.ndarray:
+    if isinstance(value, str | bytes | Mapping) or not hasattr(value, "__iter__"):
+        raise ParameterError(name, f"expected an array of numbers, got {value!r}")
+    items = list(value)
+    for i, item in enumerate(items):
+        if not _is_number(item):
+            raise ParameterError(name, f"entry {i} is not a number: {item!r}")
+    array = np.array(items, dtype=float)
+    if length is not None and array.size != length:
+        raise ParameterError(name, f"wrong length: expected {length} ({what}), got {array.size}")
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        raise ParameterError(name, f"entry {int(bad[0])} is not finite: {array[bad[0]]}")
+    array.setflags(write=False)
+    return array
+
+
+def _read_string(name, value, choices=None) -> str:
+    if not isinstance(value, str):
+        raise ParameterError(name, f"expected a string, got {value!r}")
+    if choices is not None and value not in choices:
+        raise ParameterError(name, f"unknown value {value!r} (expected one of "
+                                   f"{', '.join(choices)})")
+    return value
+
+
+def _read_bool(name, value) -> bool:
+    if not isinstance(value, bool | np.bool_):
+        raise ParameterError(name, f"expected true or false, got {value!r}")
+    return bool(value)
+
+
+def _read_string_array(name, value) -> tuple[str, ...]:
+    if isinstance(value, str) or not hasattr(value, "__iter__"):
+        raise ParameterError(name, f"expected an array of strings, got {value!r}")
+    items = tuple(value)
+    for i, item in enumerate(items):
+        if not isinstance(item, str):
+            raise ParameterError(name, f"entry {i} is not a string: {item!r}")
+    return items
+
+
+def _parse_tasks(robot, name, definitions) -> TaskSet:
+    tasks = []
+    for i, entry in enumerate(definitions):
+        try:
+            tasks.append(parse_task(robot, entry))
+        except TaskDefinitionError as error:
+            raise ParameterError(name, f"entry {i}: {error}") from error
+    return TaskSet(tuple(tasks))
+
+
+def _check_goal_reach(name, goal: np.ndarray, tasks: TaskSet):
+    for i, (value, task) in enumerate(zip(goal, tasks.tasks, strict=True)):
+        lower, upper = task.reach
+        if not lower - REACH_TOLERANCE <= value <= upper + REACH_TOLERANCE:
+            raise ParameterError(
+                name, f"entry {i} = {value} is outside the reach of task "
+                      f"'{task.describe()}': [{lower:.6g}, {upper:.6g}]")
+
+
+def _check_weights(name, weights: np.ndarray):
+    negative = np.flatnonzero(weights < 0.0)
+    if negative.size:
+        raise ParameterError(name, f"entry {int(negative[0])} is negative "
+                                   f"({weights[negative[0]]}); weights must be >= 0")
+
+
+@dataclass(frozen=True, eq=False)
+class ControllerParameters:
+    """A validated, immutable controller parameter set (arrays are read-only)."""
+
+    robot_description_file: str
+    y_task_definitions: tuple[str, ...]
+    z_task_definitions: tuple[str, ...]
+    y_tasks: TaskSet = field(repr=False)
+    z_tasks: TaskSet = field(repr=False)
+    y_goal: np.ndarray
+    z_goal: np.ndarray
+    y_weights: np.ndarray
+    z_weights: np.ndarray
+    task_mode: str
+    damping_mode: str
+    damping_zeta: float
+    damping_gains: np.ndarray
+    damping_floor_ratio: float
+    damping_floor_frequency: float
+    gravity_compensation: bool
+    control_rate: float
+    convergence_tolerance: float
+    robot_id: int = field(repr=False, compare=False, default=0)
+
+    @classmethod
+    def from_dict(cls, robot, params: Mapping, strict: bool = False) -> ControllerParameters:
+        """Validate a flat parameter dict; missing names take their default.
+
+        Unknown names are ignored (the node and its YAML file may hold parameters of its own)
+        unless strict is True, when they raise ParameterError.
+        """
+        return cls._build(robot, params, previous=None, strict=strict)
+
+    def with_updates(self, robot, changes: Mapping, strict: bool = False) -> ControllerParameters:
+        """A new set with changes merged in, validated as a whole; self is never modified."""
+        merged = self.as_dict()
+        merged.update(changes)
+        return self._build(robot, merged, previous=self, strict=strict)
+
+    def as_dict(self) -> dict:
+        """Flat ROS parameter names and plain Python values (lists for arrays)."""
+        return {
+            "robot_description_file": self.robot_description_file,
+            "y_tasks": list(self.y_task_definitions),
+            "z_tasks": list(self.z_task_definitions),
+            "y_goal": self.y_goal.tolist(),
+            "z_goal": self.z_goal.tolist(),
+            "y_weights": self.y_weights.tolist(),
+            "z_weights": self.z_weights.tolist(),
+            "task_mode": self.task_mode,
+            "damping.mode": self.damping_mode,
+            "damping.zeta": self.damping_zeta,
+            "damping.gains": self.damping_gains.tolist(),
+            "damping.floor_ratio": self.damping_floor_ratio,
+            "damping.floor_frequency": self.damping_floor_frequency,
+            "gravity_compensation": self.gravity_compensation,
+            "control_rate": self.control_rate,
+            "convergence_tolerance": self.convergence_tolerance,
+        }
+
+    @property
+    def control_period(self) -> float:
+        return 1.0 / self.control_rate
+
+    @classmethod
+    def _build(cls, robot, params: Mapping, previous, strict: bool) -> ControllerParameters:
+        if not isinstance(params, Mapping):
+            raise ParameterError("<parameters>", f"expected a mapping, got {params!r}")
+        if strict:
+            unknown = unknown_parameters(params)
+            if unknown:
+                raise ParameterError(unknown[0], "unknown controller parameter")
+        values = default_parameters()
+        values.update(params)
+        read = values.__getitem__
+
+        robot_file = _read_string("robot_description_file", read("robot_description_file"))
+        y_defs = _read_string_array("y_tasks", read("y_tasks"))
+        z_defs = _read_string_array("z_tasks", read("z_tasks"))
+        if not y_defs:
+            raise ParameterError("y_tasks", "needs at least one goal task")
+        same_robot = previous is not None and previous.robot_id == id(robot)
+        y_tasks = (previous.y_tasks if same_robot and previous.y_task_definitions == y_defs
+                   else _parse_tasks(robot, "y_tasks", y_defs))
+        z_tasks = (previous.z_tasks if same_robot and previous.z_task_definitions == z_defs
+                   else _parse_tasks(robot, "z_tasks", z_defs))
+
+        y_goal = _read_array("y_goal", read("y_goal"), len(y_tasks), "one per y task")
+        z_goal = _read_array("z_goal", read("z_goal"), len(z_tasks), "one per z task")
+        y_weights = _read_array("y_weights", read("y_weights"), len(y_tasks), "one per y task")
+        z_weights = _read_array("z_weights", read("z_weights"), len(z_tasks), "one per z task")
+        _check_weights("y_weights", y_weights)
+        _check_weights("z_weights", z_weights)
+        _check_goal_reach("y_goal", y_goal, y_tasks)
+        _check_goal_reach("z_goal", z_goal, z_tasks)
+
+        task_mode = _read_string("task_mode", read("task_mode"), TASK_MODES)
+        damping_mode = _read_string("damping.mode", read("damping.mode"), DAMPING_MODES)
+        zeta = _read_positive("damping.zeta", read("damping.zeta"))
+        gains = _read_array("damping.gains", read("damping.gains"), robot.n, "one per joint")
+        _check_weights("damping.gains", gains)
+        floor_ratio = _read_positive("damping.floor_ratio", read("damping.floor_ratio"), 1.0)
+        floor_frequency = _read_positive("damping.floor_frequency",
+                                         read("damping.floor_frequency"))
+        gravity = _read_bool("gravity_compensation", read("gravity_compensation"))
+        control_rate = _read_positive("control_rate", read("control_rate"))
+        tolerance = _read_positive("convergence_tolerance", read("convergence_tolerance"))
+
+        return cls(robot_file, y_defs, z_defs, y_tasks, z_tasks, y_goal, z_goal, y_weights,
+                   z_weights, task_mode, damping_mode, zeta, gains, floor_ratio, floor_frequency,
+                   gravity, control_rate, tolerance, robot_id=id(robot))
+
+
+def robot_from_parameters(params: Mapping):
+    """Load the robot named by params['robot_description_file'] ('' = packaged default)."""
+    from rhothetaphi_model import default_robot_file, load_robot
+
+    path = params.get("robot_description_file", "") if isinstance(params, Mapping) else ""
+    if not isinstance(path, str):
+        raise ParameterError("robot_description_file", f"expected a string, got {path!r}")
+    return load_robot(path or default_robot_file())

@@ -1,0 +1,45 @@
+"""Prioritized potential forces: Z acts only in the dynamically consistent null space of Y.
+
+Beyond the paper.  In the weighted sum of eq. (8) a secondary variable z that conflicts with the
+goal pulls y off Y^f.  Here the goal force is applied as is and the secondary force is
+projected so that it cannot accelerate the goal variables:
+
+    Lambda = (J_y A^-1 J_y^T)^-1                    task-space inertia of the goal
+    Jbar   = A^-1 J_y^T Lambda                      dynamically consistent inverse of J_y
+    N^T    = I - J_y^T Jbar^T                       null-space projector (acts on forces)
+    Q_p    = Q_p,y + N^T Q_p,z
+
+N^T Q is a force that produces no acceleration of y from rest (J_y A^-1 N^T = 0), and
+Jbar^T N^T = 0.  At an equilibrium at rest, Q_p = 0, so Jbar^T Q_p,y = -2 alpha (Y - Y^f) = 0:
+the goal is met exactly whenever J_y has full row rank, and Z is as near Z^f as the goal
+allows (N^T Q_p,z = 0 is the stationarity of U_z on the manifold Y = Y^f).
+
+Near a goal singularity (J_y A^-1 J_y^T ill-conditioned) Lambda is computed with a damped
+inverse (Tikhonov regularisation, relative to the largest eigenvalue), which keeps Q_p bounded.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SINGULARITY_DAMPING = 1e-9
+
+
+def null_space_projector(jacobian_y: np.ndarray, inertia: np.ndarray) -> np.ndarray:
+    """N^T = I - J_y^T Jbar^T, Jbar = A^-1 J_y^T (J_y A^-1 J_y^T)^-1 (dynamically consistent)."""
+    n = inertia.shape[0]
+    if jacobian_y.shape[0] == 0:
+        return np.eye(n)
+    inverse_inertia_jt = np.linalg.solve(inertia, jacobian_y.T)   # A^-1 J_y^T
+    operational = jacobian_y @ inverse_inertia_jt                 # J_y A^-1 J_y^T
+    scale = max(float(np.max(np.abs(operational))), 1e-300)
+    regularized = operational + SINGULARITY_DAMPING * scale * np.eye(operational.shape[0])
+    lambda_y = np.linalg.inv(regularized)                        # Lambda
+    jbar = inverse_inertia_jt @ lambda_y                         # Jbar (n, m)
+    return np.eye(n) - jacobian_y.T @ jbar.T
+
+
+def prioritized_force(force_y: np.ndarray, force_z: np.ndarray, jacobian_y: np.ndarray,
+                      inertia: np.ndarray) -> np.ndarray:
+    """Q_p = Q_p,y + N^T Q_p,z (module docstring)."""
+    return force_y + null_space_projector(jacobian_y, inertia) @ force_z
