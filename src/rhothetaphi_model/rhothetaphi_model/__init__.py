@@ -1,0 +1,19 @@
+"""rhothetaphi_model: ROS-free Lagrange models of tree-structured manipulators (paper section 3).
+
+- ``load_robot(path)`` -> TreeRobot, the generic model of any tree of rigid bodies described by
+  a YAML file (schema in config/robots/rhothetaphi.yaml and docs/MODEL.md).
+- ``RhothetaphiClosedForm`` : the paper's eqs. (12)-(13) (with errata) plus gravity.
+- ``default_robot_file()`` : path of config/robots/rhothetaphi.yaml.
+- ``rhothetaphi_model.integration.integrate_step`` : RK4 / semi-implicit Euler with effort
+  clamping and hard stops.
+"""
+
+from .closed_form import L_PRIME, RhothetaphiClosedForm
+from .paths import default_robot_file
+
+__all__ = ["L_PRIME", "RhothetaphiClosedForm", "default_robot_file", "load_robot"]
+
+
+def load_robot(path):
+    """Load a YAML robot description (not implemented yet: arrives in the next commit)."""
+    raise NotImplementedError("load_robot: the generic TreeRobot is being implemented")
