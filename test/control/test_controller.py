@@ -1,0 +1,90 @@
+"""Controller.compute: the control law's parts, clamping, purity; the paper's experiment and
+the prioritized mode on a conflicting goal."""
+
+import math
+
+import numpy as np
+import pytest
+from conftest import PAPER_SIM
+from rhothetaphi_control.offline import run_closed_loop
+
+from rhothetaphi_control import Controller
+
+# The minimum on the starting side: (0.634 + 0.29) cos(a1) cos(pi/4) = 0.5, a1 < 0.
+ALPHA1_STARTING_SIDE = -math.acos(0.5 / ((0.634 + 0.29) * math.cos(math.pi / 4)))
+
+
+def test_alpha1_minimum_is_minus_0_699():
+    assert pytest.approx(-0.699, abs=5e-4) == ALPHA1_STARTING_SIDE
+
+
+def test_effort_is_sum_of_parts_and_parts_follow_the_law(robot, paper_parameters):
+    controller = Controller(robot, paper_parameters)
+    q, qd = np.array([-1.2, 0.3, 0.55]), np.array([0.2, -0.1, 0.05])
+    out = controller.compute(q, qd)
+    np.testing.assert_allclose(out.effort_damping, -out.damping_matrix @ qd, atol=1e-14)
+    np.testing.assert_allclose(out.effort_gravity, robot.gravity(q), atol=1e-14)
+    np.testing.assert_allclose(out.effort,
+                               out.effort_potential + out.effort_damping + out.effort_gravity,
+                               atol=1e-14)
+    assert out.kinetic_energy == pytest.approx(robot.kinetic_energy(q, qd), rel=1e-12)
+    assert not out.any_saturated
+
+
+def test_compute_is_pure(robot, paper_parameters):
+    controller = Controller(robot, paper_parameters)
+    q, qd = np.array([-1.2, 0.3, 0.55]), np.array([0.2, -0.1, 0.05])
+    first = controller.compute(q, qd)
+    controller.compute(np.zeros(3), np.ones(3))
+    second = Controller(robot, paper_parameters).compute(q.copy(), qd.copy())
+    for name in ("effort", "effort_potential", "effort_damping", "y", "z"):
+        np.testing.assert_array_equal(getattr(first, name), getattr(second, name))
+
+
+def test_no_gravity_compensation_gives_zero_gravity_part(robot, paper_parameters):
+    p = paper_parameters.with_updates(robot, {"gravity_compensation": False})
+    out = Controller(robot, p).compute(np.array([-1.2, 0.3, 0.55]), np.zeros(3))
+    np.testing.assert_array_equal(out.effort_gravity, np.zeros(3))
+
+
+def test_effort_is_clamped_and_saturation_reported(robot, paper_parameters):
+    p = paper_parameters.with_updates(robot, {"z_weights": [10.0, 5000.0]})
+    out = Controller(robot, p).compute(np.array([-1.2, 0.3, 0.0]), np.array([0.0, 0.0, -3.0]))
+    limits = robot.effort_limits
+    assert out.saturated.tolist() == [False, False, True]
+    assert out.effort[2] == pytest.approx(limits[2])
+    assert abs(out.effort_potential[2] + out.effort_damping[2] + out.effort_gravity[2]) > limits[2]
+
+
+def test_bad_state_is_rejected(robot, paper_parameters):
+    controller = Controller(robot, paper_parameters)
+    with pytest.raises(ValueError, match="q must have shape"):
+        controller.compute(np.zeros(2), np.zeros(3))
+    with pytest.raises(ValueError, match="qd must be finite"):
+        controller.compute(np.zeros(3), np.array([0.0, math.nan, 0.0]))
+
+
+def test_paper_experiment_converges_to_the_starting_side_minimum(robot, paper_parameters):
+    trajectory = run_closed_loop(robot, paper_parameters, PAPER_SIM, 20.0)
+    final_q = trajectory.q[-1]
+    assert abs(trajectory.y[-1, 0] - 0.5) < 1e-4
+    assert abs(final_q[1] - math.pi / 4) < 1e-4
+    assert abs(final_q[2] - 0.634) < 1e-4
+    assert final_q[0] == pytest.approx(ALPHA1_STARTING_SIDE, abs=1e-4)
+    assert trajectory.converged[-1]
+
+
+CONFLICT = {"z_goal": [math.pi / 4, 0.2]}
+
+
+def test_prioritized_meets_a_conflicting_goal_exactly_weighted_sum_misses(robot,
+                                                                          paper_parameters):
+    weighted = paper_parameters.with_updates(robot, CONFLICT)
+    prioritized = weighted.with_updates(robot, {"task_mode": "prioritized"})
+    missed = run_closed_loop(robot, weighted, PAPER_SIM, 20.0)
+    met = run_closed_loop(robot, prioritized, PAPER_SIM, 20.0)
+    assert abs(met.y[-1, 0] - 0.5) < 1e-6
+    assert np.abs(met.qd[-1]).max() < 1e-4
+    assert abs(missed.y[-1, 0] - 0.5) > 1e-2
+    # at rest on the goal manifold with the projected potential force stationary
+    assert met.converged[-1]

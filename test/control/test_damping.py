@@ -1,0 +1,117 @@
+"""Critical damping D(q): the formula, positive definiteness, modal ratios; W = T + U decreasing."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+from rhothetaphi_control.damping import critical_damping, modal_damping_ratios
+from rhothetaphi_control.offline import run_closed_loop
+from rhothetaphi_control.potential import evaluate_potential, gauss_newton_hessian
+
+from rhothetaphi_control import Controller, ControllerParameters
+
+
+def _stiffness(robot, p, q):
+    terms = evaluate_potential(robot, p.y_tasks, p.z_tasks, p.y_goal, p.z_goal, p.y_weights,
+                               p.z_weights, q)
+    return gauss_newton_hessian(terms, p.y_weights, p.z_weights)
+
+
+def _random_spd(rng, n):
+    m = rng.normal(size=(n, n))
+    return m @ m.T + 0.1 * np.eye(n)
+
+
+def test_critical_damping_equals_the_issue_formula_for_full_rank_k():
+    rng = np.random.default_rng(3)
+    for n in (2, 3, 6):
+        A, K = _random_spd(rng, n), _random_spd(rng, n)
+        half = np.real(scipy.linalg.sqrtm(A))
+        inverse_half = np.linalg.inv(half)
+        expected = 2 * 0.8 * half @ np.real(scipy.linalg.sqrtm(inverse_half @ K @ inverse_half)) \
+            @ half
+        floor_small = 1e-9  # far below every mode: no floor active
+        np.testing.assert_allclose(critical_damping(A, K, 0.8, floor_small, 1.0), expected,
+                                   rtol=1e-9, atol=1e-9)
+
+
+def test_every_mode_gets_ratio_zeta_when_k_is_full_rank(robot, paper_parameters):
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        q = rng.uniform(robot.lower_limits + 0.2, robot.upper_limits - 0.2)
+        A, K = robot.inertia(q), _stiffness(robot, paper_parameters, q)
+        D = critical_damping(A, K, 0.85, 1e-9, 1.0)
+        frequencies, ratios = modal_damping_ratios(A, K, D)
+        assert frequencies.min() > 0
+        np.testing.assert_allclose(ratios, 0.85, rtol=1e-9)
+
+
+def test_null_space_modes_are_damped_and_d_is_positive_definite(robot):
+    """Only the goal task y1: K has rank 1, two null-space modes get the floor frequency."""
+    p = ControllerParameters.from_dict(robot, {"z_tasks": [], "z_goal": [], "z_weights": []})
+    q = np.array([-1.0, 0.3, 0.6])
+    A, K = robot.inertia(q), _stiffness(robot, p, q)
+    assert np.linalg.matrix_rank(K, tol=1e-9) == 1
+    zeta, ratio = 1.0, 0.1
+    D = critical_damping(A, K, zeta, ratio, 0.1)
+    frequencies, ratios = modal_damping_ratios(A, K, D)
+    assert ratios[-1] == pytest.approx(zeta, rel=1e-9)          # the stiff mode
+    omega_floor = ratio * frequencies[-1]
+    eigenvalues = np.linalg.eigvalsh(D)
+    assert eigenvalues.min() >= 2 * zeta * omega_floor * np.linalg.eigvalsh(A).min() * (1 - 1e-9)
+    # the formula without floor would leave these modes undamped
+    undamped = critical_damping(A, K, zeta, 1e-12, 1e-12)
+    assert np.linalg.eigvalsh(undamped).min() < 1e-6 < eigenvalues.min()
+
+
+def test_d_is_positive_definite_even_with_no_stiffness(robot):
+    A = robot.inertia(np.array([0.0, 0.2, 0.4]))
+    D = critical_damping(A, np.zeros((3, 3)), 1.0, 0.1, 0.5)
+    np.testing.assert_allclose(D, 2 * 1.0 * 0.5 * A, rtol=1e-12)
+
+
+def test_d_symmetric_positive_definite_on_random_states(robot, paper_parameters):
+    controller = Controller(robot, paper_parameters)
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        q = rng.uniform(robot.lower_limits, robot.upper_limits)
+        D = controller.compute(q, np.zeros(3)).damping_matrix
+        np.testing.assert_allclose(D, D.T, atol=1e-12)
+        assert np.linalg.eigvalsh(D).min() > 0
+
+
+RANDOM_STARTS = 4
+
+
+@pytest.mark.parametrize("mode", ["diagonal", "critical"])
+def test_w_equals_t_plus_u_never_increases(unlimited_robot, mode):
+    """dW/dt = -qd^T D qd <= 0 with exact gravity compensation (control at every plant step)."""
+    robot = unlimited_robot
+    p = ControllerParameters.from_dict(robot, {"damping.mode": mode, "control_rate": 1000.0,
+                                               "damping.zeta": 0.7,
+                                               "damping.gains": [0.5, 0.5, 1.0]})
+    rng = np.random.default_rng(6)
+    for _ in range(RANDOM_STARTS):
+        start = rng.uniform(robot.lower_limits + [0.5, 0.5, 0.2],
+                            robot.upper_limits - [0.5, 0.5, 0.2])
+        sim = {"dt": 0.001, "integrator": "rk4", "initial_positions": start.tolist(),
+               "initial_velocities": rng.normal(scale=0.5, size=3).tolist()}
+        trajectory = run_closed_loop(robot, p, sim, 1.5)
+        W = trajectory.potential + trajectory.kinetic_energy
+        increase = np.diff(W)
+        assert increase.max() <= 1e-9 * W[0], (mode, start, increase.max())
+        assert W[-1] < W[0]
+
+
+def test_w_increases_with_a_negative_damping_gain(unlimited_robot):
+    """The invariant can fail: an indefinite D (forced past validation) pumps energy in."""
+    robot = unlimited_robot
+    p = ControllerParameters.from_dict(robot, {"damping.mode": "diagonal",
+                                               "control_rate": 1000.0})
+    object.__setattr__(p, "damping_gains", np.array([-0.5, 0.5, 0.5]))
+    sim = {"dt": 0.001, "integrator": "rk4", "initial_positions": [-math.pi / 2, 0.0, 0.5],
+           "initial_velocities": [0.0, 0.0, 0.0]}
+    trajectory = run_closed_loop(robot, p, sim, 1.5)
+    W = trajectory.potential + trajectory.kinetic_energy
+    assert np.diff(W).max() > 1e-6

@@ -1,0 +1,134 @@
+"""Offline closed loop: its arithmetic (what the lockstep nodes must reproduce), the CLI, files,
+metrics."""
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import PAPER_SIM
+from rhothetaphi_control.metrics import overshoot_percent, settling_time
+from rhothetaphi_control.offline import main, run_closed_loop
+from rhothetaphi_control.parameter_files import (
+    ParameterFileError,
+    SimulationSettings,
+    read_ros_parameters,
+)
+from rhothetaphi_model.integration import integrate_step
+
+from rhothetaphi_control import Controller, ControllerParameters, ParameterError
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def test_loop_is_sample_and_hold_over_integrate_step(robot, paper_parameters):
+    """Reference: compute at t = 0 from the initial state, hold for k = 4 steps of dt, repeat."""
+    p = paper_parameters.with_updates(robot, {"control_rate": 250.0})
+    sim = dict(PAPER_SIM, integrator="semi_implicit_euler")
+    trajectory = run_closed_loop(robot, p, sim, 0.2)
+    controller = Controller(robot, p)
+    q, qd = np.array(PAPER_SIM["initial_positions"]), np.zeros(3)
+    assert trajectory.steps_per_control == 4 and len(trajectory.t) == 51
+    for sample in range(51):
+        np.testing.assert_array_equal(trajectory.q[sample], q)
+        np.testing.assert_array_equal(trajectory.qd[sample], qd)
+        effort = controller.compute(q, qd).effort
+        np.testing.assert_array_equal(trajectory.effort[sample], effort)
+        for _ in range(4):
+            q, qd = integrate_step(robot, q, qd, effort, 0.001, "semi_implicit_euler")
+    assert trajectory.t[-1] == pytest.approx(0.2, abs=1e-15)
+
+
+def test_control_rate_must_divide_the_simulator_rate(robot, paper_parameters):
+    p = paper_parameters.with_updates(robot, {"control_rate": 300.0})
+    with pytest.raises(ParameterError, match="not a whole fraction") as raised:
+        run_closed_loop(robot, p, PAPER_SIM, 1.0)
+    assert raised.value.parameter == "control_rate"
+    p = paper_parameters.with_updates(robot, {"control_rate": 2000.0})
+    with pytest.raises(ParameterError):
+        run_closed_loop(robot, p, PAPER_SIM, 1.0)
+
+
+@pytest.mark.parametrize(("change", "name", "message"), [
+    ({"initial_positions": [0.0, 0.0]}, "initial_positions", "wrong length"),
+    ({"initial_positions": [0.0, 0.0, 2.0]}, "initial_positions", "outside the joint range"),
+    ({"initial_velocities": [0.0, math.nan, 0.0]}, "initial_velocities", "finite"),
+    ({"dt": 0.0}, "dt", "> 0"),
+    ({"integrator": "euler"}, "integrator", "unknown integrator"),
+])
+def test_bad_simulator_settings_name_the_parameter(robot, change, name, message):
+    with pytest.raises(ParameterFileError, match=message) as raised:
+        SimulationSettings.from_dict(robot, {**PAPER_SIM, **change, "publish_rate": 500.0})
+    assert raised.value.parameter == name
+
+
+def test_ros_parameter_files_are_flattened():
+    params = read_ros_parameters(REPO / "config" / "controller.yaml", "controller")
+    assert params["damping.mode"] == "critical"
+    assert params["z_goal"] == pytest.approx([math.pi / 4, 0.634])
+    sim = read_ros_parameters(REPO / "config" / "simulator.yaml", "simulator")
+    assert sim["initial_positions"] == pytest.approx([-math.pi / 2, 0.0, 0.5])
+
+
+def test_config_files_hold_the_paper_experiment(robot):
+    params = read_ros_parameters(REPO / "config" / "controller.yaml", "controller")
+    p = ControllerParameters.from_dict(robot, params, strict=True)
+    assert p.as_dict() == ControllerParameters.from_dict(robot, {}).as_dict()
+
+
+def _write(path, node, params):
+    path.write_text(yaml.safe_dump({node: {"ros__parameters": params}}))
+    return str(path)
+
+
+def test_cli_writes_csv_and_json_summary(tmp_path, capsys):
+    out = tmp_path / "run.csv"
+    code = main(["--params", str(REPO / "config" / "controller.yaml"), "--sim-params",
+                 str(REPO / "config" / "simulator.yaml"), "--duration", "1", "--out", str(out)])
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert set(summary) >= {"final_y", "final_z", "y_error", "z_error", "settling_time",
+                            "overshoot_percent", "peak_effort", "effort_integral", "converged"}
+    with open(out) as handle:
+        rows = list(csv.reader(handle))
+    assert rows[0] == ["t", "q_alpha1", "q_alpha2", "q_x3", "qd_alpha1", "qd_alpha2", "qd_x3",
+                       "effort_alpha1", "effort_alpha2", "effort_x3", "y_1", "z_1", "z_2",
+                       "V", "T"]
+    assert len(rows) == 1 + 501
+    assert float(rows[-1][0]) == pytest.approx(1.0)
+    assert float(rows[-1][10]) == pytest.approx(summary["final_y"][0], abs=1e-15)
+
+
+def test_cli_bad_parameter_fails_before_the_run(tmp_path, capsys):
+    params = read_ros_parameters(REPO / "config" / "controller.yaml", "controller")
+    params["y_goal"] = [3.0]
+    path = _write(tmp_path / "bad.yaml", "controller", params)
+    code = main(["--params", path, "--sim-params", str(REPO / "config" / "simulator.yaml"),
+                 "--out", str(tmp_path / "never.csv")])
+    error = capsys.readouterr().err
+    assert code == 2
+    assert "'y_goal'" in error and "bad.yaml" in error and "outside the reach" in error
+    assert not (tmp_path / "never.csv").exists()
+
+
+def test_cli_missing_file_is_reported(tmp_path, capsys):
+    code = main(["--params", str(tmp_path / "none.yaml")])
+    assert code == 2 and "none.yaml" in capsys.readouterr().err
+
+
+def test_settling_and_overshoot_of_a_known_response():
+    t = np.linspace(0.0, 10.0, 10001)
+    zeta, omega = 0.5, 2.0
+    wd = omega * math.sqrt(1 - zeta**2)
+    # unit step response error of a second-order system, e(0) = -1
+    error = -np.exp(-zeta * omega * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2)
+                                          * np.sin(wd * t))
+    expected_overshoot = 100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2))
+    assert overshoot_percent(error) == pytest.approx(expected_overshoot, rel=1e-4)
+    settle = settling_time(t, error)
+    assert np.all(np.abs(error[t >= settle]) <= 0.02)
+    assert np.abs(error[t < settle]).max() > 0.02 * 0.999
+    assert settling_time(t[:10], error[:10]) is None

@@ -1,0 +1,134 @@
+"""ControllerParameters: every validation error names its parameter; updates are atomic."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rhothetaphi_control import (
+    PARAMETER_DESCRIPTIONS,
+    ControllerParameters,
+    ParameterError,
+    default_parameters,
+)
+
+
+def test_defaults_are_the_paper_experiment(robot):
+    p = ControllerParameters.from_dict(robot, {})
+    assert p.y_goal.tolist() == [0.5]
+    assert p.z_goal.tolist() == pytest.approx([math.pi / 4, 0.634])
+    assert p.y_weights.tolist() == [10.0] and p.z_weights.tolist() == [10.0, 50.0]
+    assert p.damping_mode == "critical" and p.task_mode == "weighted_sum"
+    assert p.gravity_compensation is True
+
+
+def test_descriptions_cover_every_parameter_and_round_trip(robot):
+    p = ControllerParameters.from_dict(robot, {})
+    assert set(p.as_dict()) == set(PARAMETER_DESCRIPTIONS)
+    for name, description in PARAMETER_DESCRIPTIONS.items():
+        assert description.name == name and description.description
+        assert description.type in ("bool", "double", "string", "double_array", "string_array")
+    again = ControllerParameters.from_dict(robot, p.as_dict(), strict=True)
+    assert again.as_dict() == p.as_dict()
+    assert default_parameters() == {k: (list(v) if isinstance(v, tuple) else v)
+                                     for k, v in p.as_dict().items()}
+
+
+def test_arrays_are_read_only(paper_parameters):
+    with pytest.raises(ValueError):
+        paper_parameters.y_goal[0] = 1.0
+
+
+BAD = [
+    ("y_goal", [0.5, 0.1], "wrong length"),
+    ("y_goal", [math.nan], "not finite"),
+    ("y_goal", ["a"], "not a number"),
+    ("y_goal", 0.5, "expected an array"),
+    ("y_goal", [2.0], "outside the reach"),
+    ("z_goal", [math.pi / 4, 1.5], "outside the reach"),
+    ("z_goal", [4.0, 0.634], "outside the reach"),
+    ("z_goal", [math.inf, 0.634], "not finite"),
+    ("y_weights", [-1.0], "negative"),
+    ("z_weights", [10.0], "wrong length"),
+    ("z_weights", [10.0, -50.0], "negative"),
+    ("damping.mode", "viscous", "unknown value 'viscous'"),
+    ("damping.mode", 3, "expected a string"),
+    ("task_mode", "lexicographic", "unknown value"),
+    ("damping.zeta", 0.0, "must be > 0"),
+    ("damping.zeta", math.nan, "finite"),
+    ("damping.zeta", True, "expected a number"),
+    ("damping.gains", [1.0, 1.0], "wrong length"),
+    ("damping.gains", [1.0, -1.0, 1.0], "negative"),
+    ("damping.floor_ratio", 1.5, "must be <= 1"),
+    ("damping.floor_frequency", -1.0, "must be > 0"),
+    ("gravity_compensation", 1, "expected true or false"),
+    ("control_rate", 0.0, "must be > 0"),
+    ("convergence_tolerance", -1e-4, "must be > 0"),
+    ("robot_description_file", 5, "expected a string"),
+    ("y_tasks", "point telescope y", "expected an array of strings"),
+    ("y_tasks", [], "at least one goal task"),
+    ("y_tasks", ["sphere telescope"], "unknown task kind 'sphere'"),
+    ("y_tasks", ["point wrist y"], "unknown body 'wrist'"),
+    ("y_tasks", ["point telescope w"], "axis must be x, y or z"),
+    ("y_tasks", ["point telescope y 0 a 0"], "offset must be three numbers"),
+    ("y_tasks", ["point telescope y 0 0"], "expected 'point"),
+    ("y_tasks", ["point telescope y 0 inf 0"], "offset must be finite"),
+    ("z_tasks", ["joint alpha2", "joint alpha9"], "entry 1: 'joint alpha9': unknown joint"),
+    ("z_tasks", ["joint", "joint x3"], "expected 'joint <joint>'"),
+    ("z_tasks", ["joint alpha2", 7], "entry 1 is not a string"),
+    ("z_tasks", ["limit_margin alpha2 x3", "joint x3"], "expected 'limit_margin <joint>'"),
+]
+
+
+@pytest.mark.parametrize(("name", "value", "message"), BAD)
+def test_bad_value_names_the_parameter_and_the_problem(robot, name, value, message):
+    with pytest.raises(ParameterError, match=message) as raised:
+        ControllerParameters.from_dict(robot, {name: value})
+    assert raised.value.parameter == name
+    assert name in str(raised.value)
+    assert isinstance(raised.value, ValueError)
+
+
+def test_limit_margin_goal_reach_and_unlimited_joint(robot):
+    from rhothetaphi_model.closed_form import RhothetaphiClosedForm
+
+    with pytest.raises(ParameterError, match="outside the reach of task 'limit_margin x3'"):
+        ControllerParameters.from_dict(robot, {"z_tasks": ["joint alpha2", "limit_margin x3"],
+                                               "z_goal": [0.7, 0.5]})
+    free = RhothetaphiClosedForm(lower_limits=(-math.inf, -math.pi, 0.0))
+    with pytest.raises(ParameterError, match="needs finite limits") as raised:
+        ControllerParameters.from_dict(free, {"z_tasks": ["limit_margin alpha1", "joint x3"]})
+    assert raised.value.parameter == "z_tasks"
+
+
+def test_unknown_names_ignored_unless_strict(robot):
+    assert ControllerParameters.from_dict(robot, {"state_timeout": 0.2}).y_goal.tolist() == [0.5]
+    with pytest.raises(ParameterError) as raised:
+        ControllerParameters.from_dict(robot, {"y_gaol": [0.4]}, strict=True)
+    assert raised.value.parameter == "y_gaol"
+
+
+def test_with_updates_is_atomic(robot, paper_parameters):
+    before = paper_parameters.as_dict()
+    with pytest.raises(ParameterError) as raised:
+        paper_parameters.with_updates(robot, {"y_goal": [0.6], "z_weights": [1.0, -2.0]})
+    assert raised.value.parameter == "z_weights"
+    assert paper_parameters.as_dict() == before
+    updated = paper_parameters.with_updates(robot, {"y_goal": [0.6], "damping.zeta": 0.85})
+    assert updated.y_goal.tolist() == [0.6] and updated.damping_zeta == 0.85
+    assert paper_parameters.y_goal.tolist() == [0.5]
+
+
+def test_with_updates_can_change_tasks_and_goals_together(robot, paper_parameters):
+    updated = paper_parameters.with_updates(robot, {"z_tasks": ["joint x3"], "z_goal": [0.6],
+                                                    "z_weights": [50.0]})
+    assert len(updated.z_tasks) == 1
+    with pytest.raises(ParameterError, match="wrong length") as raised:
+        paper_parameters.with_updates(robot, {"z_tasks": ["joint x3"]})
+    assert raised.value.parameter == "z_goal"
+
+
+def test_numpy_and_integer_values_are_accepted(robot):
+    p = ControllerParameters.from_dict(robot, {"y_goal": np.array([0.4]), "control_rate": 250,
+                                               "z_weights": (10, 50)})
+    assert p.control_rate == 250.0 and p.z_weights.dtype == float
