@@ -1,0 +1,142 @@
+"""The recorded transient of one run as numpy arrays, loaded from a rosbag2 bag (ROS-free).
+
+Two topics make a transient: ``sensor_msgs/JointState`` (q, qd and the applied effort of each
+joint) and ``rhothetaphi_msgs/ControllerState`` (goal variables y against Y^f, secondary
+variables z against Z^f, potential V, kinetic energy T, and the commanded effort with its
+parts Q_p, Q_d and gravity compensation).
+
+Time is in seconds from the first message of either topic.  Header stamps are used when every
+message has one (they carry simulation time), otherwise the bag's receive times.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from rhothetaphi_sim.bag_reader import BagError, read_topics
+
+DEFAULT_JOINT_TOPIC = '/joint_states'
+DEFAULT_STATE_TOPIC = '/controller/state'
+
+
+@dataclass(frozen=True)
+class Transient:
+    """Arrays of one run; rows are messages, columns joints or task variables.
+
+    Joint arrays follow ``joint_names`` (the order of the first JointState); the controller's
+    per-joint efforts are reordered to it by name.  ``time_source`` is 'header' or 'receive'.
+    """
+
+    joint_names: list[str]
+    joint_time: np.ndarray  # (N,) s
+    position: np.ndarray  # (N, n) q: rad (revolute), m (prismatic)
+    velocity: np.ndarray  # (N, n) qd
+    applied_effort: np.ndarray  # (N, n) effort the simulator applied
+    state_time: np.ndarray  # (M,) s
+    y: np.ndarray  # (M, m) goal variables
+    y_goal: np.ndarray  # (M, m) Y^f
+    z: np.ndarray  # (M, p) secondary variables
+    z_goal: np.ndarray  # (M, p) Z^f
+    potential: np.ndarray  # (M,) V, J
+    kinetic_energy: np.ndarray  # (M,) T, J
+    effort: np.ndarray  # (M, n) commanded Q after clamping
+    effort_potential: np.ndarray  # (M, n) Q_p
+    effort_damping: np.ndarray  # (M, n) Q_d
+    effort_gravity: np.ndarray  # (M, n) gravity compensation
+    converged: np.ndarray  # (M,) bool
+    time_source: str
+
+
+def _stamp_ns(msg) -> int:
+    return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
+
+
+def _rows(messages: list, field: str, width: int, topic: str, allow_empty: bool) -> np.ndarray:
+    """Stack one array field of every message; a message of the wrong length is an error."""
+    out = np.full((len(messages), width), np.nan)
+    for i, msg in enumerate(messages):
+        values = np.asarray(getattr(msg, field), dtype=float)
+        if values.size == width:
+            out[i] = values
+        elif not (allow_empty and values.size == 0):
+            raise BagError(
+                f'{topic} message {i}: field {field} has {values.size} values, expected {width}'
+            )
+    return out
+
+
+def _reorder(names: list[str], to: list[str], topic: str) -> np.ndarray:
+    missing = [n for n in to if n not in names]
+    if missing:
+        raise BagError(f'{topic} has no joint {", ".join(missing)} (it has {names})')
+    return np.array([names.index(n) for n in to])
+
+
+def load_transient(
+    bag_path: Path | str,
+    joint_topic: str = DEFAULT_JOINT_TOPIC,
+    state_topic: str = DEFAULT_STATE_TOPIC,
+) -> Transient:
+    """Read ``joint_topic`` and ``state_topic`` from the bag into a :class:`Transient`.
+
+    Raises :class:`~rhothetaphi_sim.bag_reader.BagError` naming the bag, topic or field when
+    the bag lacks a topic, holds no message on it, or its messages are inconsistent.
+    """
+    joints: list = []
+    states: list = []
+    joint_log: list[int] = []
+    state_log: list[int] = []
+    for topic, log_time, msg in read_topics(bag_path, [joint_topic, state_topic]):
+        if topic == joint_topic:
+            joints.append(msg)
+            joint_log.append(log_time)
+        else:
+            states.append(msg)
+            state_log.append(log_time)
+    for topic, messages in ((joint_topic, joints), (state_topic, states)):
+        if not messages:
+            raise BagError(f'bag {bag_path} holds no message on {topic}')
+
+    joint_names = list(joints[0].name)
+    n = len(joint_names)
+    for i, msg in enumerate(joints):
+        if list(msg.name) != joint_names:
+            raise BagError(f'{joint_topic} message {i}: joint names {list(msg.name)} differ '
+                           f'from the first message\'s {joint_names}')
+    state_names = list(states[0].joint_names) or joint_names
+    order = _reorder(state_names, joint_names, state_topic)
+
+    joint_stamps = np.array([_stamp_ns(m) for m in joints], dtype=np.int64)
+    state_stamps = np.array([_stamp_ns(m) for m in states], dtype=np.int64)
+    if np.all(joint_stamps > 0) and np.all(state_stamps > 0):
+        time_source = 'header'
+    else:
+        time_source = 'receive'
+        joint_stamps = np.array(joint_log, dtype=np.int64)
+        state_stamps = np.array(state_log, dtype=np.int64)
+    t0 = min(joint_stamps.min(), state_stamps.min())
+
+    m, p = len(states[0].y), len(states[0].z)
+    per_joint = {
+        field: _rows(states, field, len(state_names), state_topic, allow_empty=False)[:, order]
+        for field in ('effort', 'effort_potential', 'effort_damping', 'effort_gravity')
+    }
+    return Transient(
+        joint_names=joint_names,
+        joint_time=(joint_stamps - t0) * 1e-9,
+        position=_rows(joints, 'position', n, joint_topic, allow_empty=False),
+        velocity=_rows(joints, 'velocity', n, joint_topic, allow_empty=True),
+        applied_effort=_rows(joints, 'effort', n, joint_topic, allow_empty=True),
+        state_time=(state_stamps - t0) * 1e-9,
+        y=_rows(states, 'y', m, state_topic, allow_empty=False),
+        y_goal=_rows(states, 'y_goal', m, state_topic, allow_empty=False),
+        z=_rows(states, 'z', p, state_topic, allow_empty=False),
+        z_goal=_rows(states, 'z_goal', p, state_topic, allow_empty=False),
+        potential=np.array([float(s.potential) for s in states]),
+        kinetic_energy=np.array([float(s.kinetic_energy) for s in states]),
+        converged=np.array([bool(s.converged) for s in states]),
+        time_source=time_source,
+        **per_joint,
+    )
