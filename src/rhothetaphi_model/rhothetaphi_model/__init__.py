@@ -9,11 +9,23 @@
 """
 
 from .closed_form import L_PRIME, RhothetaphiClosedForm
+from .description import (
+    RobotDescription,
+    RobotDescriptionError,
+    parse_robot_description,
+    read_robot_description,
+)
 from .paths import default_robot_file
+from .tree_robot import TreeRobot, load_robot
 
-__all__ = ["L_PRIME", "RhothetaphiClosedForm", "default_robot_file", "load_robot"]
-
-
-def load_robot(path):
-    """Load a YAML robot description (not implemented yet: arrives in the next commit)."""
-    raise NotImplementedError("load_robot: the generic TreeRobot is being implemented")
+__all__ = [
+    "L_PRIME",
+    "RhothetaphiClosedForm",
+    "RobotDescription",
+    "RobotDescriptionError",
+    "TreeRobot",
+    "default_robot_file",
+    "load_robot",
+    "parse_robot_description",
+    "read_robot_description",
+]

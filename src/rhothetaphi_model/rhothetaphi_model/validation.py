@@ -50,3 +50,13 @@ def read_only(array: np.ndarray) -> np.ndarray:
     array = np.array(array, dtype=float)
     array.flags.writeable = False
     return array
+
+
+def fast_vector(value, n: int, name: str) -> np.ndarray:
+    """Like ``as_vector`` but returns a (never mutated) float64 (n,) ndarray as it is."""
+    if type(value) is np.ndarray and value.shape == (n,) and value.dtype == np.float64:
+        # value @ value is finite for every finite value below 1e154: one cheap call.
+        if math.isfinite(value @ value) or np.isfinite(value).all():
+            return value
+        raise ValueError(f"{name} must be finite, got {value.tolist()}")
+    return as_vector(value, n, name)

@@ -1,0 +1,331 @@
+"""Robot description: parsing and full validation of the YAML tree-of-rigid-bodies schema.
+
+The schema is documented at the top of config/robots/rhothetaphi.yaml and in docs/MODEL.md.
+``parse_robot_description`` checks everything before building anything and raises
+RobotDescriptionError (a ValueError) naming the file, the body and the field.
+"""
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+JOINT_TYPES = ("revolute", "prismatic")
+_TOP_FIELDS = {"name", "gravity", "bodies"}
+_ROOT_FIELDS = {"name", "parent"}
+_BODY_FIELDS = {"name", "parent", "joint", "mass", "com", "inertia"}
+_JOINT_REQUIRED = {"name", "type", "axis", "origin", "lower", "upper", "velocity", "effort"}
+_JOINT_OPTIONAL = {"rpy", "length"}
+_INERTIA_REQUIRED = ("ixx", "iyy", "izz")
+_INERTIA_OPTIONAL = ("ixy", "ixz", "iyz")
+
+
+class RobotDescriptionError(ValueError):
+    """Invalid robot description; the message names the file, body and field."""
+
+
+@dataclass(frozen=True)
+class BodyDescription:
+    """One moving body i and the joint i that connects it to its parent (all validated).
+
+    parent: index of the parent body among the moving bodies, -1 for the root E_0.
+    axis: unit joint axis in the body frame; rotation/origin: the body frame in the parent
+    frame at q_i = 0; length: the prismatic normalisation l (1.0 for revolute joints).
+    """
+
+    name: str
+    parent: int
+    joint_name: str
+    joint_type: str
+    axis: np.ndarray
+    origin: np.ndarray
+    rotation: np.ndarray
+    length: float
+    lower: float
+    upper: float
+    velocity: float
+    effort: float
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class RobotDescription:
+    """A validated tree: gravity in the root frame, root name, moving bodies in joint order."""
+
+    name: str
+    gravity: np.ndarray
+    root_name: str
+    bodies: tuple
+    source: str = "<memory>"
+
+
+def rpy_matrix(rpy) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    roll, pitch, yaw = rpy
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+class _Context:
+    """Formats errors as '<file>: body <name>: field <field>: <problem>'."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def error(self, problem: str, body=None, field=None) -> RobotDescriptionError:
+        where = [self.source]
+        if body is not None:
+            where.append(f"body {body!r}")
+        if field is not None:
+            where.append(f"field {field!r}")
+        return RobotDescriptionError(": ".join(where) + ": " + problem)
+
+    def number(self, value, body, field, allow_inf=False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(f"must be a number, got {value!r}", body, field)
+        value = float(value)
+        if math.isnan(value) or (math.isinf(value) and not allow_inf):
+            raise self.error(f"must be finite, got {value}", body, field)
+        return value
+
+    def vector3(self, value, body, field) -> np.ndarray:
+        if not isinstance(value, (list, tuple)) or len(value) != 3:
+            raise self.error(f"must be a list of 3 numbers, got {value!r}", body, field)
+        return np.array([self.number(v, body, f"{field}[{i}]") for i, v in enumerate(value)])
+
+    def fields(self, mapping, required, optional, body, field=None):
+        what = "body" if field is None else field
+        if not isinstance(mapping, dict):
+            raise self.error(f"{what} must be a mapping, got {mapping!r}", body, field)
+        prefix = "" if field is None else f"{field}."
+        for key in sorted(required - mapping.keys()):
+            raise self.error("missing field", body, prefix + key)
+        for key in sorted(mapping.keys() - required - optional, key=str):
+            raise self.error("unknown field", body, prefix + str(key))
+
+
+def _inertia(context: _Context, value, body) -> np.ndarray:
+    field = "inertia"
+    if isinstance(value, dict):
+        context.fields(value, set(_INERTIA_REQUIRED), set(_INERTIA_OPTIONAL), body, field)
+        get = {
+            key: context.number(value.get(key, 0.0), body, f"{field}.{key}")
+            for key in _INERTIA_REQUIRED + _INERTIA_OPTIONAL
+        }
+        matrix = np.array(
+            [
+                [get["ixx"], get["ixy"], get["ixz"]],
+                [get["ixy"], get["iyy"], get["iyz"]],
+                [get["ixz"], get["iyz"], get["izz"]],
+            ]
+        )
+    elif isinstance(value, (list, tuple)) and len(value) == 3:
+        rows = []
+        for r, row in enumerate(value):
+            if not isinstance(row, (list, tuple)) or len(row) != 3:
+                raise context.error(f"row {r} must be 3 numbers, got {row!r}", body, field)
+            rows.append([context.number(v, body, f"{field}[{r}][{c}]") for c, v in enumerate(row)])
+        matrix = np.array(rows)
+    else:
+        raise context.error(
+            "must be a mapping {ixx, iyy, izz, ixy, ixz, iyz} or a 3x3 list", body, field
+        )
+    scale = max(1.0, float(np.abs(matrix).max()))
+    tolerance = 1e-12 * scale
+    if np.abs(matrix - matrix.T).max() > tolerance:
+        raise context.error(f"inertia tensor is not symmetric: {matrix.tolist()}", body, field)
+    matrix = 0.5 * (matrix + matrix.T)
+    moments = np.linalg.eigvalsh(matrix)
+    if moments.min() < -tolerance:
+        raise context.error(
+            f"inertia tensor is not positive semi-definite (principal moments {moments.tolist()})",
+            body,
+            field,
+        )
+    total = moments.sum()
+    for moment in moments:
+        if moment > total - moment + tolerance:
+            raise context.error(
+                f"principal moments {moments.tolist()} violate the triangle inequality "
+                f"(each must be <= the sum of the other two)",
+                body,
+                field,
+            )
+    return matrix
+
+
+def _joint(context: _Context, joint, body) -> dict:
+    context.fields(joint, _JOINT_REQUIRED, _JOINT_OPTIONAL, body, "joint")
+    name = joint["name"]
+    if not isinstance(name, str) or not name:
+        raise context.error(f"must be a non-empty string, got {name!r}", body, "joint.name")
+    joint_type = joint["type"]
+    if joint_type not in JOINT_TYPES:
+        raise context.error(
+            f"unknown joint type {joint_type!r} (expected one of {JOINT_TYPES})",
+            body,
+            "joint.type",
+        )
+    axis = context.vector3(joint["axis"], body, "joint.axis")
+    norm = float(np.linalg.norm(axis))
+    if norm < 1e-12:
+        raise context.error("zero joint axis", body, "joint.axis")
+    origin = context.vector3(joint["origin"], body, "joint.origin")
+    rpy = context.vector3(joint.get("rpy", [0.0, 0.0, 0.0]), body, "joint.rpy")
+    if joint_type == "prismatic":
+        if "length" not in joint:
+            raise context.error("missing field (prismatic normalisation l)", body, "joint.length")
+        length = context.number(joint["length"], body, "joint.length")
+        if length <= 0.0:
+            raise context.error(f"must be > 0, got {length}", body, "joint.length")
+    else:
+        if "length" in joint:
+            raise context.error("only prismatic joints have a length", body, "joint.length")
+        length = 1.0
+    lower = context.number(joint["lower"], body, "joint.lower", allow_inf=True)
+    upper = context.number(joint["upper"], body, "joint.upper", allow_inf=True)
+    if lower > upper:
+        raise context.error(f"lower limit {lower} > upper limit {upper}", body, "joint.lower")
+    if lower == math.inf or upper == -math.inf:
+        raise context.error("empty joint range", body, "joint.lower")
+    limits = {}
+    for key in ("velocity", "effort"):
+        limits[key] = context.number(joint[key], body, f"joint.{key}", allow_inf=True)
+        if limits[key] <= 0.0:
+            raise context.error(f"must be > 0, got {limits[key]}", body, f"joint.{key}")
+    return dict(
+        joint_name=name,
+        joint_type=joint_type,
+        axis=axis / norm,
+        origin=origin,
+        rotation=rpy_matrix(rpy),
+        length=length,
+        lower=lower,
+        upper=upper,
+        **limits,
+    )
+
+
+def parse_robot_description(data, source: str = "<memory>") -> RobotDescription:
+    """Validate a parsed YAML mapping and return a RobotDescription (or raise)."""
+    context = _Context(str(source))
+    if not isinstance(data, dict):
+        raise context.error(f"top level must be a mapping, got {type(data).__name__}")
+    context.fields(data, _TOP_FIELDS, set(), None, None)
+    name = data["name"]
+    if not isinstance(name, str) or not name:
+        raise context.error(f"must be a non-empty string, got {name!r}", field="name")
+    gravity = context.vector3(data["gravity"], None, "gravity")
+    bodies = data["bodies"]
+    if not isinstance(bodies, list) or not bodies:
+        raise context.error("must be a non-empty list of bodies", field="bodies")
+
+    names = []
+    for index, body in enumerate(bodies):
+        if not isinstance(body, dict):
+            raise context.error(f"bodies[{index}] must be a mapping, got {body!r}")
+        if "name" not in body:
+            raise context.error(f"bodies[{index}]: missing field", field="name")
+        body_name = body["name"]
+        if not isinstance(body_name, str) or not body_name:
+            raise context.error(f"bodies[{index}]: must be a non-empty string", field="name")
+        if body_name in names:
+            raise context.error("duplicate body name", body_name, "name")
+        if "parent" not in body:
+            raise context.error("missing field (null for the root)", body_name, "parent")
+        names.append(body_name)
+
+    roots = [body["name"] for body in bodies if body["parent"] is None]
+    if not roots:
+        raise context.error("no root body (exactly one body must have parent: null)")
+    if len(roots) > 1:
+        raise context.error(
+            f"two roots: {roots} all have parent: null (exactly one root allowed)",
+            roots[1],
+            "parent",
+        )
+    root_name = roots[0]
+    parents = {}
+    for body in bodies:
+        parent = body["parent"]
+        if parent is None:
+            continue
+        if not isinstance(parent, str) or parent not in names:
+            raise context.error(f"unknown parent {parent!r}", body["name"], "parent")
+        if parent == body["name"]:
+            raise context.error("cycle: a body cannot be its own parent", body["name"], "parent")
+        parents[body["name"]] = parent
+    for body_name in parents:
+        chain = [body_name]
+        while chain[-1] != root_name:
+            chain.append(parents[chain[-1]])
+            if chain[-1] in chain[:-1]:
+                cycle = " -> ".join(chain[chain.index(chain[-1]) :])
+                raise context.error(f"cycle in the tree: {cycle}", body_name, "parent")
+
+    moving = [body for body in bodies if body["parent"] is not None]
+    moving_names = [body["name"] for body in moving]
+    joint_names = set()
+    parsed = []
+    for body in bodies:
+        body_name = body["name"]
+        if body["parent"] is None:
+            context.fields(body, _ROOT_FIELDS, set(), body_name)
+            continue
+        context.fields(body, _BODY_FIELDS, set(), body_name)
+        joint = _joint(context, body["joint"], body_name)
+        if joint["joint_name"] in joint_names:
+            raise context.error(
+                f"duplicate joint name {joint['joint_name']!r}", body_name, "joint.name"
+            )
+        joint_names.add(joint["joint_name"])
+        mass = context.number(body["mass"], body_name, "mass")
+        if mass < 0.0:
+            raise context.error(f"negative mass {mass}", body_name, "mass")
+        parent = body["parent"]
+        parsed.append(
+            BodyDescription(
+                name=body_name,
+                parent=-1 if parent == root_name else moving_names.index(parent),
+                mass=mass,
+                com=context.vector3(body["com"], body_name, "com"),
+                inertia=_inertia(context, body["inertia"], body_name),
+                **joint,
+            )
+        )
+    if not parsed:
+        raise context.error("no moving body (the tree has only its root)", field="bodies")
+    return RobotDescription(
+        name=name, gravity=gravity, root_name=root_name, bodies=tuple(parsed), source=str(source)
+    )
+
+
+def read_robot_description(path) -> RobotDescription:
+    """Read and validate a YAML robot description file."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as error:
+        raise RobotDescriptionError(f"{path}: cannot read robot description: {error}") from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise RobotDescriptionError(f"{path}: invalid YAML: {error}") from None
+    return parse_robot_description(data, source=str(path))
