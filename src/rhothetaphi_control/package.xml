@@ -16,6 +16,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- only for the launch file, on a full ROS 2 install -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
 

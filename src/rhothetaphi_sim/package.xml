@@ -9,6 +9,7 @@
 
   <exec_depend>rhothetaphi_model</exec_depend>
   <exec_depend>rhothetaphi_msgs</exec_depend>
+  <exec_depend>rhothetaphi_control</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>

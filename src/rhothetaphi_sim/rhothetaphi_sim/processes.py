@@ -1,0 +1,104 @@
+"""Child processes for the demo and the tests: output read line by line, clean stops.
+
+A ManagedProcess starts in its own session (so a signal reaches it and its children), collects
+its stdout lines on a reader thread, waits for a line or JSON record with a timeout, and stops
+with a signal, then SIGKILL if it does not exit in time.  Children inherit the caller's
+environment (for a test run: the isolated ROS_DOMAIN_ID and localhost-only discovery).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import queue
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+
+
+class ManagedProcess:
+    """A child process whose stdout lines are collected by a reader thread."""
+
+    def __init__(self, argv: Sequence[str], env: dict | None = None, name: str | None = None):
+        self.name = name or os.path.basename(argv[0])
+        child_env = dict(os.environ)
+        child_env["PYTHONUNBUFFERED"] = "1"
+        if env:
+            child_env.update(env)
+        self.proc = subprocess.Popen(
+            list(argv),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            text=True,
+            env=child_env,
+            start_new_session=True,
+        )
+        self.lines: list[str] = []
+        self._queue: queue.Queue[str] = queue.Queue()
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            line = line.rstrip("\n")
+            self.lines.append(line)
+            self._queue.put(line)
+
+    def wait_for_line(self, predicate: Callable[[str], bool], timeout: float) -> str:
+        """Return the first new line satisfying `predicate`, or fail with the output so far."""
+        deadline = time.monotonic() + timeout
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                raise TimeoutError(f"{self.name}: no matching line in {timeout} s\n{self.output()}")
+            try:
+                line = self._queue.get(timeout=min(remaining, 0.1))
+            except queue.Empty:
+                if self.proc.poll() is not None and self._queue.empty():
+                    self._reader.join(timeout=1.0)
+                    if self._queue.empty():
+                        raise RuntimeError(
+                            f"{self.name} exited ({self.proc.returncode})\n{self.output()}"
+                        ) from None
+                continue
+            if predicate(line):
+                return line
+
+    def wait_for_json(self, predicate: Callable[[dict], bool], timeout: float) -> dict:
+        """Return the first new JSON-object line satisfying `predicate`."""
+
+        def matches(line: str) -> bool:
+            try:
+                record = json.loads(line)
+            except ValueError:
+                return False
+            return isinstance(record, dict) and predicate(record)
+
+        return json.loads(self.wait_for_line(matches, timeout))
+
+    def output(self) -> str:
+        return "\n".join(self.lines[-60:])
+
+    def stop(self, sig: int = signal.SIGINT, timeout: float = 10.0) -> int:
+        """Send `sig`, wait up to `timeout`, then kill; return the exit code."""
+        if self.proc.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.proc.pid, sig)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(timeout=5.0)
+        self._reader.join(timeout=2.0)
+        return self.proc.returncode
+
+
+def python_process(args: Sequence[str], **kwargs) -> ManagedProcess:
+    """Run `python args...` with this interpreter."""
+    return ManagedProcess([sys.executable, *args], **kwargs)
