@@ -7,15 +7,13 @@ import pytest
 import scipy.linalg
 from rhothetaphi_control.damping import critical_damping, modal_damping_ratios
 from rhothetaphi_control.offline import run_closed_loop
-from rhothetaphi_control.potential import evaluate_potential, gauss_newton_hessian
+from rhothetaphi_control.potential import Potential
 
 from rhothetaphi_control import Controller, ControllerParameters
 
 
 def _stiffness(robot, p, q):
-    terms = evaluate_potential(robot, p.y_tasks, p.z_tasks, p.y_goal, p.z_goal, p.y_weights,
-                               p.z_weights, q)
-    return gauss_newton_hessian(terms, p.y_weights, p.z_weights)
+    return Potential.from_parameters(p).evaluate(robot, q).gauss_newton_hessian()
 
 
 def _random_spd(rng, n):

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from rhothetaphi_control.potential import evaluate_potential, gauss_newton_hessian
+from rhothetaphi_control.potential import Potential
 from rhothetaphi_control.tasks import TaskSet, parse_task
 
 from rhothetaphi_control import ControllerParameters
@@ -20,8 +20,7 @@ MIXED = {
 
 
 def _potential(robot, p, q):
-    return evaluate_potential(robot, p.y_tasks, p.z_tasks, p.y_goal, p.z_goal, p.y_weights,
-                              p.z_weights, q)
+    return Potential.from_parameters(p).evaluate(robot, q)
 
 
 def test_paper_goal_variable_is_eq_11(robot):
@@ -71,7 +70,7 @@ def test_gauss_newton_hessian_is_exact_hessian_at_a_met_goal(robot, paper_parame
     hessian = np.column_stack([
         -(_potential(robot, p, q + h * e).force - _potential(robot, p, q - h * e).force) / (2 * h)
         for e in np.eye(3)])
-    np.testing.assert_allclose(gauss_newton_hessian(terms, p.y_weights, p.z_weights), hessian,
+    np.testing.assert_allclose(terms.gauss_newton_hessian(), hessian,
                                atol=1e-6)
 
 
@@ -80,7 +79,7 @@ def test_gauss_newton_hessian_is_positive_semidefinite(robot):
     rng = np.random.default_rng(2)
     for _ in range(50):
         q = rng.uniform(robot.lower_limits, robot.upper_limits)
-        K = gauss_newton_hessian(_potential(robot, p, q), p.y_weights, p.z_weights)
+        K = _potential(robot, p, q).gauss_newton_hessian()
         np.testing.assert_allclose(K, K.T, atol=1e-12)
         assert np.linalg.eigvalsh(K).min() > -1e-9
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from .damping import critical_damping, diagonal_damping
 from .parameters import ControllerParameters
-from .potential import evaluate_potential, gauss_newton_hessian
+from .potential import Potential
 from .prioritized import prioritized_force
 
 
@@ -66,12 +66,13 @@ class Controller:
                              f"{parameters.damping_gains.size} joints, this one has "
                              f"{self.robot.n}")
         self._parameters = parameters
+        self._potential = Potential.from_parameters(parameters)
 
     def _check_state(self, name, value) -> np.ndarray:
         array = np.asarray(value, dtype=float)
         if array.shape != (self.robot.n,):
             raise ValueError(f"{name} must have shape ({self.robot.n},), got {array.shape}")
-        if not np.all(np.isfinite(array)):
+        if not np.isfinite(array).all():
             raise ValueError(f"{name} must be finite, got {array}")
         return array
 
@@ -88,22 +89,20 @@ class Controller:
         p = self._parameters
         robot = self.robot
 
-        terms = evaluate_potential(robot, p.y_tasks, p.z_tasks, p.y_goal, p.z_goal,
-                                   p.y_weights, p.z_weights, q)
+        terms = self._potential.evaluate(robot, q)
         inertia = robot.inertia(q)
         if p.task_mode == "prioritized":
             effort_potential = prioritized_force(terms.force_y, terms.force_z,
                                                  terms.jacobian_y, inertia)
         else:
-            effort_potential = terms.force
+            effort_potential = terms.force_y + terms.force_z
 
         if p.damping_mode == "critical":
-            stiffness = gauss_newton_hessian(terms, p.y_weights, p.z_weights)
-            damping = critical_damping(inertia, stiffness, p.damping_zeta,
+            damping = critical_damping(inertia, terms.gauss_newton_hessian(), p.damping_zeta,
                                        p.damping_floor_ratio, p.damping_floor_frequency)
         else:
             damping = diagonal_damping(p.damping_gains)
-        effort_damping = -damping @ qd
+        effort_damping = -(damping @ qd)
 
         if p.gravity_compensation:
             effort_gravity = np.asarray(robot.gravity(q), dtype=float)
@@ -111,17 +110,18 @@ class Controller:
             effort_gravity = np.zeros(robot.n)
 
         total = effort_potential + effort_damping + effort_gravity
-        effort = np.clip(total, -self._effort_limits, self._effort_limits)
-        saturated = np.abs(total) > self._effort_limits
+        limits = self._effort_limits
+        effort = np.minimum(np.maximum(total, -limits), limits)
+        saturated = np.abs(total) > limits
 
         tolerance = p.convergence_tolerance
-        row_norms = np.concatenate([2.0 * p.y_weights * np.linalg.norm(terms.jacobian_y, axis=1),
-                                    2.0 * p.z_weights * np.linalg.norm(terms.jacobian_z, axis=1)])
-        force_scale = max(float(np.max(row_norms)), 1e-300)
+        jacobian = terms.jacobian
+        row_norms = terms.weights2 * np.sqrt((jacobian * jacobian).sum(axis=1))
+        force_scale = max(float(row_norms.max(initial=0.0)), 1e-300)
         converged = bool(
-            np.all(np.abs(terms.error_y) <= tolerance)
-            and np.all(np.abs(qd) <= tolerance)
-            and np.all(np.abs(effort_potential) <= tolerance * force_scale)
+            np.abs(terms.error_y).max(initial=0.0) <= tolerance
+            and np.abs(qd).max() <= tolerance
+            and np.abs(effort_potential).max() <= tolerance * force_scale
         )
         return ControlOutput(
             effort=effort,

@@ -54,15 +54,13 @@ def critical_damping(inertia: np.ndarray, stiffness: np.ndarray, zeta: float,
     """
     factor = np.linalg.cholesky(inertia)
     factor_inverse = np.linalg.inv(factor)
-    normalized = factor_inverse @ stiffness @ factor_inverse.T
-    eigenvalues, modes = np.linalg.eigh(0.5 * (normalized + normalized.T))
+    eigenvalues, modes = np.linalg.eigh(factor_inverse @ stiffness @ factor_inverse.T)
     frequencies = np.sqrt(np.maximum(eigenvalues, 0.0))
     highest = frequencies[-1]
     floor = floor_ratio * highest if highest > 0.0 else floor_frequency
     frequencies = np.maximum(frequencies, floor)
     shape = factor @ modes
-    damping = (shape * (2.0 * zeta * frequencies)) @ shape.T
-    return 0.5 * (damping + damping.T)
+    return (shape * (2.0 * zeta * frequencies)) @ shape.T
 
 
 def modal_damping_ratios(inertia: np.ndarray, stiffness: np.ndarray,

@@ -19,43 +19,79 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .tasks import TaskSet
 
-@dataclass(frozen=True)
+
+@dataclass(frozen=True, eq=False)
 class PotentialTerms:
     """Everything the controller needs from the potential at one configuration q."""
 
-    y: np.ndarray          # goal variables Y = f(q)
-    z: np.ndarray          # secondary variables Z = h(q)
-    jacobian_y: np.ndarray  # J_y (m, n)
-    jacobian_z: np.ndarray  # J_z (p, n)
-    error_y: np.ndarray    # Y - Y^f
-    error_z: np.ndarray    # Z - Z^f
+    values: np.ndarray     # (Y, Z) stacked
+    jacobian: np.ndarray   # J = [J_y; J_z], (m + p, n)
+    error: np.ndarray      # (Y - Y^f, Z - Z^f)
+    weights2: np.ndarray   # W's diagonal 2 (alpha, beta)
+    m: int                 # number of goal variables
     potential: float       # V
     force_y: np.ndarray    # -J_y^T 2 alpha (Y - Y^f), the goal part of Q_p
     force_z: np.ndarray    # -J_z^T 2 beta (Z - Z^f), the secondary part of Q_p
+
+    @property
+    def y(self):
+        return self.values[:self.m]
+
+    @property
+    def z(self):
+        return self.values[self.m:]
+
+    @property
+    def jacobian_y(self):
+        return self.jacobian[:self.m]
+
+    @property
+    def jacobian_z(self):
+        return self.jacobian[self.m:]
+
+    @property
+    def error_y(self):
+        return self.error[:self.m]
+
+    @property
+    def error_z(self):
+        return self.error[self.m:]
 
     @property
     def force(self) -> np.ndarray:
         """Q_p = -dU/dq of the weighted-sum potential (eq. 10)."""
         return self.force_y + self.force_z
 
-
-def evaluate_potential(robot, y_tasks, z_tasks, y_goal, z_goal, y_weights, z_weights,
-                       q) -> PotentialTerms:
-    """V, its parts and Q_p = -dU/dq at q for the given task sets, goals and weights."""
-    y, jacobian_y = y_tasks.evaluate(robot, q)
-    z, jacobian_z = z_tasks.evaluate(robot, q)
-    error_y = y - y_goal
-    error_z = z - z_goal
-    potential = float(y_weights @ error_y**2 + z_weights @ error_z**2)
-    force_y = -jacobian_y.T @ (2.0 * y_weights * error_y)
-    force_z = -jacobian_z.T @ (2.0 * z_weights * error_z)
-    return PotentialTerms(y, z, jacobian_y, jacobian_z, error_y, error_z, potential,
-                          force_y, force_z)
+    def gauss_newton_hessian(self) -> np.ndarray:
+        """K = J^T W J with W = 2 diag(alpha, beta): the Gauss-Newton Hessian of U (PSD)."""
+        return (self.jacobian.T * self.weights2) @ self.jacobian
 
 
-def gauss_newton_hessian(terms: PotentialTerms, y_weights, z_weights) -> np.ndarray:
-    """K = J^T W J with W = 2 diag(alpha, beta): the Gauss-Newton Hessian of U (PSD)."""
-    weighted_y = terms.jacobian_y.T * (2.0 * y_weights)
-    weighted_z = terms.jacobian_z.T * (2.0 * z_weights)
-    return weighted_y @ terms.jacobian_y + weighted_z @ terms.jacobian_z
+class Potential:
+    """U(q) = V(f(q), h(q)) for fixed tasks, goals and weights (eq. 8, 10)."""
+
+    def __init__(self, y_tasks: TaskSet, z_tasks: TaskSet, y_goal, z_goal, y_weights,
+                 z_weights):
+        self.m = len(y_tasks)
+        self.tasks = TaskSet(y_tasks.tasks + z_tasks.tasks)
+        self.goal = np.concatenate([y_goal, z_goal])
+        self.weights2 = 2.0 * np.concatenate([y_weights, z_weights])
+
+    @classmethod
+    def from_parameters(cls, parameters) -> Potential:
+        p = parameters
+        return cls(p.y_tasks, p.z_tasks, p.y_goal, p.z_goal, p.y_weights, p.z_weights)
+
+    def evaluate(self, robot, q) -> PotentialTerms:
+        """V, its parts and Q_p = -dU/dq at q."""
+        values, jacobian = self.tasks.evaluate(robot, q)
+        error = values - self.goal
+        weighted = self.weights2 * error
+        potential = 0.5 * float(weighted @ error)
+        m = self.m
+        force_y = -(jacobian[:m].T @ weighted[:m])
+        force_z = -(jacobian[m:].T @ weighted[m:])
+        return PotentialTerms(values, jacobian, error, self.weights2, m, potential, force_y,
+                              force_z)

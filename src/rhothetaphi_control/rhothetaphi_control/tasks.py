@@ -236,13 +236,18 @@ class TaskSet:
     def evaluate(self, robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Task values and their Jacobian d(task)/dq at q.
 
-        Point tasks on the same body and offset share one call of point / point_jacobian.
+        Point tasks on the same body and offset share one call of point / point_jacobian;
+        joint tasks are read off q directly.
         """
         values = np.empty(len(self.tasks))
-        jacobian = np.empty((len(self.tasks), robot.n))
+        jacobian = np.zeros((len(self.tasks), robot.n))
         cache: dict = {}
         for i, task in enumerate(self.tasks):
-            if task.kind == "point":
+            kind = task.kind
+            if kind == "joint":
+                values[i] = q[task.index]
+                jacobian[i, task.index] = 1.0
+            elif kind == "point":
                 key = (task.body, task.offset)
                 if key not in cache:
                     offset = np.asarray(task.offset)

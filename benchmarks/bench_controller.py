@@ -1,0 +1,102 @@
+"""Controller compute time per step (median and p99 microseconds) on RHOTHETAPHI, per mode.
+
+    .venv/bin/python benchmarks/bench_controller.py [--calls 3000]
+
+Printed side by side, in the same run and on the same random states, with two references:
+the model's forward_dynamics call and a plain joint-space PD with gravity compensation
+(tau = -Kp (q - q*) - Kd qd + g(q)), the cheapest controller one could write with the model.
+Target: critical median below 100 us.  Run on both RHOTHETAPHI models (closed form and the
+generic TreeRobot loaded from config/robots/rhothetaphi.yaml) when available.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+for package in ("rhothetaphi_model", "rhothetaphi_control"):
+    sys.path.insert(0, str(REPO / "src" / package))
+
+from rhothetaphi_control import Controller, ControllerParameters  # noqa: E402
+from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot  # noqa: E402
+
+CASES = (
+    ("diagonal (weighted sum)", {"damping.mode": "diagonal"}),
+    ("critical (weighted sum)", {"damping.mode": "critical"}),
+    ("critical (prioritized)", {"damping.mode": "critical", "task_mode": "prioritized"}),
+)
+
+
+def time_calls(function, states, repeats: int = 1) -> np.ndarray:
+    """Microseconds of each call of function(q, qd) over the states."""
+    timer = time.perf_counter_ns
+    samples = np.empty(len(states) * repeats)
+    i = 0
+    for _ in range(repeats):
+        for q, qd in states:
+            start = timer()
+            function(q, qd)
+            samples[i] = (timer() - start) * 1e-3
+            i += 1
+    return samples
+
+
+def bench_robot(label: str, robot, calls: int) -> list[tuple[str, float, float]]:
+    rng = np.random.default_rng(7)
+    states = [(rng.uniform(robot.lower_limits, robot.upper_limits), rng.normal(size=robot.n))
+              for _ in range(calls)]
+    rows = []
+    zero = np.zeros(robot.n)
+    goal = np.array([-0.7, 0.785, 0.634])
+    kp, kd = np.array([20.0, 20.0, 100.0]), np.array([4.0, 4.0, 8.0])
+
+    def plain_pd(q, qd):
+        return -kp * (q - goal) - kd * qd + robot.gravity(q)
+
+    references = (("ref: model forward_dynamics", lambda q, qd: robot.forward_dynamics(q, qd,
+                                                                                      zero)),
+                  ("ref: plain joint PD + gravity", plain_pd))
+    base = ControllerParameters.from_dict(robot, {})
+    functions = list(references)
+    for name, change in CASES:
+        controller = Controller(robot, base.with_updates(robot, change))
+        functions.append((name, controller.compute))
+    for name, function in functions:
+        time_calls(function, states[:200])  # warm-up
+        gc.collect()
+        gc.disable()
+        samples = time_calls(function, states)
+        gc.enable()
+        rows.append((f"{label}: {name}", float(np.median(samples)),
+                     float(np.percentile(samples, 99))))
+    return rows
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--calls", type=int, default=3000)
+    args = parser.parse_args(argv)
+    robots = [("closed form", RhothetaphiClosedForm())]
+    try:
+        robots.append(("TreeRobot yaml", load_robot(default_robot_file())))
+    except NotImplementedError as error:
+        print(f"(generic model skipped: {error})")
+    print(f"# controller compute per step, {args.calls} random states, "
+          f"{platform.processor() or platform.machine()}, Python {platform.python_version()}, "
+          f"numpy {np.__version__}")
+    print(f"{'case':62s} {'median us':>10s} {'p99 us':>10s}")
+    for label, robot in robots:
+        for name, median, p99 in bench_robot(label, robot, args.calls):
+            print(f"{name:62s} {median:10.1f} {p99:10.1f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
