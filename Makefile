@@ -54,6 +54,14 @@ test: build
 	  if [ $$rc -eq 5 ]; then echo "pytest collected no tests: that is a failure here" >&2; exit 1; fi; \
 	  exit $$rc
 
+DEMO_ARGS ?=
+demo: build
+	@$(WITH_ENV) python -m rhothetaphi_sim.demo $(DEMO_ARGS)
+
+plot: build
+	@test -n "$(BAG)" || { echo "usage: make plot BAG=runs/<run>/bag [OUT=transient.png]" >&2; exit 2; }
+	@$(WITH_ENV) python -m rhothetaphi_sim.plot "$(BAG)" $(if $(OUT),-o "$(OUT)")
+
 lint: setup
 	@$(WITH_BUILD_ENV) ruff check src test benchmarks
 	@$(WITH_BUILD_ENV) ruff format --check --quiet src test benchmarks || \

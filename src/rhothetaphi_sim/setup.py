@@ -21,6 +21,7 @@ setup(
             "simulator = rhothetaphi_sim.simulator_node:main",
             "recorder = rhothetaphi_sim.recorder:main",
             "plot = rhothetaphi_sim.plot:main",
+            "demo = rhothetaphi_sim.demo:main",
         ],
     },
 )

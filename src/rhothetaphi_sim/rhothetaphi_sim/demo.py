@@ -1,0 +1,366 @@
+"""`demo`: the paper's experiment (section 5) over ROS 2, recorded, summarised and drawn.
+
+    demo [--lockstep] [--duration 20] [--retarget-time 10] [--retarget-goal 0.6] [--out runs]
+
+Starts the simulator, the controller and the recorder as separate processes (on the caller's
+ROS domain; `make demo` gives it a domain of its own and localhost-only discovery), runs the
+experiment for `--duration` s of simulation time, changes the goal Y^f live at
+`--retarget-time` through the controller's parameter service (what `ros2 param set` does),
+stops everything cleanly and writes `runs/<timestamp>/`: the rosbag2 bag (`bag/`),
+`transient.png` and `summary.json`.
+
+The simulator starts held (`hold_at` = 0: nothing is integrated or published) until every
+subscriber is connected, so the bag holds the run from t = 0.  With `--lockstep` the simulator
+advances only when the command answering its latest state has arrived, and holds again at the
+re-targeting time while the goal is changed, so the whole run, re-targeting included, does not
+depend on the machine's load.  In realtime mode the goal changes as soon as the demo sees a
+state at or past the re-targeting time, as it would on a real robot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import signal
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from rhothetaphi_sim.processes import ManagedProcess
+
+JOINT_TOPIC = "/joint_states"
+COMMAND_TOPIC = "/effort_controller/commands"
+STATE_TOPIC = "/controller/state"
+CLOCK_TOPIC = "/clock"
+RECORDED_TOPICS = (JOINT_TOPIC, COMMAND_TOPIC, STATE_TOPIC, CLOCK_TOPIC)
+SIMULATOR_NODE = "/simulator"
+CONTROLLER_NODE = "/controller"
+
+
+class DemoError(RuntimeError):
+    """The demo could not run; the message says which step failed."""
+
+
+def executable(package: str, name: str) -> str:
+    """Path of `name` installed by `package` (where `ros2 run package name` looks)."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_prefix
+
+    try:
+        prefix = Path(get_package_prefix(package))
+    except PackageNotFoundError as error:
+        raise DemoError(f"package {package} is not installed: run `make build` and "
+                        f"`source env.sh`") from error
+    path = prefix / "lib" / package / name
+    if not path.exists():
+        raise DemoError(f"{path} does not exist: rebuild the workspace (`make build`)")
+    return str(path)
+
+
+def config_file(name: str) -> str:
+    """A parameter file of the workspace's config/ (source tree first, then the install)."""
+    for folder in Path(__file__).resolve().parents:
+        candidate = folder / "config" / name
+        if candidate.is_file():
+            return str(candidate)
+    from ament_index_python.packages import get_package_share_directory
+
+    candidate = Path(get_package_share_directory("rhothetaphi_control")) / "config" / name
+    if not candidate.is_file():
+        raise DemoError(f"config/{name} not found in the source tree or the install")
+    return str(candidate)
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="demo", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--lockstep", action="store_true",
+                        help="lockstep simulation: numbers independent of the machine's load")
+    parser.add_argument("--duration", type=float, default=20.0,
+                        help="simulation time to run, s (default 20)")
+    parser.add_argument("--retarget-time", type=float, default=10.0,
+                        help="simulation time of the live goal change, s (default 10; "
+                             "negative = no change)")
+    parser.add_argument("--retarget-goal", type=float, nargs="+", default=[0.6],
+                        help="the new Y^f (default 0.6)")
+    parser.add_argument("--out", type=Path, default=Path("runs"),
+                        help="folder for runs/<timestamp>/ (default runs)")
+    parser.add_argument("--controller-params", default=None,
+                        help="controller parameter file (default config/controller.yaml)")
+    parser.add_argument("--simulator-params", default=None,
+                        help="simulator parameter file (default config/simulator.yaml)")
+    parser.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
+    parser.add_argument("--timeout", type=float, default=None,
+                        help="wall-clock limit, s (default: 10 x duration + 60)")
+    args = parser.parse_args(argv)
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        parser.error(f"--duration must be a positive number of seconds, got {args.duration}")
+    if args.retarget_time >= args.duration:
+        parser.error(f"--retarget-time {args.retarget_time} s is not before the end of the "
+                     f"run ({args.duration} s)")
+    if not all(math.isfinite(v) for v in args.retarget_goal):
+        parser.error("--retarget-goal values must be finite")
+    return args
+
+
+class Observer:
+    """The demo's own node: follows /controller/state and talks to the parameter services."""
+
+    def __init__(self):
+        import rclpy
+        import rclpy.executors
+        import rclpy.signals
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+        from rhothetaphi_msgs.msg import ControllerState
+
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context,
+                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
+        self.node = rclpy.create_node("demo_observer", context=self.context,
+                                      start_parameter_services=False)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.latest = None
+        self.count = 0
+        qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
+        self.node.create_subscription(ControllerState, STATE_TOPIC, self._on_state, qos)
+
+    def _on_state(self, message) -> None:
+        self.latest = message
+        self.count += 1
+
+    def spin(self, seconds: float) -> None:
+        deadline = time.monotonic() + seconds
+        while True:
+            remaining = deadline - time.monotonic()
+            if remaining <= 0:
+                return
+            self.executor.spin_once(timeout_sec=min(remaining, 0.05))
+
+    def state_time(self) -> float:
+        if self.latest is None:
+            return -math.inf
+        stamp = self.latest.header.stamp
+        return stamp.sec + 1e-9 * stamp.nanosec
+
+    def subscribers(self, topic: str) -> int:
+        return self.node.count_subscribers(topic)
+
+    def set_parameters(self, node_name: str, values: dict, timeout: float = 10.0) -> None:
+        """Set `values` atomically on `node_name`; DemoError with the node's reason if refused."""
+        from rcl_interfaces.srv import SetParametersAtomically
+        from rclpy.parameter import Parameter
+
+        client = self.node.create_client(SetParametersAtomically,
+                                         f"{node_name}/set_parameters_atomically")
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise DemoError(f"{node_name} offers no parameter service after {timeout} s")
+            request = SetParametersAtomically.Request(parameters=[
+                Parameter(name, value=value).to_parameter_msg() for name, value in values.items()
+            ])
+            future = client.call_async(request)
+            self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+            if not future.done() or future.result() is None:
+                raise DemoError(f"{node_name} did not answer a parameter change in {timeout} s")
+            result = future.result().result
+            if not result.successful:
+                raise DemoError(f"{node_name} refused {values}: {result.reason}")
+        finally:
+            self.node.destroy_client(client)
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self._rclpy.try_shutdown(context=self.context)
+
+
+def start_processes(args: argparse.Namespace, bag: Path) -> dict[str, ManagedProcess]:
+    simulator_params = args.simulator_params or config_file("simulator.yaml")
+    controller_params = args.controller_params or config_file("controller.yaml")
+    mode = "lockstep" if args.lockstep else "realtime"
+    processes = {
+        "recorder": ManagedProcess(
+            [executable("rhothetaphi_sim", "recorder"), *RECORDED_TOPICS, "-o", str(bag),
+             "--storage", args.storage], name="recorder"),
+        "controller": ManagedProcess(
+            [executable("rhothetaphi_control", "controller"), "--ros-args",
+             "--params-file", controller_params], name="controller"),
+        "simulator": ManagedProcess(
+            [executable("rhothetaphi_sim", "simulator"), "--ros-args",
+             "--params-file", simulator_params, "-p", f"mode:={mode}", "-p", "hold_at:=0.0"],
+            name="simulator"),
+    }
+    return processes
+
+
+def wait_until_connected(observer: Observer, processes: dict, timeout: float) -> None:
+    """Every recorded topic has its subscribers before the simulator is released."""
+    needed = {JOINT_TOPIC: 2, COMMAND_TOPIC: 2, STATE_TOPIC: 2}  # node + recorder (+ demo)
+    deadline = time.monotonic() + timeout
+    while True:
+        missing = {t: n for t, n in needed.items() if observer.subscribers(t) < n}
+        if not missing and observer.node.count_publishers(CLOCK_TOPIC) >= 1:
+            # the recorder subscribes to /clock once it sees its publisher; give it a period
+            observer.spin(2.0)
+            return
+        for name, process in processes.items():
+            if process.proc.poll() is not None:
+                raise DemoError(f"{name} exited ({process.proc.returncode}) during start-up:\n"
+                                f"{process.output()}")
+        if time.monotonic() > deadline:
+            raise DemoError(f"not connected after {timeout} s: subscribers missing on "
+                            f"{', '.join(missing) or CLOCK_TOPIC}")
+        observer.spin(0.1)
+
+
+def progress_line(observer: Observer) -> str:
+    state = observer.latest
+    y_error = max((abs(a - b) for a, b in zip(state.y, state.y_goal, strict=True)), default=0.0)
+    z_error = max((abs(a - b) for a, b in zip(state.z, state.z_goal, strict=True)), default=0.0)
+    return (f"t = {observer.state_time():6.2f} s   V = {state.potential:10.4e} J   "
+            f"|y - Y^f| = {y_error:9.3e}   |z - Z^f| = {z_error:9.3e}   "
+            f"T = {state.kinetic_energy:9.3e} J")
+
+
+def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict) -> None:
+    """Release the simulator, re-target at the given time, follow the run to its end."""
+    period_guess = 0.002  # only to recognise the last state before a hold; exact not needed
+    retarget = args.retarget_time if args.retarget_time >= 0 else None
+    first_hold = retarget if (args.lockstep and retarget is not None) else args.duration
+    observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(first_hold)})
+    print(f"demo: running {'lockstep' if args.lockstep else 'realtime'} for {args.duration} s "
+          f"of simulation time", flush=True)
+
+    wall_limit = args.timeout or (10.0 * args.duration + 60.0)
+    deadline = time.monotonic() + wall_limit
+    next_report = 0.0
+    retargeted = retarget is None
+    end_seen_at = None
+    while True:
+        observer.spin(0.05)
+        now = observer.state_time()
+        if observer.latest is not None and now >= next_report:
+            print(progress_line(observer), flush=True)
+            next_report = math.floor(now) + 1.0
+        if not retargeted and now >= retarget - (period_guess * 1.5 if args.lockstep else 0.0):
+            # lockstep: the simulator holds at `retarget`; its last state before is here
+            observer.set_parameters(CONTROLLER_NODE, {"y_goal": list(args.retarget_goal)})
+            print(f"demo: t = {now:.3f} s: y_goal -> {args.retarget_goal} "
+                  f"(SetParameters accepted)", flush=True)
+            retargeted = True
+            if args.lockstep:
+                observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(args.duration)})
+        if now >= args.duration - period_guess * 1.5:
+            end_seen_at = end_seen_at or time.monotonic()
+            if time.monotonic() - end_seen_at > 0.5:  # let the last messages arrive
+                print(progress_line(observer), flush=True)
+                return
+        for name in ("simulator", "controller", "recorder"):
+            if processes[name].proc.poll() is not None:
+                raise DemoError(f"{name} exited ({processes[name].proc.returncode}) during the "
+                                f"run:\n{processes[name].output()}")
+        if time.monotonic() > deadline:
+            raise DemoError(f"the run did not reach t = {args.duration} s within {wall_limit} s "
+                            f"of wall time (last state at t = {now:.3f} s)")
+
+
+def stop_processes(processes: dict) -> dict[str, int]:
+    """Controller and simulator first, then the recorder (which drains and closes the bag)."""
+    codes = {}
+    for name in ("controller", "simulator", "recorder"):
+        process = processes.get(name)
+        if process is not None:
+            codes[name] = process.stop(signal.SIGINT, timeout=15.0)
+    return codes
+
+
+def recorded_counts(recorder: ManagedProcess) -> dict[str, int]:
+    counts = {}
+    for line in recorder.lines:
+        parts = line.split()
+        if line.startswith("recorded ") and " messages on " in line:
+            counts[parts[-1]] = int(parts[1])
+    return counts
+
+
+def print_table(summary: dict) -> None:
+    final = summary["final"]
+    print("\n  variable      final        goal       error")
+    for symbol in ("y", "z"):
+        for i, (value, goal) in enumerate(zip(final[symbol], final[f"{symbol}_goal"],
+                                              strict=True)):
+            print(f"  {symbol}{i + 1:<10d} {value:10.6f}  {goal:10.6f}  {value - goal:10.2e}")
+    for segment in summary["segments"]:
+        print(f"\n  from t = {segment['start_time']:.2f} s (Y^f = {segment['y_goal']}): "
+              f"settling (2 %) {fmt(segment['settling_time'])} s after the step, "
+              f"overshoot {fmt(segment['overshoot_percent'])} %")
+    peaks = ", ".join(f"{name} {value:.3f}" for name, value in summary["peak_effort"].items())
+    print(f"  peak effort: {peaks}")
+
+
+def fmt(value) -> str:
+    return "n/a" if value is None else f"{value:.3f}"
+
+
+def _terminate_as_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    # SIGTERM stops the demo like Ctrl-C: the nodes are stopped and the bag is closed.
+    signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+    run_dir = args.out / datetime.now().strftime("%Y%m%d-%H%M%S")
+    if args.lockstep:
+        run_dir = run_dir.with_name(run_dir.name + "-lockstep")
+    run_dir.mkdir(parents=True, exist_ok=False)
+    bag = run_dir / "bag"
+    print(f"demo: writing {run_dir}", flush=True)
+
+    processes: dict[str, ManagedProcess] = {}
+    observer = None
+    try:
+        observer = Observer()
+        processes = start_processes(args, bag)
+        wait_until_connected(observer, processes, timeout=60.0)
+        run_experiment(args, observer, processes)
+    except KeyboardInterrupt:
+        print("demo: interrupted; stopping the nodes and closing the bag", flush=True)
+        stop_processes(processes)
+        return 130
+    except DemoError as error:
+        print(f"demo: {error}", file=sys.stderr, flush=True)
+        stop_processes(processes)
+        return 1
+    finally:
+        if observer is not None:
+            observer.close()
+    codes = stop_processes(processes)
+    failed = {name: code for name, code in codes.items() if code != 0}
+    if failed:
+        print(f"demo: unclean exit of {failed}", file=sys.stderr)
+
+    from rhothetaphi_sim.plot import draw_transient
+    from rhothetaphi_sim.transient import load_transient
+    from rhothetaphi_sim.transient_summary import summarise
+
+    transient = load_transient(bag)
+    summary = summarise(transient)
+    summary["mode"] = "lockstep" if args.lockstep else "realtime"
+    summary["retarget"] = {"time": args.retarget_time, "y_goal": list(args.retarget_goal)}
+    summary["recorded_messages"] = recorded_counts(processes["recorder"])
+    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    draw_transient(transient, run_dir / "transient.png",
+                   title=f"RHOTHETAPHI, paper section 5 ({summary['mode']})")
+
+    print_table(summary)
+    print(f"\n  bag:      {bag}\n  plot:     {run_dir / 'transient.png'}\n"
+          f"  summary:  {run_dir / 'summary.json'}")
+    return 0 if not failed else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
