@@ -10,3 +10,8 @@ simulator:
     publish_rate: 500.0                 # Hz, /joint_states (lockstep: one control period)
     mode: "realtime"                    # or "lockstep"
     command_timeout: 0.05               # s without a command -> zero effort
+    # Added by the nodes (docs/NODES.md): the closed form integrates the same equations as
+    # the description's generic model (agreement ~1e-15 over the run), several times faster.
+    plant_model: "closed_form"          # or "description" (load_robot of the file above)
+    duration: 0.0                       # s of simulation time, then exit; 0 = until stopped
+    loop_qos: "best_effort"             # command subscription: best_effort (keep 1) | reliable

@@ -1,0 +1,107 @@
+"""The controller node's ROS-free bookkeeping: reading joint states, sample-and-hold, timeout.
+
+- JointStateReader: (q, qd) in the model's joint order from a JointState's name, position and
+  velocity arrays in any order; a state missing a joint (or with arrays of the wrong length,
+  or non-finite values) is rejected with a StateRejectedError naming what is wrong.
+- SampleHold: whether a state stamped t starts a new control period of 1/control_rate (the
+  effort is held in between, as the offline loop's sample-and-hold).
+- StateWatchdog: no joint state for state_timeout -> zero effort once, until data resumes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+class StateRejectedError(ValueError):
+    """A joint state the controller cannot use; the message says why."""
+
+
+class JointStateReader:
+    """Map JointState arrays (any joint order, extra joints ignored) to the model's order."""
+
+    def __init__(self, joint_names):
+        self.joint_names = tuple(joint_names)
+        self._cached_names: tuple | None = None
+        self._index: np.ndarray | None = None
+
+    def _permutation(self, names) -> np.ndarray:
+        names = tuple(names)
+        if names != self._cached_names:
+            position = {name: i for i, name in enumerate(names)}
+            missing = [name for name in self.joint_names if name not in position]
+            if missing:
+                raise StateRejectedError(f"joint state has no joint {', '.join(missing)} "
+                                    f"(got {list(names)}, need {list(self.joint_names)})")
+            self._index = np.array([position[name] for name in self.joint_names])
+            self._cached_names = names
+        return self._index
+
+    def read(self, names, position, velocity) -> tuple[np.ndarray, np.ndarray]:
+        index = self._permutation(names)
+        count = len(names)
+        position = np.asarray(position, dtype=float)
+        velocity = np.asarray(velocity, dtype=float)
+        if position.size != count or velocity.size != count:
+            raise StateRejectedError(f"joint state has {count} names but {position.size} positions "
+                                f"and {velocity.size} velocities")
+        q, qd = position[index], velocity[index]
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+            raise StateRejectedError(f"joint state is not finite: q = {q.tolist()}, "
+                                f"qd = {qd.tolist()}")
+        return q, qd
+
+
+class SampleHold:
+    """New control sample when the state's stamp is one control period past the last sample."""
+
+    TOLERANCE_NS = 1000  # stamps are integer ns; tolerate rounding of the period
+
+    def __init__(self, control_rate: float):
+        self.period_ns = round(1e9 / control_rate)
+        self.last_ns: int | None = None
+
+    def due(self, stamp_ns: int) -> bool:
+        """True (and the sample is taken) if stamp_ns starts a new control period."""
+        if (self.last_ns is None or stamp_ns < self.last_ns
+                or stamp_ns - self.last_ns >= self.period_ns - self.TOLERANCE_NS):
+            self.last_ns = stamp_ns
+            return True
+        return False
+
+
+class StateWatchdog:
+    """Wall-clock timeout on joint states: fires once, re-arms when a state arrives."""
+
+    def __init__(self, timeout: float):
+        if not (math.isfinite(timeout) and timeout > 0):
+            raise ValueError(f"state_timeout must be > 0, got {timeout}")
+        self.timeout = timeout
+        self.last_state: float | None = None
+        self.timed_out = False
+        self.timeouts = 0
+
+    def state_arrived(self, now: float) -> bool:
+        """Record a usable state; True if it ends a timeout (data resumed)."""
+        self.last_state = now
+        resumed = self.timed_out
+        self.timed_out = False
+        return resumed
+
+    def check(self, now: float) -> bool:
+        """True exactly once when the timeout starts (the caller sends zero effort and warns)."""
+        if self.timed_out or self.last_state is None:
+            return False
+        if now - self.last_state > self.timeout:
+            self.timed_out = True
+            self.timeouts += 1
+            return True
+        return False
+
+    def remaining(self, now: float) -> float:
+        """Seconds until check() could fire (inf while timed out or before the first state)."""
+        if self.timed_out or self.last_state is None:
+            return math.inf
+        return max(self.last_state + self.timeout - now, 0.0)

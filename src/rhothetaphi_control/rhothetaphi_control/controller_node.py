@@ -1,0 +1,251 @@
+"""``controller``: the potential-field controller (paper §4) as a ROS 2 node.
+
+    controller --ros-args --params-file config/controller.yaml
+
+Subscribes to sensor_msgs/JointState on /joint_states (joints matched by name, any order),
+and for every state publishes the effort command on /effort_controller/commands
+(std_msgs/Float64MultiArray, description joint order, tagged with the answered state's stamp:
+command_tag.py).  A new control sample is computed when the state's stamp starts a new
+period of 1/control_rate, otherwise the held effort is sent again (sample-and-hold, as the
+offline loop).  Each sample also goes out as rhothetaphi_msgs/ControllerState on ~/state, its
+header the answered state's stamp.
+
+Parameters are the control core's (parameters.py), declared with descriptors; changing a
+writable one (`param_set /controller y_goal "[0.6]"`) re-targets live: the whole new set is
+validated by ControllerParameters.with_updates and either put in force at once or rejected
+with the reason, the old set staying in force.  No joint state for state_timeout -> zero
+effort once and a warning; control resumes with the next state.  SIGINT/SIGTERM: clean exit 0.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import signal
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+from rhothetaphi_control.command_tag import format_answer_tag
+from rhothetaphi_control.control_loop import (
+    JointStateReader,
+    SampleHold,
+    StateRejectedError,
+    StateWatchdog,
+)
+from rhothetaphi_control.controller import Controller
+from rhothetaphi_control.parameters import (
+    PARAMETER_DESCRIPTIONS,
+    ControllerParameters,
+    ParameterError,
+    robot_from_parameters,
+)
+from rhothetaphi_control.ros_parameters import (
+    LOOP_QOS_CHOICES,
+    NODE_PARAMETERS,
+    declare,
+    plain_value,
+)
+from rhothetaphi_msgs.msg import ControllerState
+
+STATE_TOPIC = "/joint_states"
+COMMAND_TOPIC = "/effort_controller/commands"
+CONTROLLER_STATE_TOPIC = "~/state"
+MAX_WAIT = 0.05  # s, longest sleep of the loop
+LOG_THROTTLE = 1.0  # s
+
+#: Publishers are reliable (a recorder can lose nothing); see docs/NODES.md.
+PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                           reliability=ReliabilityPolicy.RELIABLE)
+
+
+def loop_qos(choice: str) -> QoSProfile:
+    """The control-loop subscription QoS: best effort keep last 1, or reliable keep last 10."""
+    if choice == "reliable":
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                          reliability=ReliabilityPolicy.RELIABLE)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                      reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def make_executor():
+    """rclpy.experimental.EventsExecutor where present, else the single-threaded executor."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor
+
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
+class ControllerNode(Node):
+    """Thin ROS shell around Controller (see the module docstring)."""
+
+    def __init__(self):
+        super().__init__("controller")
+        core = declare(self, PARAMETER_DESCRIPTIONS.values())
+        own = declare(self, NODE_PARAMETERS)
+        if own["loop_qos"] not in LOOP_QOS_CHOICES:
+            raise ParameterError("loop_qos", f"unknown value {own['loop_qos']!r} (expected "
+                                             f"one of {', '.join(LOOP_QOS_CHOICES)})")
+        self.robot = robot = robot_from_parameters(core)
+        self.controller = Controller(robot, ControllerParameters.from_dict(robot, core))
+        self.reader = JointStateReader(robot.joint_names)
+        self.sample_hold = SampleHold(self.controller.parameters.control_rate)
+        self.watchdog = StateWatchdog(own["state_timeout"])
+        self.held_effort = np.zeros(robot.n)
+        self.last_tag = format_answer_tag(0, 0)
+        self.stop_requested = False
+        self.counts = {"states": 0, "samples": 0, "rejected": 0, "timeouts": 0}
+
+        n = robot.n
+        self.command_msg = Float64MultiArray()
+        self.command_dim = MultiArrayDimension(label=self.last_tag, size=n, stride=n)
+        self.command_msg.layout.dim = [self.command_dim]
+        self.command_pub = self.create_publisher(Float64MultiArray, COMMAND_TOPIC,
+                                                 PUBLISHER_QOS)
+        self.state_pub = self.create_publisher(ControllerState, CONTROLLER_STATE_TOPIC,
+                                               PUBLISHER_QOS)
+        self.create_subscription(JointState, STATE_TOPIC, self._on_joint_state,
+                                 loop_qos(own["loop_qos"]))
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+    # ---- control -------------------------------------------------------------------------
+
+    def _reject(self, reason: str) -> None:
+        self.counts["rejected"] += 1
+        self.get_logger().error(f"rejected joint state on {STATE_TOPIC}: {reason} "
+                                f"({self.counts['rejected']} so far)",
+                                throttle_duration_sec=LOG_THROTTLE)
+
+    def _on_joint_state(self, msg: JointState) -> None:
+        try:
+            q, qd = self.reader.read(msg.name, msg.position, msg.velocity)
+        except StateRejectedError as error:
+            self._reject(str(error))
+            return
+        stamp = msg.header.stamp
+        stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        if self.sample_hold.due(stamp_ns):
+            try:
+                out = self.controller.compute(q, qd)
+            except ValueError as error:
+                self._reject(str(error))
+                return
+            self.held_effort = out.effort
+            self.counts["samples"] += 1
+            self._publish_state(msg.header, out)
+        self.counts["states"] += 1
+        if self.watchdog.state_arrived(time.monotonic()):
+            self.get_logger().info(f"joint states resumed on {STATE_TOPIC}: control resumes")
+        self.last_tag = format_answer_tag(stamp.sec, stamp.nanosec)
+        self._publish_command(self.held_effort, self.last_tag)
+
+    def _publish_command(self, effort: np.ndarray, tag: str) -> None:
+        self.command_dim.label = tag
+        self.command_msg.layout.dim = [self.command_dim]
+        self.command_msg.data = effort.tolist()
+        self.command_pub.publish(self.command_msg)
+
+    def _publish_state(self, header, out) -> None:
+        msg = ControllerState()
+        msg.header = header
+        msg.joint_names = list(self.robot.joint_names)
+        msg.y, msg.y_goal = out.y.tolist(), out.y_goal.tolist()
+        msg.z, msg.z_goal = out.z.tolist(), out.z_goal.tolist()
+        msg.potential = float(out.potential)
+        msg.kinetic_energy = float(out.kinetic_energy)
+        msg.effort = out.effort.tolist()
+        msg.effort_potential = out.effort_potential.tolist()
+        msg.effort_damping = out.effort_damping.tolist()
+        msg.effort_gravity = out.effort_gravity.tolist()
+        msg.converged = bool(out.converged)
+        self.state_pub.publish(msg)
+
+    def check_watchdog(self, now: float) -> None:
+        if self.watchdog.check(now):
+            self.counts["timeouts"] += 1
+            self.held_effort = np.zeros(self.robot.n)
+            # Tagged with the last answered stamp: a lockstep simulator treats it as stale.
+            self._publish_command(self.held_effort, self.last_tag)
+            self.get_logger().warning(
+                f"no joint state on {STATE_TOPIC} for {self.watchdog.timeout * 1e3:.0f} ms: "
+                f"published zero effort; waiting for data")
+
+    # ---- parameters ----------------------------------------------------------------------
+
+    def _on_set_parameters(self, parameters) -> SetParametersResult:
+        changes = {p.name: plain_value(p.value) for p in parameters
+                   if p.name in PARAMETER_DESCRIPTIONS}
+        try:
+            updated = (self.controller.parameters.with_updates(self.robot, changes)
+                       if changes else None)
+        except ParameterError as error:
+            self.get_logger().warning(f"parameter change rejected: {error}")
+            return SetParametersResult(successful=False, reason=str(error))
+        for parameter in parameters:
+            if parameter.name == "state_timeout":
+                self.watchdog.timeout = float(parameter.value)
+        if updated is not None:
+            self.controller.set_parameters(updated)
+            self.get_logger().info(
+                "parameters in force: " + ", ".join(f"{name} = {changes[name]}"
+                                                    for name in changes))
+        return SetParametersResult(successful=True)
+
+    # ---- loop ----------------------------------------------------------------------------
+
+    def run(self, executor) -> None:
+        while not self.stop_requested:
+            now = time.monotonic()
+            self.check_watchdog(now)
+            executor.spin_once(timeout_sec=min(self.watchdog.remaining(now) + 1e-3, MAX_WAIT))
+
+    def statistics(self) -> dict:
+        return {"event": "stopped", **self.counts}
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args if args is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        node = ControllerNode()
+    except (ParameterError, ValueError, FileNotFoundError) as error:
+        print(f"controller: error: {error}", file=sys.stderr, flush=True)
+        rclpy.try_shutdown()
+        return 2
+
+    def request_stop(signum, frame):
+        node.stop_requested = True
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    executor = make_executor()
+    executor.add_node(node)
+    p = node.controller.parameters
+    print(json.dumps({"event": "ready", "node": node.get_fully_qualified_name(),
+                      "y_goal": p.y_goal.tolist(), "z_goal": p.z_goal.tolist(),
+                      "control_rate": p.control_rate}), flush=True)
+    gc.collect()
+    gc.freeze()
+    try:
+        node.run(executor)
+    finally:
+        print(json.dumps(node.statistics()), flush=True)
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,83 @@
+"""Glue between the control core's parameter descriptions and ROS 2 parameters.
+
+The control core (parameters.py) owns names, defaults, descriptions and validation; this
+module turns a ParameterDescription into an rcl_interfaces ParameterDescriptor (type,
+description, read_only, FloatingPointRange for bounded doubles) and ROS parameter values into
+the plain Python values ControllerParameters reads.  NODE_PARAMETERS are the node's own
+(timing and QoS), declared the same way.
+"""
+
+from __future__ import annotations
+
+from array import array
+
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.parameter import Parameter
+
+from .parameters import ParameterDescription, ParameterError
+
+_TYPES = {
+    "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
+    "double": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
+    "string": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
+    "double_array": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
+    "string_array": (ParameterType.PARAMETER_STRING_ARRAY, Parameter.Type.STRING_ARRAY),
+}
+
+NODE_PARAMETERS = (
+    ParameterDescription(
+        "state_timeout", 0.1, "double",
+        "Wall-clock seconds without a joint state before zero effort is published once "
+        "(with a warning); control resumes with the next state.", minimum=1e-4, maximum=1e6),
+    ParameterDescription(
+        "loop_qos", "best_effort", "string",
+        "Reliability of the /joint_states subscription: 'best_effort' (keep last 1, the "
+        "freshest state) or 'reliable' (keep last 10).", read_only=True),
+)
+LOOP_QOS_CHOICES = ("best_effort", "reliable")
+
+
+def descriptor_for(description: ParameterDescription) -> ParameterDescriptor:
+    """The ROS descriptor of one parameter."""
+    ros_type, _ = _TYPES[description.type]
+    descriptor = ParameterDescriptor(name=description.name, type=ros_type,
+                                     description=description.description,
+                                     read_only=description.read_only)
+    if description.type == "double" and (description.minimum is not None
+                                         or description.maximum is not None):
+        lower = -1e308 if description.minimum is None else float(description.minimum)
+        upper = 1e308 if description.maximum is None else float(description.maximum)
+        descriptor.floating_point_range = [FloatingPointRange(from_value=lower, to_value=upper,
+                                                              step=0.0)]
+    return descriptor
+
+
+def plain_value(value):
+    """A ROS parameter value as ControllerParameters reads it (lists for arrays)."""
+    if isinstance(value, array | tuple):
+        return list(value)
+    return value
+
+
+def declare(node, descriptions) -> dict:
+    """Declare every description on `node`; {name: value in force} (overrides applied).
+
+    A file value of the wrong type (e.g. 500 for a double) raises ParameterError naming it.
+    """
+    values = {}
+    for description in descriptions:
+        default = description.default
+        if isinstance(default, tuple):
+            default = list(default) if default else _TYPES[description.type][1]
+        try:
+            parameter = node.declare_parameter(description.name, default,
+                                               descriptor_for(description))
+        except InvalidParameterTypeException as error:
+            raise ParameterError(description.name, f"wrong type, expected "
+                                                   f"{description.type}: {error}") from error
+        except InvalidParameterValueException as error:
+            raise ParameterError(description.name, str(error)) from error
+        value = parameter.value
+        values[description.name] = plain_value(description.default if value is None else value)
+    return values

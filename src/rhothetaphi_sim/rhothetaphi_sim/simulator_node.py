@@ -1,0 +1,353 @@
+"""``simulator``: the RHOTHETAPHI plant as a ROS 2 node (ros2_control effort-interface style).
+
+    simulator --ros-args --params-file config/simulator.yaml [-p mode:=lockstep]
+
+Publishes sensor_msgs/JointState on /joint_states (positions, velocities, and the effort
+applied over the last step; stamped with simulation time) and rosgraph_msgs/Clock on /clock
+every publish period; applies std_msgs/Float64MultiArray commands from
+/effort_controller/commands (description joint order) with zero-order hold; ~/reset
+(std_srvs/Trigger) returns to the initial state.
+
+- realtime: the wall clock paces the integration; a command is applied from the step in
+  which it arrives (whole dt steps); no valid command for command_timeout -> zero effort and
+  a warning until commands resume.
+- lockstep: after publishing a state the simulator waits for the command answering it
+  (command_tag.py), then integrates one publish period and publishes the next state, so a run
+  does not depend on the machine's load.  With publish_rate == control_rate it reproduces the
+  offline closed loop (rhothetaphi_control.offline) bit for bit.
+
+Commands with the wrong length or a non-finite value are rejected, counted, logged (throttled)
+and never integrated.  stdout gets one JSON line when ready and one with the run's statistics
+at exit (SIGINT/SIGTERM or `duration` reached; exit code 0).  The logic is in simulation.py.
+"""
+
+from __future__ import annotations
+
+import gc
+import json
+import signal
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    ParameterDescriptor,
+    ParameterType,
+    SetParametersResult,
+)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+
+from rhothetaphi_sim.command_tag import command_answer_tag
+from rhothetaphi_sim.simulation import (
+    PLANT_MODELS,
+    SIMULATOR_PARAMETERS,
+    CommandRejectedError,
+    CommandWatchdog,
+    LatencyLog,
+    LockstepGate,
+    Plant,
+    RealtimeSchedule,
+    SimulatorParameterError,
+    SimulatorSettings,
+    is_held,
+    load_plant_model,
+    validate_command,
+)
+
+STATE_TOPIC = "/joint_states"
+CLOCK_TOPIC = "/clock"
+COMMAND_TOPIC = "/effort_controller/commands"
+#: Longest a loop iteration sleeps, s (bounds the reaction to a stop request).
+MAX_WAIT = 0.05
+LOG_THROTTLE = 1.0  # s
+
+_TYPES = {
+    "double": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
+    "string": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
+    "double_array": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
+}
+
+#: Publishers are reliable (a recorder can lose nothing); see docs/NODES.md for the choice.
+PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                           reliability=ReliabilityPolicy.RELIABLE)
+
+
+def loop_qos(choice: str) -> QoSProfile:
+    """The control-loop subscription QoS: best effort keep last 1, or reliable keep last 10."""
+    if choice == "reliable":
+        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                          reliability=ReliabilityPolicy.RELIABLE)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                      reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+def make_executor():
+    """rclpy.experimental.EventsExecutor where present, else the single-threaded executor."""
+    try:
+        from rclpy.experimental import EventsExecutor
+    except ImportError:
+        from rclpy.executors import SingleThreadedExecutor
+
+        return SingleThreadedExecutor()
+    return EventsExecutor()
+
+
+def declare_parameters(node: Node, specs) -> dict:
+    """Declare every parameter with its descriptor; the values in force (None -> default)."""
+    values = {}
+    for spec in specs:
+        ros_type, declared_type = _TYPES[spec.type]
+        descriptor = ParameterDescriptor(name=spec.name, type=ros_type,
+                                         description=spec.description,
+                                         read_only=spec.read_only)
+        if spec.type == "double" and (spec.minimum is not None or spec.maximum is not None):
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+        has_default = not (isinstance(spec.default, tuple) and not spec.default)
+        default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
+        try:
+            value = node.declare_parameter(spec.name, default if has_default else declared_type,
+                                           descriptor).value
+        except rclpy.exceptions.InvalidParameterTypeException as error:
+            raise SimulatorParameterError(
+                spec.name, f"wrong type ({error}); expected {spec.type}, e.g. write 500.0 "
+                           f"rather than 500 for a double") from error
+        except rclpy.exceptions.InvalidParameterValueException as error:
+            raise SimulatorParameterError(spec.name, str(error)) from error
+        values[spec.name] = spec.default if value is None else value
+    return values
+
+
+class SimulatorNode(Node):
+    """Thin ROS shell around simulation.Plant (see the module docstring)."""
+
+    def __init__(self):
+        super().__init__("simulator")
+        values = declare_parameters(self, SIMULATOR_PARAMETERS)
+        plant_model = values["plant_model"]
+        if plant_model not in PLANT_MODELS:
+            raise SimulatorParameterError("plant_model", f"unknown value {plant_model!r} "
+                                                         f"(expected one of "
+                                                         f"{', '.join(PLANT_MODELS)})")
+        robot = load_plant_model(values["robot_description_file"], plant_model)
+        self.settings = settings = SimulatorSettings.from_dict(robot, values)
+        self.robot = robot
+        self.plant = Plant(robot, settings)
+        self.lockstep = settings.mode == "lockstep"
+        self.watchdog = CommandWatchdog(settings.command_timeout)
+        self.gate = LockstepGate(settings.lockstep_resend_period)
+        self.latency = LatencyLog()
+        self.schedule: RealtimeSchedule | None = None
+        self.stop_requested = False
+        self.hold_at = settings.hold_at
+        self.pending = True  # the plant's current state has not been published yet
+        self.counts = {"published": 0, "accepted": 0, "wrong_length": 0, "non_finite": 0}
+
+        self.state_msg = JointState()
+        self.state_msg.name = list(robot.joint_names)
+        self.clock_msg = Clock()
+        self.state_pub = self.create_publisher(JointState, STATE_TOPIC, PUBLISHER_QOS)
+        self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, PUBLISHER_QOS)
+        self.create_subscription(Float64MultiArray, COMMAND_TOPIC, self._on_command,
+                                 loop_qos(settings.loop_qos))
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+    # ---- publishing ------------------------------------------------------------------------
+
+    def publish_state(self) -> None:
+        stamp_ns = self.plant.time_ns
+        sec, nanosec = divmod(stamp_ns, 1_000_000_000)
+        self.clock_msg.clock.sec, self.clock_msg.clock.nanosec = sec, nanosec
+        self.clock_pub.publish(self.clock_msg)
+        msg = self.state_msg
+        msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+        msg.position = self.plant.q.tolist()
+        msg.velocity = self.plant.qd.tolist()
+        msg.effort = self.plant.applied_effort.tolist()
+        self.state_pub.publish(msg)
+        now = time.monotonic()
+        self.latency.published(stamp_ns, now)
+        if self.lockstep:
+            self.gate.published(stamp_ns, now)
+        self.counts["published"] += 1
+        if self.settings.duration and self.plant.time >= self.settings.duration - 1e-12:
+            self.stop_requested = True
+
+    # ---- callbacks ---------------------------------------------------------------------------
+
+    def _on_command(self, msg: Float64MultiArray) -> None:
+        now = time.monotonic()
+        try:
+            command = validate_command(msg.data, self.robot.n)
+        except CommandRejectedError as rejected:
+            self.counts[rejected.kind] += 1
+            self.get_logger().warning(
+                f"rejected command on {COMMAND_TOPIC}: {rejected} "
+                f"({self.counts['wrong_length']} wrong length, {self.counts['non_finite']} "
+                f"non-finite so far); not integrated", throttle_duration_sec=LOG_THROTTLE)
+            return
+        self.counts["accepted"] += 1
+        tag = command_answer_tag(msg.layout)
+        self.latency.answered(tag, now)
+        if self.watchdog.command_arrived(now):
+            self.get_logger().info(f"commands resumed on {COMMAND_TOPIC}")
+        if self.lockstep:
+            if self.gate.offer(tag):
+                self.plant.hold(command)
+                self.plant.advance(self.settings.steps_per_publish)
+                self.pending = True
+                self.publish_unless_held()
+            return
+        # Realtime: the old command holds up to the step in which this one arrived (none
+        # while paused).
+        if not self.pending:
+            self.plant.advance(
+                self.schedule.step_target(now, self.plant.steps) - self.plant.steps)
+        self.plant.hold(command)
+
+    def _on_reset(self, request, response):
+        self.plant.reset()
+        if self.lockstep:
+            # One period passes without physics, so no answer to the old state can match.
+            self.plant.steps += self.settings.steps_per_publish
+            self.pending = True
+            self.publish_unless_held()
+        elif self.schedule is not None:
+            self.schedule.rebase(self.plant.steps)
+        response.success = True
+        response.message = (f"reset to the initial state {self.plant.q.tolist()} at "
+                            f"t = {self.plant.time:.6f} s")
+        self.get_logger().info(response.message)
+        return response
+
+    def _on_set_parameters(self, parameters):
+        for parameter in parameters:
+            if parameter.name == "command_timeout":
+                self.watchdog.timeout = float(parameter.value)
+            elif parameter.name == "hold_at":
+                self.hold_at = float(parameter.value)
+        return SetParametersResult(successful=True)
+
+    def held(self) -> bool:
+        return is_held(self.hold_at, self.plant.time, self.settings.dt)
+
+    def publish_unless_held(self) -> bool:
+        """Publish the pending state unless paused; True if published."""
+        if self.pending and not self.held():
+            self.pending = False
+            self.publish_state()
+            return True
+        return False
+
+    # ---- loops -------------------------------------------------------------------------------
+
+    def check_watchdog(self, now: float) -> None:
+        if self.watchdog.check(now):
+            self.plant.advance(self.schedule.step_target(now, self.plant.steps)
+                               - self.plant.steps)
+            self.plant.hold(np.zeros(self.robot.n))
+            self.get_logger().warning(
+                f"no valid command on {COMMAND_TOPIC} for {self.watchdog.timeout * 1e3:.0f} ms: "
+                f"applying zero effort until commands resume")
+
+    def run(self, executor) -> None:
+        if self.lockstep:
+            self._run_lockstep(executor)
+        else:
+            self._run_realtime(executor)
+
+    def _run_realtime(self, executor) -> None:
+        self.schedule = schedule = RealtimeSchedule(self.settings.dt,
+                                                    self.settings.steps_per_publish,
+                                                    time.monotonic())
+        while not self.stop_requested:
+            now = time.monotonic()
+            if self.pending:
+                if self.held():
+                    executor.spin_once(timeout_sec=MAX_WAIT)
+                    continue
+                # Start, or end of a pause: the wall clock restarts from the plant's time.
+                schedule.rebase(self.plant.steps, now)
+                if self.watchdog.last_command is not None:
+                    self.watchdog.last_command = now
+                self.publish_unless_held()
+                continue
+            target = schedule.tick(now, self.plant.steps)
+            if target is not None:
+                self.plant.advance(target - self.plant.steps)
+                self.pending = True
+                self.publish_unless_held()
+                continue
+            self.check_watchdog(now)
+            executor.spin_once(timeout_sec=min(max(schedule.deadline() - now, 0.0), MAX_WAIT))
+
+    def _run_lockstep(self, executor) -> None:
+        while not self.stop_requested:
+            self.publish_unless_held()
+            executor.spin_once(timeout_sec=MAX_WAIT)
+            if (not self.stop_requested and not self.pending
+                    and self.gate.resend_due(time.monotonic())):
+                self.get_logger().warning(
+                    f"lockstep: no command answering t = {self.plant.time:.6f} s within "
+                    f"{self.gate.resend_period} s; publishing that state again",
+                    throttle_duration_sec=5.0)
+                self.counts["published"] -= 1  # a repeat, not a new state
+                self.publish_state()
+
+    def statistics(self) -> dict:
+        stats = {"event": "stopped", "mode": self.settings.mode, "sim_time": self.plant.time,
+                 **self.counts, "stale": self.gate.stale, "resends": self.gate.resends,
+                 "timeouts": self.watchdog.timeouts, "latency": self.latency.summary(),
+                 "q": self.plant.q.tolist(), "qd": self.plant.qd.tolist()}
+        if self.schedule is not None:
+            stats.update(ticks=self.schedule.ticks, missed=self.schedule.missed,
+                         late=self.schedule.late, slips=self.schedule.slips)
+        return stats
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args if args is not None else sys.argv,
+               signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    try:
+        node = SimulatorNode()
+    except (SimulatorParameterError, ValueError, FileNotFoundError) as error:
+        print(f"simulator: error: {error}", file=sys.stderr, flush=True)
+        rclpy.try_shutdown()
+        return 2
+
+    def request_stop(signum, frame):
+        node.stop_requested = True
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    executor = make_executor()
+    executor.add_node(node)
+    print(json.dumps({"event": "ready", "node": node.get_fully_qualified_name(),
+                      "mode": node.settings.mode, "publish_rate": node.settings.publish_rate,
+                      "dt": node.settings.dt, "joint_names": list(node.robot.joint_names)}),
+          flush=True)
+    gc.collect()
+    gc.freeze()
+    try:
+        node.run(executor)
+    finally:
+        print(json.dumps(node.statistics()), flush=True)
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,190 @@
+"""The simulator's ROS-free core: settings validation, ZOH plant, command checks, timing."""
+
+import math
+
+import numpy as np
+import pytest
+from rhothetaphi_control.command_tag import format_answer_tag
+from rhothetaphi_model.integration import integrate_step
+from rhothetaphi_sim.command_tag import parse_answer_tag
+from rhothetaphi_sim.simulation import (
+    CommandRejectedError,
+    CommandWatchdog,
+    LatencyLog,
+    LockstepGate,
+    Plant,
+    RealtimeSchedule,
+    SimulatorParameterError,
+    SimulatorSettings,
+    is_held,
+    steps_per_period,
+    validate_command,
+)
+
+from rhothetaphi_model import RhothetaphiClosedForm
+
+ROBOT = RhothetaphiClosedForm()
+START = [-math.pi / 2, 0.0, 0.5]
+
+
+def settings(**changes):
+    return SimulatorSettings.from_dict(ROBOT, {"initial_positions": START, **changes})
+
+
+@pytest.mark.parametrize(("name", "value", "words"), [
+    ("dt", 0.0, "must be > 0"),
+    ("dt", float("nan"), "finite"),
+    ("publish_rate", 300.0, "whole fraction"),
+    ("mode", "fast", "expected one of realtime, lockstep"),
+    ("integrator", "euler", "expected one of"),
+    ("initial_positions", [0.0, 0.0], "wrong length: expected 3"),
+    ("initial_positions", [0.0, 0.0, 2.0], "outside the joint range"),
+    ("initial_velocities", [0.0, "a", 0.0], "expected a number"),
+    ("command_timeout", -1.0, "must be > 0"),
+    ("loop_qos", "fastest", "expected one of best_effort, reliable"),
+    ("plant_model", "pinocchio", "expected one of description, closed_form"),
+    ("duration", -1.0, "must be >= 0"),
+])
+def test_bad_settings_name_the_parameter(name, value, words):
+    with pytest.raises(SimulatorParameterError) as error:
+        settings(**{name: value})
+    assert error.value.parameter.startswith(name)
+    assert words in str(error.value)
+
+
+def test_defaults_and_steps_per_publish():
+    s = settings()
+    assert s.dt == 0.001 and s.publish_rate == 500.0 and s.steps_per_publish == 2
+    assert s.mode == "realtime" and s.command_timeout == 0.05
+    assert steps_per_period(1000.0, 0.001) == 1
+    empty = SimulatorSettings.from_dict(ROBOT, {})
+    np.testing.assert_array_equal(empty.initial_positions,
+                                  np.clip(np.zeros(3), ROBOT.lower_limits, ROBOT.upper_limits))
+
+
+def test_plant_holds_the_command_and_matches_integrate_step():
+    s = settings()
+    plant = Plant(ROBOT, s)
+    effort = np.array([1.0, 2.0, -3.0])
+    plant.hold(effort)
+    plant.advance(s.steps_per_publish)
+    q, qd = np.array(START), np.zeros(3)
+    for _ in range(2):
+        q, qd = integrate_step(ROBOT, q, qd, effort, 0.001, "rk4")
+    np.testing.assert_array_equal(plant.q, q)
+    np.testing.assert_array_equal(plant.qd, qd)
+    assert plant.steps == 2 and plant.time_ns == 2_000_000
+    np.testing.assert_array_equal(plant.applied_effort, effort)
+
+
+def test_applied_effort_is_clamped_to_the_limits():
+    plant = Plant(ROBOT, settings())
+    plant.hold(np.array([1e6, -1e6, 0.0]))
+    plant.advance(1)
+    np.testing.assert_array_equal(plant.applied_effort,
+                                  [ROBOT.effort_limits[0], -ROBOT.effort_limits[1], 0.0])
+
+
+def test_reset_returns_to_the_initial_state_keeping_time():
+    plant = Plant(ROBOT, settings())
+    plant.hold(np.array([5.0, 5.0, 5.0]))
+    plant.advance(10)
+    plant.reset()
+    np.testing.assert_array_equal(plant.q, START)
+    np.testing.assert_array_equal(plant.qd, np.zeros(3))
+    np.testing.assert_array_equal(plant.held_effort, np.zeros(3))
+    assert plant.steps == 10
+
+
+@pytest.mark.parametrize(("data", "kind"), [
+    ([1.0, 2.0], "wrong_length"),
+    ([1.0, 2.0, 3.0, 4.0], "wrong_length"),
+    ([], "wrong_length"),
+    ([1.0, float("nan"), 0.0], "non_finite"),
+    ([float("inf"), 0.0, 0.0], "non_finite"),
+])
+def test_bad_commands_are_rejected_with_their_kind(data, kind):
+    with pytest.raises(CommandRejectedError) as error:
+        validate_command(data, 3)
+    assert error.value.kind == kind
+
+
+def test_good_command_is_a_fresh_copy():
+    data = [1.0, 2.0, 3.0]
+    command = validate_command(data, 3)
+    data[0] = 9.0
+    np.testing.assert_array_equal(command, [1.0, 2.0, 3.0])
+
+
+def test_watchdog_fires_once_and_rearms():
+    dog = CommandWatchdog(0.05)
+    assert not dog.check(100.0)  # no command yet: nothing to time out
+    dog.command_arrived(0.0)
+    assert not dog.check(0.04)
+    assert dog.check(0.06)
+    assert not dog.check(0.5)  # once
+    assert dog.command_arrived(0.6)  # resumed
+    assert not dog.check(0.62) and dog.check(0.7) and dog.timeouts == 2
+
+
+def test_lockstep_gate_matches_tag_or_arrival():
+    gate = LockstepGate(resend_period=0.5)
+    assert not gate.offer(None) and gate.stale == 1  # nothing published yet
+    gate.published(2_000_000, now=1.0)
+    assert not gate.offer(0)  # answers an older state
+    assert gate.offer(2_000_000)
+    assert not gate.offer(2_000_000)  # a second answer is stale
+    gate.published(4_000_000, now=2.0)
+    assert gate.offer(None)  # untagged: the answer by arrival
+    gate.published(6_000_000, now=3.0)
+    assert not gate.resend_due(3.4) and gate.resend_due(3.5) and gate.resends == 1
+    assert not gate.resend_due(3.6)
+
+
+def test_schedule_counts_late_and_missed_ticks():
+    schedule = RealtimeSchedule(dt=0.001, steps_per_publish=2, origin=0.0)
+    assert schedule.tick(0.0019, 0) is None
+    assert schedule.tick(0.0020, 0) == 2
+    assert schedule.tick(0.0041, 2) == 4 and schedule.late == 0  # 0.1 ms: on time
+    assert schedule.tick(0.0072, 4) == 6 and schedule.late == 1  # 1.2 ms > half a period
+    assert schedule.missed == 0
+    assert schedule.tick(0.0105, 6) == 10  # tick 4 (t = 8 ms) was never served
+    assert schedule.missed == 1 and schedule.late == 1 and schedule.ticks == 4
+    assert schedule.step_target(0.0113, 10) == 11
+    assert schedule.step_target(0.0135, 10) == 12  # never past the next publish tick
+
+
+def test_schedule_slips_instead_of_catching_up_forever():
+    schedule = RealtimeSchedule(dt=0.001, steps_per_publish=2, origin=0.0, max_lag=0.01)
+    assert schedule.tick(1.0, 0) == 2  # a second behind: re-anchored, one tick served
+    assert schedule.slips == 1 and schedule.missed > 400
+    assert schedule.deadline() == pytest.approx(1.002)
+
+
+def test_hold():
+    assert not is_held(-1.0, 5.0, 0.001)
+    assert is_held(0.0, 0.0, 0.001)
+    assert is_held(10.0, 10.0, 0.001) and not is_held(10.0, 9.998, 0.001)
+
+
+def test_latency_log_pairs_publish_and_answer():
+    log = LatencyLog(capacity=4)
+    log.published(1, 10.0)
+    log.published(2, 10.5)
+    log.answered(2, 10.6)
+    log.answered(1, 11.0)
+    log.answered(1, 12.0)  # duplicate answer: no second sample
+    log.answered(None, 12.0)
+    summary = log.summary()
+    assert summary["count"] == 2
+    assert summary["max_ms"] == pytest.approx(1000.0)
+
+
+@pytest.mark.parametrize(("sec", "nanosec"), [(0, 0), (12, 345_678_901), (2**31 - 1, 999_999_999)])
+def test_answer_tags_round_trip_between_controller_and_simulator(sec, nanosec):
+    assert parse_answer_tag(format_answer_tag(sec, nanosec)) == sec * 1_000_000_000 + nanosec
+
+
+@pytest.mark.parametrize("label", ["", "joints", "answers:1.5", "answers:x.000000000"])
+def test_other_labels_are_not_tags(label):
+    assert parse_answer_tag(label) is None
