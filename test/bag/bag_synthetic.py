@@ -20,9 +20,9 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg
 
 REPO = Path(__file__).resolve().parents[2]
-CONTROLLER_STATE_MSG = REPO / 'src' / 'rhothetaphi_msgs' / 'msg' / 'ControllerState.msg'
-STATE_TYPE = 'rhothetaphi_msgs/msg/ControllerState'
-JOINTS = ['alpha1', 'alpha2', 'x3']
+CONTROLLER_STATE_MSG = REPO / "src" / "rhothetaphi_msgs" / "msg" / "ControllerState.msg"
+STATE_TYPE = "rhothetaphi_msgs/msg/ControllerState"
+JOINTS = ["alpha1", "alpha2", "x3"]
 
 
 @dataclass(frozen=True)
@@ -65,10 +65,10 @@ def write_synthetic_bag(
     (zero when ``header_stamps`` is false); receive times lag them by 1 ms.
     """
     store = typestore_with_controller_state()
-    JointState = store.types['sensor_msgs/msg/JointState']
+    JointState = store.types["sensor_msgs/msg/JointState"]
     ControllerState = store.types[STATE_TYPE]
-    Header = store.types['std_msgs/msg/Header']
-    Time = store.types['builtin_interfaces/msg/Time']
+    Header = store.types["std_msgs/msg/Header"]
+    Time = store.types["builtin_interfaces/msg/Time"]
 
     t = np.arange(int(round(duration * rate)) + 1) / rate
     y_goal = np.full_like(t, 0.5)
@@ -90,23 +90,45 @@ def write_synthetic_bag(
     kinetic = 0.5 * np.sum(velocity**2, axis=1)
 
     with Writer(path, version=9, storage_plugin=storage) as writer:
-        js = writer.add_connection('/joint_states', 'sensor_msgs/msg/JointState', typestore=store)
-        cs = writer.add_connection('/controller/state', STATE_TYPE, typestore=store)
+        js = writer.add_connection("/joint_states", "sensor_msgs/msg/JointState", typestore=store)
+        cs = writer.add_connection("/controller/state", STATE_TYPE, typestore=store)
         for i, ti in enumerate(t):
             stamp_ns = start_ns + int(round(ti * 1e9)) if header_stamps else 0
-            header = Header(stamp=Time(sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9),
-                            frame_id='')
+            header = Header(
+                stamp=Time(sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9), frame_id=""
+            )
             receive_ns = start_ns + int(round(ti * 1e9)) + 1_000_000
-            joint = JointState(header=header, name=JOINTS, position=position[i],
-                               velocity=velocity[i], effort=effort[i])
+            joint = JointState(
+                header=header,
+                name=JOINTS,
+                position=position[i],
+                velocity=velocity[i],
+                effort=effort[i],
+            )
             writer.write(js, receive_ns, store.serialize_cdr(joint, js.msgtype))
             state = ControllerState(
-                header=header, joint_names=JOINTS,
-                y=np.array([y[i]]), y_goal=np.array([y_goal[i]]),
-                z=np.array([z1[i], z2[i]]), z_goal=np.array([math.pi / 4, 0.634]),
-                potential=float(potential[i]), kinetic_energy=float(kinetic[i]),
-                effort=effort[i], effort_potential=q_p[i], effort_damping=q_d[i],
-                effort_gravity=gravity[i], converged=bool(potential[i] < 1e-4))
+                header=header,
+                joint_names=JOINTS,
+                y=np.array([y[i]]),
+                y_goal=np.array([y_goal[i]]),
+                z=np.array([z1[i], z2[i]]),
+                z_goal=np.array([math.pi / 4, 0.634]),
+                potential=float(potential[i]),
+                kinetic_energy=float(kinetic[i]),
+                effort=effort[i],
+                effort_potential=q_p[i],
+                effort_damping=q_d[i],
+                effort_gravity=gravity[i],
+                converged=bool(potential[i] < 1e-4),
+            )
             writer.write(cs, receive_ns + 100_000, store.serialize_cdr(state, cs.msgtype))
-    return {'t': t, 'y': y, 'y_goal': y_goal, 'z1': z1, 'z2': z2, 'position': position,
-            'effort': effort, 'potential': potential}
+    return {
+        "t": t,
+        "y": y,
+        "y_goal": y_goal,
+        "z1": z1,
+        "z2": z2,
+        "position": position,
+        "effort": effort,
+        "potential": potential,
+    }

@@ -22,7 +22,7 @@ from sensor_msgs.msg import JointState
 
 from rhothetaphi_msgs.msg import ControllerState
 
-JOINTS = ['alpha1', 'alpha2', 'x3']
+JOINTS = ["alpha1", "alpha2", "x3"]
 
 
 def joint_state(i: int, rate: float) -> JointState:
@@ -54,29 +54,32 @@ def controller_state(i: int, rate: float) -> ControllerState:
 
 def main() -> int:
     parser = argparse.ArgumentParser()
-    parser.add_argument('--count', type=int, required=True)
-    parser.add_argument('--rate', type=float, default=500.0)
-    parser.add_argument('--wait-subscribers', type=float, default=20.0)
+    parser.add_argument("--count", type=int, required=True)
+    parser.add_argument("--rate", type=float, default=500.0)
+    parser.add_argument("--wait-subscribers", type=float, default=20.0)
     args = parser.parse_args()
 
-    stop = {'requested': False}
+    stop = {"requested": False}
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, lambda *_: stop.update(requested=True))
     signal.signal(signal.SIGTERM, lambda *_: stop.update(requested=True))
-    node = rclpy.create_node('bag_test_publisher')
-    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
-                     reliability=ReliabilityPolicy.RELIABLE)
+    node = rclpy.create_node("bag_test_publisher")
+    qos = QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE
+    )
     publishers = {
-        '/joint_states': (node.create_publisher(JointState, '/joint_states', qos), joint_state),
-        '/controller/state': (
-            node.create_publisher(ControllerState, '/controller/state', qos), controller_state),
+        "/joint_states": (node.create_publisher(JointState, "/joint_states", qos), joint_state),
+        "/controller/state": (
+            node.create_publisher(ControllerState, "/controller/state", qos),
+            controller_state,
+        ),
     }
     published = dict.fromkeys(publishers, 0)
 
     deadline = time.monotonic() + args.wait_subscribers
     while any(p.get_subscription_count() == 0 for p, _ in publishers.values()):
-        if time.monotonic() > deadline or stop['requested']:
-            print('no subscriber appeared', file=sys.stderr, flush=True)
+        if time.monotonic() > deadline or stop["requested"]:
+            print("no subscriber appeared", file=sys.stderr, flush=True)
             return 2
         time.sleep(0.05)
     time.sleep(0.2)  # let the reliable handshake complete on every endpoint
@@ -84,7 +87,7 @@ def main() -> int:
     period = 1.0 / args.rate
     start = time.monotonic()
     for i in range(args.count):
-        if stop['requested']:
+        if stop["requested"]:
             break
         for topic, (publisher, make) in publishers.items():
             publisher.publish(make(i, args.rate))
@@ -95,11 +98,11 @@ def main() -> int:
     for publisher, _ in publishers.values():
         publisher.wait_for_all_acked(Duration(seconds=5))
     for topic, count in published.items():
-        print(f'published {count} {topic}', flush=True)
+        print(f"published {count} {topic}", flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
     return 0
 
 
-if __name__ == '__main__':
+if __name__ == "__main__":
     sys.exit(main())

@@ -18,76 +18,81 @@ def assert_is_a_drawn_figure(png):
     assert image.shape[:2] == (1300, 1500)
     rgb = image[..., :3].reshape(-1, 3)
     not_white = np.mean(np.any(rgb < 0.95, axis=1))
-    assert not_white > 0.08, f'only {not_white:.1%} of the pixels are drawn'
+    assert not_white > 0.08, f"only {not_white:.1%} of the pixels are drawn"
     assert len(np.unique((rgb * 255).astype(np.uint8), axis=0)) > 100  # lines, text, colours
 
 
-@pytest.mark.parametrize('storage', [StoragePlugin.MCAP, StoragePlugin.SQLITE3])
+@pytest.mark.parametrize("storage", [StoragePlugin.MCAP, StoragePlugin.SQLITE3])
 def test_plot_draws_transient_png(tmp_path, storage, capsys):
-    bag = tmp_path / 'bag'
+    bag = tmp_path / "bag"
     write_bag(bag, storage, duration=6.0, rate=100.0, goal_change_at=3.0)
-    png = tmp_path / 'out' / 'transient.png'
-    assert main([str(bag), '-o', str(png)]) == 0
-    assert f'wrote {png}' in capsys.readouterr().out
+    png = tmp_path / "out" / "transient.png"
+    assert main([str(bag), "-o", str(png)]) == 0
+    assert f"wrote {png}" in capsys.readouterr().out
     assert_is_a_drawn_figure(png)
 
 
 def test_plot_reports_a_missing_state_topic(tmp_path, capsys):
-    bag = tmp_path / 'bag'
+    bag = tmp_path / "bag"
     write_bag(bag, duration=0.5, rate=100.0)
-    assert main([str(bag), '--state-topic', '/ctrl/state', '-o', str(tmp_path / 'x.png')]) == 1
+    assert main([str(bag), "--state-topic", "/ctrl/state", "-o", str(tmp_path / "x.png")]) == 1
     err = capsys.readouterr().err
-    assert 'no topic /ctrl/state' in err and '/controller/state' in err
-    assert not (tmp_path / 'x.png').exists()
+    assert "no topic /ctrl/state" in err and "/controller/state" in err
+    assert not (tmp_path / "x.png").exists()
 
 
 def test_plot_rejects_an_unknown_prismatic_joint(tmp_path, capsys):
-    bag = tmp_path / 'bag'
+    bag = tmp_path / "bag"
     write_bag(bag, duration=0.5, rate=100.0)
-    assert main([str(bag), '--prismatic', 'slider9', '-o', str(tmp_path / 'x.png')]) == 1
-    assert 'slider9' in capsys.readouterr().err
+    assert main([str(bag), "--prismatic", "slider9", "-o", str(tmp_path / "x.png")]) == 1
+    assert "slider9" in capsys.readouterr().err
 
 
-def test_bag_without_definitions_falls_back_to_standard_and_installed_types(
-        tmp_path, monkeypatch):
+def test_bag_without_definitions_falls_back_to_standard_and_installed_types(tmp_path, monkeypatch):
     """Like an old `ros2 bag record` bag: no definitions stored, types from elsewhere."""
-    source = tmp_path / 'defined'
+    source = tmp_path / "defined"
     write_bag(source, duration=1.0, rate=100.0)
-    bag = tmp_path / 'bare'
-    with Reader(source) as reader, Writer(bag, version=9,
-                                          storage_plugin=StoragePlugin.SQLITE3) as writer:
-        out = {c.id: writer.add_connection(c.topic, c.msgtype, msgdef='', rihs01=c.digest)
-               for c in reader.connections}
+    bag = tmp_path / "bare"
+    with (
+        Reader(source) as reader,
+        Writer(bag, version=9, storage_plugin=StoragePlugin.SQLITE3) as writer,
+    ):
+        out = {
+            c.id: writer.add_connection(c.topic, c.msgtype, msgdef="", rihs01=c.digest)
+            for c in reader.connections
+        }
         for connection, timestamp, data in reader.messages():
             writer.write(out[connection.id], timestamp, data)
     # The controller's type is found as an installed .msg file (AMENT_PREFIX_PATH).
-    prefix = tmp_path / 'prefix'
-    (prefix / 'share' / 'rhothetaphi_msgs' / 'msg').mkdir(parents=True)
-    shutil.copy(CONTROLLER_STATE_MSG, prefix / 'share' / 'rhothetaphi_msgs' / 'msg')
-    monkeypatch.setenv('AMENT_PREFIX_PATH', str(prefix))
+    prefix = tmp_path / "prefix"
+    (prefix / "share" / "rhothetaphi_msgs" / "msg").mkdir(parents=True)
+    shutil.copy(CONTROLLER_STATE_MSG, prefix / "share" / "rhothetaphi_msgs" / "msg")
+    monkeypatch.setenv("AMENT_PREFIX_PATH", str(prefix))
     with Reader(bag) as reader:
-        assert all(c.msgdef.data == '' for c in reader.connections)
+        assert all(c.msgdef.data == "" for c in reader.connections)
     tr = load_transient(bag)
     assert len(tr.state_time) == 101 and tr.effort.shape == (101, 3)
     np.testing.assert_allclose(tr.y, load_transient(source).y)
-    assert main([str(bag), '-o', str(tmp_path / 't.png')]) == 0
-    assert_is_a_drawn_figure(tmp_path / 't.png')
+    assert main([str(bag), "-o", str(tmp_path / "t.png")]) == 0
+    assert_is_a_drawn_figure(tmp_path / "t.png")
 
 
 def test_joint_types_come_from_the_robot_description(tmp_path):
-    robot = tmp_path / 'robot.yaml'
-    robot.write_text('bodies:\n- {name: base, parent: null}\n'
-                     '- {name: a, parent: base, joint: {name: j1, type: revolute}}\n'
-                     '- {name: b, parent: a, joint: {name: j2, type: prismatic}}\n')
+    robot = tmp_path / "robot.yaml"
+    robot.write_text(
+        "bodies:\n- {name: base, parent: null}\n"
+        "- {name: a, parent: base, joint: {name: j1, type: revolute}}\n"
+        "- {name: b, parent: a, joint: {name: j2, type: prismatic}}\n"
+    )
     types = joint_types_from_description(robot)
-    assert types == {'j1': 'revolute', 'j2': 'prismatic'}
-    assert guess_prismatic(['j1', 'j2'], types) == ['j2']
+    assert types == {"j1": "revolute", "j2": "prismatic"}
+    assert guess_prismatic(["j1", "j2"], types) == ["j2"]
     # A description that does not name the bag's joints: fall back to the names.
-    assert guess_prismatic(['shoulder', 'telescope'], types) == ['telescope']
+    assert guess_prismatic(["shoulder", "telescope"], types) == ["telescope"]
 
 
 def test_bad_robot_description_is_named(tmp_path):
-    robot = tmp_path / 'robot.yaml'
-    robot.write_text('bodies:\n- {name: a, joint: {name: j1, type: spherical}}\n')
-    with pytest.raises(ValueError, match=r'robot.yaml: bodies\[0\].joint'):
+    robot = tmp_path / "robot.yaml"
+    robot.write_text("bodies:\n- {name: a, joint: {name: j1, type: spherical}}\n")
+    with pytest.raises(ValueError, match=r"robot.yaml: bodies\[0\].joint"):
         joint_types_from_description(robot)

@@ -13,68 +13,72 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 RATE = 200.0
 
 
-@pytest.mark.parametrize('storage', [StoragePlugin.MCAP, StoragePlugin.SQLITE3])
+@pytest.mark.parametrize("storage", [StoragePlugin.MCAP, StoragePlugin.SQLITE3])
 def test_arrays_match_what_was_written(tmp_path, storage):
-    bag = tmp_path / 'bag'
+    bag = tmp_path / "bag"
     law = write_synthetic_bag(bag, storage, duration=2.0, rate=RATE)
     tr = load_transient(bag)
     assert tr.joint_names == JOINTS
-    assert tr.time_source == 'header'
-    np.testing.assert_allclose(tr.joint_time, law['t'], atol=1e-9)
-    np.testing.assert_allclose(tr.state_time, law['t'], atol=1e-9)
-    np.testing.assert_allclose(tr.position, law['position'])
-    np.testing.assert_allclose(tr.y[:, 0], law['y'])
-    np.testing.assert_allclose(tr.z, np.column_stack([law['z1'], law['z2']]))
-    np.testing.assert_allclose(tr.effort, law['effort'])
-    np.testing.assert_allclose(tr.effort, tr.effort_potential + tr.effort_damping
-                               + tr.effort_gravity, atol=1e-12)
-    np.testing.assert_allclose(tr.potential, law['potential'])
+    assert tr.time_source == "header"
+    np.testing.assert_allclose(tr.joint_time, law["t"], atol=1e-9)
+    np.testing.assert_allclose(tr.state_time, law["t"], atol=1e-9)
+    np.testing.assert_allclose(tr.position, law["position"])
+    np.testing.assert_allclose(tr.y[:, 0], law["y"])
+    np.testing.assert_allclose(tr.z, np.column_stack([law["z1"], law["z2"]]))
+    np.testing.assert_allclose(tr.effort, law["effort"])
+    np.testing.assert_allclose(
+        tr.effort, tr.effort_potential + tr.effort_damping + tr.effort_gravity, atol=1e-12
+    )
+    np.testing.assert_allclose(tr.potential, law["potential"])
 
 
 def test_receive_time_is_used_when_messages_carry_no_stamp(tmp_path):
-    bag = tmp_path / 'bag'
+    bag = tmp_path / "bag"
     law = write_synthetic_bag(bag, duration=1.0, rate=RATE, header_stamps=False)
     tr = load_transient(bag)
-    assert tr.time_source == 'receive'
+    assert tr.time_source == "receive"
     # Joint states are received first (t = 0); the controller state 0.1 ms after each.
-    np.testing.assert_allclose(tr.joint_time, law['t'], atol=1e-9)
-    np.testing.assert_allclose(tr.state_time, law['t'] + 1e-4, atol=1e-9)
+    np.testing.assert_allclose(tr.joint_time, law["t"], atol=1e-9)
+    np.testing.assert_allclose(tr.state_time, law["t"] + 1e-4, atol=1e-9)
 
 
 def test_summary_matches_the_second_order_closed_form(tmp_path):
-    bag = tmp_path / 'bag'
+    bag = tmp_path / "bag"
     response = Response(w=4.0, zeta=0.3)
     law = write_synthetic_bag(bag, duration=8.0, rate=RATE, response=response)
     summary = summarise(load_transient(bag))
-    (segment,) = summary['segments']
+    (segment,) = summary["segments"]
     # Sampling at 200 Hz misses the true peak by at most a fraction of a percent.
-    for name in ('y1', 'z1', 'z2'):
-        assert segment['per_variable'][name]['overshoot_percent'] == pytest.approx(
-            response.overshoot_percent(), abs=0.1)
+    for name in ("y1", "z1", "z2"):
+        assert segment["per_variable"][name]["overshoot_percent"] == pytest.approx(
+            response.overshoot_percent(), abs=0.1
+        )
     # 2 % settling: the first sample after the last one outside the band, from the law itself.
-    e = law['y'] - 0.5
+    e = law["y"] - 0.5
     last_out = np.flatnonzero(np.abs(e) > 0.02 * abs(e[0]))[-1]
-    assert segment['per_variable']['y1']['settling_time'] == pytest.approx(law['t'][last_out + 1])
-    assert summary['final']['y_error'][0] == pytest.approx(law['y'][-1] - 0.5)
-    assert summary['peak_effort'] == pytest.approx(
-        dict(zip(JOINTS, np.max(np.abs(law['effort']), axis=0), strict=True)))
+    assert segment["per_variable"]["y1"]["settling_time"] == pytest.approx(law["t"][last_out + 1])
+    assert summary["final"]["y_error"][0] == pytest.approx(law["y"][-1] - 0.5)
+    assert summary["peak_effort"] == pytest.approx(
+        dict(zip(JOINTS, np.max(np.abs(law["effort"]), axis=0), strict=True))
+    )
 
 
 def test_a_goal_change_starts_a_new_segment_measuring_only_what_moved(tmp_path):
-    bag = tmp_path / 'bag'
+    bag = tmp_path / "bag"
     response = Response(w=4.0, zeta=0.5)
     write_synthetic_bag(bag, duration=12.0, rate=RATE, goal_change_at=6.0, response=response)
     summary = summarise(load_transient(bag))
-    first, second = summary['segments']
-    assert second['start_time'] == pytest.approx(6.0)
-    assert first['y_goal'] == [0.5] and second['y_goal'] == [0.6]
-    assert set(first['per_variable']) == {'y1', 'z1', 'z2'}
-    assert set(second['per_variable']) == {'y1'}
-    assert second['per_variable']['y1']['overshoot_percent'] == pytest.approx(
-        response.overshoot_percent(), abs=0.2)
+    first, second = summary["segments"]
+    assert second["start_time"] == pytest.approx(6.0)
+    assert first["y_goal"] == [0.5] and second["y_goal"] == [0.6]
+    assert set(first["per_variable"]) == {"y1", "z1", "z2"}
+    assert set(second["per_variable"]) == {"y1"}
+    assert second["per_variable"]["y1"]["overshoot_percent"] == pytest.approx(
+        response.overshoot_percent(), abs=0.2
+    )
     # Settling is counted from the goal change, not from the start of the run.
-    assert 0 < second['settling_time'] < 6.0
-    assert summary['final']['y_goal'] == [0.6]
+    assert 0 < second["settling_time"] < 6.0
+    assert summary["final"]["y_goal"] == [0.6]
 
 
 def test_goal_segments():
@@ -84,25 +88,26 @@ def test_goal_segments():
 
 
 def test_missing_topic_is_named(tmp_path):
-    bag = tmp_path / 'bag'
+    bag = tmp_path / "bag"
     write_synthetic_bag(bag, duration=0.2, rate=RATE)
-    with pytest.raises(BagError, match='no topic /other/state'):
-        load_transient(bag, state_topic='/other/state')
+    with pytest.raises(BagError, match="no topic /other/state"):
+        load_transient(bag, state_topic="/other/state")
 
 
 def test_missing_bag_is_named(tmp_path):
-    with pytest.raises(BagError, match='does not exist'):
-        load_transient(tmp_path / 'nothing')
+    with pytest.raises(BagError, match="does not exist"):
+        load_transient(tmp_path / "nothing")
 
 
 def test_topic_without_messages_is_named(tmp_path):
-    bag = tmp_path / 'bag'
-    store = pytest.importorskip('bag_synthetic').typestore_with_controller_state()
+    bag = tmp_path / "bag"
+    store = pytest.importorskip("bag_synthetic").typestore_with_controller_state()
     with Writer(bag, version=9) as writer:
-        writer.add_connection('/joint_states', 'sensor_msgs/msg/JointState', typestore=store)
-        writer.add_connection('/controller/state', 'rhothetaphi_msgs/msg/ControllerState',
-                              typestore=store)
-    with pytest.raises(BagError, match='no message on /joint_states'):
+        writer.add_connection("/joint_states", "sensor_msgs/msg/JointState", typestore=store)
+        writer.add_connection(
+            "/controller/state", "rhothetaphi_msgs/msg/ControllerState", typestore=store
+        )
+    with pytest.raises(BagError, match="no message on /joint_states"):
         load_transient(bag)
 
 
@@ -110,26 +115,53 @@ def test_inconsistent_array_length_is_named(tmp_path):
     from bag_synthetic import typestore_with_controller_state
 
     store = typestore_with_controller_state()
-    JointState = store.types['sensor_msgs/msg/JointState']
-    State = store.types['rhothetaphi_msgs/msg/ControllerState']
-    Header = store.types['std_msgs/msg/Header']
-    Time = store.types['builtin_interfaces/msg/Time']
-    bag = tmp_path / 'bag'
+    JointState = store.types["sensor_msgs/msg/JointState"]
+    State = store.types["rhothetaphi_msgs/msg/ControllerState"]
+    Header = store.types["std_msgs/msg/Header"]
+    Time = store.types["builtin_interfaces/msg/Time"]
+    bag = tmp_path / "bag"
     with Writer(bag, version=9) as writer:
-        js = writer.add_connection('/joint_states', JointState.__msgtype__, typestore=store)
-        cs = writer.add_connection('/controller/state', State.__msgtype__, typestore=store)
+        js = writer.add_connection("/joint_states", JointState.__msgtype__, typestore=store)
+        cs = writer.add_connection("/controller/state", State.__msgtype__, typestore=store)
         for i, n_effort in enumerate((3, 2)):
-            header = Header(stamp=Time(sec=1, nanosec=i), frame_id='')
-            writer.write(js, i + 1, store.serialize_cdr(JointState(
-                header=header, name=JOINTS, position=np.zeros(3), velocity=np.zeros(3),
-                effort=np.zeros(3)), js.msgtype))
-            writer.write(cs, i + 1, store.serialize_cdr(State(
-                header=header, joint_names=JOINTS, y=np.zeros(1), y_goal=np.zeros(1),
-                z=np.zeros(2), z_goal=np.zeros(2), potential=0.0, kinetic_energy=0.0,
-                effort=np.zeros(n_effort), effort_potential=np.zeros(3),
-                effort_damping=np.zeros(3), effort_gravity=np.zeros(3), converged=False),
-                cs.msgtype))
-    with pytest.raises(BagError, match=r'/controller/state message 1: field effort has 2'):
+            header = Header(stamp=Time(sec=1, nanosec=i), frame_id="")
+            writer.write(
+                js,
+                i + 1,
+                store.serialize_cdr(
+                    JointState(
+                        header=header,
+                        name=JOINTS,
+                        position=np.zeros(3),
+                        velocity=np.zeros(3),
+                        effort=np.zeros(3),
+                    ),
+                    js.msgtype,
+                ),
+            )
+            writer.write(
+                cs,
+                i + 1,
+                store.serialize_cdr(
+                    State(
+                        header=header,
+                        joint_names=JOINTS,
+                        y=np.zeros(1),
+                        y_goal=np.zeros(1),
+                        z=np.zeros(2),
+                        z_goal=np.zeros(2),
+                        potential=0.0,
+                        kinetic_energy=0.0,
+                        effort=np.zeros(n_effort),
+                        effort_potential=np.zeros(3),
+                        effort_damping=np.zeros(3),
+                        effort_gravity=np.zeros(3),
+                        converged=False,
+                    ),
+                    cs.msgtype,
+                ),
+            )
+    with pytest.raises(BagError, match=r"/controller/state message 1: field effort has 2"):
         load_transient(bag)
 
 
@@ -137,24 +169,51 @@ def test_state_efforts_are_reordered_to_the_joint_state_order(tmp_path):
     from bag_synthetic import typestore_with_controller_state
 
     store = typestore_with_controller_state()
-    JointState = store.types['sensor_msgs/msg/JointState']
-    State = store.types['rhothetaphi_msgs/msg/ControllerState']
-    Header = store.types['std_msgs/msg/Header']
-    Time = store.types['builtin_interfaces/msg/Time']
-    bag = tmp_path / 'bag'
+    JointState = store.types["sensor_msgs/msg/JointState"]
+    State = store.types["rhothetaphi_msgs/msg/ControllerState"]
+    Header = store.types["std_msgs/msg/Header"]
+    Time = store.types["builtin_interfaces/msg/Time"]
+    bag = tmp_path / "bag"
     with Writer(bag, version=9, storage_plugin=StoragePlugin.SQLITE3) as writer:
-        js = writer.add_connection('/joint_states', JointState.__msgtype__, typestore=store)
-        cs = writer.add_connection('/controller/state', State.__msgtype__, typestore=store)
-        header = Header(stamp=Time(sec=1, nanosec=0), frame_id='')
-        writer.write(js, 1, store.serialize_cdr(JointState(
-            header=header, name=JOINTS, position=np.array([0.1, 0.2, 0.3]),
-            velocity=np.zeros(0), effort=np.zeros(0)), js.msgtype))
-        writer.write(cs, 2, store.serialize_cdr(State(
-            header=header, joint_names=JOINTS[::-1], y=np.zeros(1), y_goal=np.zeros(1),
-            z=np.zeros(0), z_goal=np.zeros(0), potential=math.e, kinetic_energy=0.0,
-            effort=np.array([3.0, 2.0, 1.0]), effort_potential=np.zeros(3),
-            effort_damping=np.zeros(3), effort_gravity=np.zeros(3), converged=True),
-            cs.msgtype))
+        js = writer.add_connection("/joint_states", JointState.__msgtype__, typestore=store)
+        cs = writer.add_connection("/controller/state", State.__msgtype__, typestore=store)
+        header = Header(stamp=Time(sec=1, nanosec=0), frame_id="")
+        writer.write(
+            js,
+            1,
+            store.serialize_cdr(
+                JointState(
+                    header=header,
+                    name=JOINTS,
+                    position=np.array([0.1, 0.2, 0.3]),
+                    velocity=np.zeros(0),
+                    effort=np.zeros(0),
+                ),
+                js.msgtype,
+            ),
+        )
+        writer.write(
+            cs,
+            2,
+            store.serialize_cdr(
+                State(
+                    header=header,
+                    joint_names=JOINTS[::-1],
+                    y=np.zeros(1),
+                    y_goal=np.zeros(1),
+                    z=np.zeros(0),
+                    z_goal=np.zeros(0),
+                    potential=math.e,
+                    kinetic_energy=0.0,
+                    effort=np.array([3.0, 2.0, 1.0]),
+                    effort_potential=np.zeros(3),
+                    effort_damping=np.zeros(3),
+                    effort_gravity=np.zeros(3),
+                    converged=True,
+                ),
+                cs.msgtype,
+            ),
+        )
     tr = load_transient(bag)
     np.testing.assert_array_equal(tr.effort[0], [1.0, 2.0, 3.0])
     assert np.all(np.isnan(tr.velocity))  # JointState without velocities: NaN, not an error

@@ -11,13 +11,14 @@ from __future__ import annotations
 from collections.abc import Iterator
 from pathlib import Path
 
-from rhothetaphi_sim.bag_types import DefinitionResolver, TypeDefinitionError, builtin_typestore
 from rosbags.interfaces import Connection, MessageDefinitionFormat
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_idl, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-_IDL_SEPARATOR = '=' * 80 + '\n'
+from rhothetaphi_sim.bag_types import DefinitionResolver, TypeDefinitionError, builtin_typestore
+
+_IDL_SEPARATOR = "=" * 80 + "\n"
 
 
 class BagError(RuntimeError):
@@ -32,9 +33,9 @@ def types_defined_in_bag(connections: list[Connection]) -> dict:
         if msgdef.format == MessageDefinitionFormat.MSG and msgdef.data:
             types.update(get_types_from_msg(msgdef.data, connection.msgtype))
         elif msgdef.format == MessageDefinitionFormat.IDL and msgdef.data:
-            if msgdef.data.startswith(f'{_IDL_SEPARATOR}IDL: '):
+            if msgdef.data.startswith(f"{_IDL_SEPARATOR}IDL: "):
                 for part in msgdef.data.split(_IDL_SEPARATOR)[1:]:
-                    types.update(get_types_from_idl(part.split('\n', 1)[1]))
+                    types.update(get_types_from_idl(part.split("\n", 1)[1]))
             else:
                 types.update(get_types_from_idl(msgdef.data))
     return types
@@ -55,7 +56,7 @@ def typestore_for_bag(connections: list[Connection]) -> Typestore:
             try:
                 resolver.definition(msgtype)
             except TypeDefinitionError as err:
-                raise BagError(f'the bag does not define {msgtype} and {err}') from err
+                raise BagError(f"the bag does not define {msgtype} and {err}") from err
         for name, fielddefs in resolver.typestore.fielddefs.items():
             types.setdefault(name, fielddefs)
     store = get_typestore(Stores.EMPTY)
@@ -70,19 +71,19 @@ def read_topics(bag_path: Path | str, topics: list[str]) -> Iterator[tuple[str, 
     """
     bag_path = Path(bag_path)
     if not bag_path.exists():
-        raise BagError(f'bag {bag_path} does not exist')
+        raise BagError(f"bag {bag_path} does not exist")
     try:
         reader = Reader(bag_path)
         reader.open()
     except Exception as err:  # rosbags raises ReaderError and friends
-        raise BagError(f'cannot open bag {bag_path}: {err}') from err
+        raise BagError(f"cannot open bag {bag_path}: {err}") from err
     try:
         present = {c.topic for c in reader.connections}
         absent = [t for t in topics if t not in present]
         if absent:
             raise BagError(
-                f'bag {bag_path} has no topic {", ".join(absent)} '
-                f'(it has {", ".join(sorted(present)) or "no topics"})'
+                f"bag {bag_path} has no topic {', '.join(absent)} "
+                f"(it has {', '.join(sorted(present)) or 'no topics'})"
             )
         connections = [c for c in reader.connections if c.topic in topics]
         store = typestore_for_bag(connections)

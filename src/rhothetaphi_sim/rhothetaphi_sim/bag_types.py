@@ -27,27 +27,27 @@ from rosbags.typesys.store import Typestore
 
 #: Message-type names look like ``pkg/msg/Name`` (ROS 2) or ``pkg/Name`` (short form).
 _TYPE_NAME = re.compile(
-    r'^(?P<pkg>[A-Za-z][A-Za-z0-9_]*)/(?:msg/)?(?P<name>[A-Za-z][A-Za-z0-9_]*)$'
+    r"^(?P<pkg>[A-Za-z][A-Za-z0-9_]*)/(?:msg/)?(?P<name>[A-Za-z][A-Za-z0-9_]*)$"
 )
 
 #: IDL base type names used by rosidl's Python field tables, with their .msg spelling.
 _IDL_TO_MSG = {
-    'boolean': 'bool',
-    'octet': 'byte',
-    'char': 'char',
-    'float': 'float32',
-    'double': 'float64',
-    'long double': 'float64',
-    'int8': 'int8',
-    'uint8': 'uint8',
-    'int16': 'int16',
-    'uint16': 'uint16',
-    'int32': 'int32',
-    'uint32': 'uint32',
-    'int64': 'int64',
-    'uint64': 'uint64',
-    'string': 'string',
-    'wstring': 'wstring',
+    "boolean": "bool",
+    "octet": "byte",
+    "char": "char",
+    "float": "float32",
+    "double": "float64",
+    "long double": "float64",
+    "int8": "int8",
+    "uint8": "uint8",
+    "int16": "int16",
+    "uint16": "uint16",
+    "int32": "int32",
+    "uint32": "uint32",
+    "int64": "int64",
+    "uint64": "uint64",
+    "string": "string",
+    "wstring": "wstring",
 }
 
 
@@ -59,10 +59,8 @@ def normalise_type_name(msgtype: str) -> str:
     """Return ``pkg/msg/Name`` for ``pkg/msg/Name`` or ``pkg/Name``; raise on anything else."""
     match = _TYPE_NAME.match(msgtype)
     if not match:
-        raise TypeDefinitionError(
-            f'message type {msgtype!r} is not of the form pkg/msg/Name'
-        )
-    return f'{match["pkg"]}/msg/{match["name"]}'
+        raise TypeDefinitionError(f"message type {msgtype!r} is not of the form pkg/msg/Name")
+    return f"{match['pkg']}/msg/{match['name']}"
 
 
 def builtin_typestore() -> Typestore:
@@ -72,7 +70,7 @@ def builtin_typestore() -> Typestore:
 
 def share_prefixes() -> list[Path]:
     """Install prefixes whose ``share/`` may hold ``.msg`` files, most specific first."""
-    prefixes = [Path(p) for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    prefixes = [Path(p) for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
     prefixes.append(Path(sys.prefix))
     unique: list[Path] = []
     for prefix in prefixes:
@@ -83,9 +81,9 @@ def share_prefixes() -> list[Path]:
 
 def find_msg_file(msgtype: str, prefixes: list[Path] | None = None) -> Path | None:
     """Path of the installed ``.msg`` file of ``msgtype``, or None when no prefix has it."""
-    pkg, _, name = normalise_type_name(msgtype).split('/')
+    pkg, _, name = normalise_type_name(msgtype).split("/")
     for prefix in share_prefixes() if prefixes is None else prefixes:
-        candidate = prefix / 'share' / pkg / 'msg' / f'{name}.msg'
+        candidate = prefix / "share" / pkg / "msg" / f"{name}.msg"
         if candidate.is_file():
             return candidate
     return None
@@ -94,21 +92,21 @@ def find_msg_file(msgtype: str, prefixes: list[Path] | None = None) -> Path | No
 def _idl_field_to_msg(idl_type: str) -> str:
     """Translate one rosidl Python field type (``sequence<double, 3>``, ...) to .msg syntax."""
     idl_type = idl_type.strip()
-    match = re.fullmatch(r'sequence<(.+?)(?:,\s*(\d+))?>', idl_type)
+    match = re.fullmatch(r"sequence<(.+?)(?:,\s*(\d+))?>", idl_type)
     if match:
         inner = _idl_field_to_msg(match[1])
-        return f'{inner}[<={match[2]}]' if match[2] else f'{inner}[]'
-    match = re.fullmatch(r'(.+)\[(\d+)\]', idl_type)
+        return f"{inner}[<={match[2]}]" if match[2] else f"{inner}[]"
+    match = re.fullmatch(r"(.+)\[(\d+)\]", idl_type)
     if match:
-        return f'{_idl_field_to_msg(match[1])}[{match[2]}]'
-    match = re.fullmatch(r'(w?string)<(\d+)>', idl_type)
+        return f"{_idl_field_to_msg(match[1])}[{match[2]}]"
+    match = re.fullmatch(r"(w?string)<(\d+)>", idl_type)
     if match:
-        return f'{match[1]}<={match[2]}'
+        return f"{match[1]}<={match[2]}"
     if idl_type in _IDL_TO_MSG:
         return _IDL_TO_MSG[idl_type]
-    if '/' in idl_type:
+    if "/" in idl_type:
         return idl_type
-    raise TypeDefinitionError(f'unknown field type {idl_type!r} in a generated message class')
+    raise TypeDefinitionError(f"unknown field type {idl_type!r} in a generated message class")
 
 
 def msg_text_from_python_class(msgtype: str) -> str | None:
@@ -117,14 +115,14 @@ def msg_text_from_python_class(msgtype: str) -> str | None:
     Constants are not in the class's field table, so they are missing from the text; they do
     not affect the serialised form, so a bag written with this text still deserialises.
     """
-    pkg, _, name = normalise_type_name(msgtype).split('/')
+    pkg, _, name = normalise_type_name(msgtype).split("/")
     try:
-        module = importlib.import_module(f'{pkg}.msg')
+        module = importlib.import_module(f"{pkg}.msg")
         cls = getattr(module, name)
         fields = cls.get_fields_and_field_types()
     except (ImportError, AttributeError):
         return None
-    return ''.join(f'{_idl_field_to_msg(kind)} {field}\n' for field, kind in fields.items())
+    return "".join(f"{_idl_field_to_msg(kind)} {field}\n" for field, kind in fields.items())
 
 
 def _referenced_types(fielddefs: tuple) -> set[str]:
@@ -133,9 +131,9 @@ def _referenced_types(fielddefs: tuple) -> set[str]:
 
     def visit(desc: tuple) -> None:
         nodetype, detail = desc
-        if nodetype.name == 'NAME':
+        if nodetype.name == "NAME":
             names.add(detail)
-        elif nodetype.name in {'ARRAY', 'SEQUENCE'}:
+        elif nodetype.name in {"ARRAY", "SEQUENCE"}:
             visit(detail[0])
 
     for _field, desc in fielddefs[1]:
@@ -160,23 +158,23 @@ class DefinitionResolver:
         if msgtype in self.typestore.fielddefs:
             return
         if msgtype in chain:
-            raise TypeDefinitionError(f'message type {msgtype} contains itself')
+            raise TypeDefinitionError(f"message type {msgtype} contains itself")
         path = find_msg_file(msgtype, self.prefixes)
         if path is not None:
-            text, source = path.read_text(encoding='utf-8'), str(path)
+            text, source = path.read_text(encoding="utf-8"), str(path)
         else:
-            text, source = msg_text_from_python_class(msgtype), 'generated Python class'
+            text, source = msg_text_from_python_class(msgtype), "generated Python class"
         if text is None:
             raise TypeDefinitionError(
-                f'no definition found for message type {msgtype}: not a standard type, no '
-                f'share/{msgtype.split("/")[0]}/msg/{msgtype.split("/")[-1]}.msg under '
-                f'{[str(p) for p in (self.prefixes or share_prefixes())]}, and its Python '
-                'module is not importable (source the workspace that builds it)'
+                f"no definition found for message type {msgtype}: not a standard type, no "
+                f"share/{msgtype.split('/')[0]}/msg/{msgtype.split('/')[-1]}.msg under "
+                f"{[str(p) for p in (self.prefixes or share_prefixes())]}, and its Python "
+                "module is not importable (source the workspace that builds it)"
             )
         try:
             types = get_types_from_msg(text, msgtype)
         except Exception as err:  # rosbags raises several parser error types
-            raise TypeDefinitionError(f'cannot parse {source} for {msgtype}: {err}') from err
+            raise TypeDefinitionError(f"cannot parse {source} for {msgtype}: {err}") from err
         for nested in sorted(_referenced_types(types[msgtype])):
             self._register(normalise_type_name(nested), (*chain, msgtype))
         self.typestore.register(types)

@@ -3,7 +3,8 @@
     plot BAG [-o transient.png] [--state-topic /controller/state] [--prismatic x3]
 
 Panels: joint trajectories (revolute in rad, prismatic in m); goal variables y and secondary
-variables z against their goals Y^f, Z^f (dashed); potential V and kinetic energy T; and for
+variables z against their goals Y^f, Z^f (dashed); potential V and kinetic energy T on a log
+scale (12 decades below the peak, so the convergence and any disturbance show); and for
 each joint the commanded effort Q with its parts: potential Q_p, damping Q_d and gravity
 compensation.  Goal changes are marked by dotted vertical lines.  Time is in seconds from the
 first message (header stamps when the messages have them).
@@ -18,10 +19,11 @@ from pathlib import Path
 
 import matplotlib
 
-matplotlib.use('Agg')
+matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.gridspec import GridSpec, GridSpecFromSubplotSpec  # noqa: E402
+
 from rhothetaphi_sim.bag_reader import BagError  # noqa: E402
 from rhothetaphi_sim.transient import (  # noqa: E402
     DEFAULT_JOINT_TOPIC,
@@ -32,7 +34,7 @@ from rhothetaphi_sim.transient import (  # noqa: E402
 from rhothetaphi_sim.transient_summary import goal_segments  # noqa: E402
 
 #: Joint names taken as prismatic when --prismatic is not given (telescopes, sliders, ...).
-PRISMATIC_NAME = re.compile(r'telescop|prismatic|slide|extension|linear', re.IGNORECASE)
+PRISMATIC_NAME = re.compile(r"telescop|prismatic|slide|extension|linear", re.IGNORECASE)
 
 
 def joint_types_from_description(path: Path | str) -> dict[str, str]:
@@ -44,21 +46,23 @@ def joint_types_from_description(path: Path | str) -> dict[str, str]:
 
     path = Path(path)
     try:
-        description = yaml.safe_load(path.read_text(encoding='utf-8'))
+        description = yaml.safe_load(path.read_text(encoding="utf-8"))
     except (OSError, yaml.YAMLError) as err:
-        raise ValueError(f'cannot read robot description {path}: {err}') from err
-    bodies = description.get('bodies') if isinstance(description, dict) else None
+        raise ValueError(f"cannot read robot description {path}: {err}") from err
+    bodies = description.get("bodies") if isinstance(description, dict) else None
     if not isinstance(bodies, list):
-        raise ValueError(f'robot description {path}: no list `bodies`')
+        raise ValueError(f"robot description {path}: no list `bodies`")
     types = {}
     for index, body in enumerate(bodies):
-        joint = body.get('joint') if isinstance(body, dict) else None
+        joint = body.get("joint") if isinstance(body, dict) else None
         if joint is None:
             continue
-        if not isinstance(joint, dict) or joint.get('type') not in ('revolute', 'prismatic'):
-            raise ValueError(f'robot description {path}: bodies[{index}].joint needs a name and '
-                             'a type revolute or prismatic')
-        types[str(joint.get('name'))] = joint['type']
+        if not isinstance(joint, dict) or joint.get("type") not in ("revolute", "prismatic"):
+            raise ValueError(
+                f"robot description {path}: bodies[{index}].joint needs a name and "
+                "a type revolute or prismatic"
+            )
+        types[str(joint.get("name"))] = joint["type"]
     return types
 
 
@@ -72,8 +76,7 @@ def default_joint_types() -> dict[str, str]:
         return {}
 
 
-def guess_prismatic(joint_names: list[str], joint_types: dict[str, str] | None = None
-                    ) -> list[str]:
+def guess_prismatic(joint_names: list[str], joint_types: dict[str, str] | None = None) -> list[str]:
     """The prismatic joints among ``joint_names``.
 
     From ``joint_types`` (default: the project's robot description) when it names every
@@ -81,7 +84,7 @@ def guess_prismatic(joint_names: list[str], joint_types: dict[str, str] | None =
     """
     types = default_joint_types() if joint_types is None else joint_types
     if joint_names and all(name in types for name in joint_names):
-        return [name for name in joint_names if types[name] == 'prismatic']
+        return [name for name in joint_names if types[name] == "prismatic"]
     return [name for name in joint_names if PRISMATIC_NAME.search(name)]
 
 
@@ -92,21 +95,41 @@ def _goal_change_times(tr: Transient) -> list[float]:
 
 def _mark_goal_changes(ax, times: list[float]) -> None:
     for t in times:
-        ax.axvline(t, color='0.5', linestyle=':', linewidth=1.0)
+        ax.axvline(t, color="0.5", linestyle=":", linewidth=1.0)
 
 
 def _unit_suffix(units: list[str] | None, index: int) -> str:
-    return f' [{units[index]}]' if units and index < len(units) else ''
+    return f" [{units[index]}]" if units and index < len(units) else ""
 
 
 def _plot_against_goal(ax, t, values, goals, symbol: str, units: list[str] | None) -> None:
-    colors = plt.rcParams['axes.prop_cycle'].by_key()['color']
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for j in range(values.shape[1]):
         color = colors[j % len(colors)]
-        label = f'${symbol}_{{{j + 1}}}${_unit_suffix(units, j)}'
+        label = f"${symbol}_{{{j + 1}}}${_unit_suffix(units, j)}"
         ax.plot(t, values[:, j], color=color, label=label)
-        ax.plot(t, goals[:, j], color=color, linestyle='--', linewidth=1.2,
-                label=f'${symbol.upper()}^f_{{{j + 1}}}$')
+        ax.plot(
+            t,
+            goals[:, j],
+            color=color,
+            linestyle="--",
+            linewidth=1.2,
+            label=f"${symbol.upper()}^f_{{{j + 1}}}$",
+        )
+
+
+#: Decades of energy shown below the peak: beyond it is round-off, not motion.
+ENERGY_DECADES = 12
+
+
+def _log_scale_energy(ax, energies: np.ndarray) -> None:
+    """Log y axis from ENERGY_DECADES below the peak energy (zeros are not drawn)."""
+    positive = energies[np.isfinite(energies) & (energies > 0)]
+    if positive.size == 0:
+        return
+    peak = float(positive.max())
+    ax.set_yscale("log")
+    ax.set_ylim(max(float(positive.min()), peak * 10.0**-ENERGY_DECADES) / 2, peak * 2)
 
 
 def draw_transient(
@@ -126,13 +149,14 @@ def draw_transient(
     prismatic = guess_prismatic(tr.joint_names) if prismatic_joints is None else prismatic_joints
     unknown = [name for name in prismatic if name not in tr.joint_names]
     if unknown:
-        raise ValueError(f'prismatic joint {", ".join(unknown)} is not in the bag\'s joints '
-                         f'{tr.joint_names}')
+        raise ValueError(
+            f"prismatic joint {', '.join(unknown)} is not in the bag's joints {tr.joint_names}"
+        )
     is_prismatic = [name in prismatic for name in tr.joint_names]
     n = len(tr.joint_names)
     changes = _goal_change_times(tr)
 
-    fig = plt.figure(figsize=(15, 13), layout='constrained')
+    fig = plt.figure(figsize=(15, 13), layout="constrained")
     grid = GridSpec(4, 2, figure=fig, height_ratios=[1, 1, 1, 1.1])
     ax_rev, ax_pri = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
     ax_y = fig.add_subplot(grid[1, 0], sharex=ax_rev)
@@ -140,54 +164,59 @@ def draw_transient(
     ax_energy = fig.add_subplot(grid[2, :], sharex=ax_rev)
     effort_grid = GridSpecFromSubplotSpec(1, max(n, 1), subplot_spec=grid[3, :])
 
-    for ax, wanted, unit, kind in ((ax_rev, False, 'rad', 'revolute'),
-                                   (ax_pri, True, 'm', 'prismatic')):
+    for ax, wanted, unit, kind in (
+        (ax_rev, False, "rad", "revolute"),
+        (ax_pri, True, "m", "prismatic"),
+    ):
         columns = [i for i in range(n) if is_prismatic[i] == wanted]
         for i in columns:
-            ax.plot(tr.joint_time, tr.position[:, i], label=f'{tr.joint_names[i]} [{unit}]')
-        ax.set_title(f'Joint trajectories, {kind}')
-        ax.set_ylabel(f'position [{unit}]')
+            ax.plot(tr.joint_time, tr.position[:, i], label=f"{tr.joint_names[i]} [{unit}]")
+        ax.set_title(f"Joint trajectories, {kind}")
+        ax.set_ylabel(f"position [{unit}]")
         if columns:
-            ax.legend(loc='best')
+            ax.legend(loc="best")
         else:
-            ax.text(0.5, 0.5, f'no {kind} joint', transform=ax.transAxes, ha='center')
+            ax.text(0.5, 0.5, f"no {kind} joint", transform=ax.transAxes, ha="center")
 
-    _plot_against_goal(ax_y, tr.state_time, tr.y, tr.y_goal, 'y', y_units)
-    ax_y.set_title('Goal variables $y$ and goals $Y^f$ (dashed)')
-    ax_y.set_ylabel('y [' + (', '.join(y_units) if y_units else 'task unit: m or rad') + ']')
-    _plot_against_goal(ax_z, tr.state_time, tr.z, tr.z_goal, 'z', z_units)
-    ax_z.set_title('Secondary variables $z$ and constraints $Z^f$ (dashed)')
-    ax_z.set_ylabel('z [' + (', '.join(z_units) if z_units else 'task unit: m or rad') + ']')
+    _plot_against_goal(ax_y, tr.state_time, tr.y, tr.y_goal, "y", y_units)
+    ax_y.set_title("Goal variables $y$ and goals $Y^f$ (dashed)")
+    ax_y.set_ylabel("y [" + (", ".join(y_units) if y_units else "task unit: m or rad") + "]")
+    _plot_against_goal(ax_z, tr.state_time, tr.z, tr.z_goal, "z", z_units)
+    ax_z.set_title("Secondary variables $z$ and constraints $Z^f$ (dashed)")
+    ax_z.set_ylabel("z [" + (", ".join(z_units) if z_units else "task unit: m or rad") + "]")
 
-    ax_energy.plot(tr.state_time, tr.potential, label='potential $V$')
-    ax_energy.plot(tr.state_time, tr.kinetic_energy, label='kinetic energy $T$')
-    ax_energy.set_title('Potential $V$ and kinetic energy $T$')
-    ax_energy.set_ylabel('energy [J]')
+    ax_energy.plot(tr.state_time, tr.potential, label="potential $V$")
+    ax_energy.plot(tr.state_time, tr.kinetic_energy, label="kinetic energy $T$")
+    ax_energy.set_title("Potential $V$ and kinetic energy $T$ (log scale)")
+    ax_energy.set_ylabel("energy [J]")
+    _log_scale_energy(ax_energy, np.concatenate([tr.potential, tr.kinetic_energy]))
 
-    parts = (('effort', 'total $Q$', dict(color='black', linewidth=1.8)),
-             ('effort_potential', 'potential $Q_p$', dict(color='tab:blue', linestyle='--')),
-             ('effort_damping', 'damping $Q_d$', dict(color='tab:orange', linestyle='-.')),
-             ('effort_gravity', 'gravity comp.', dict(color='tab:green', linestyle=':')))
+    parts = (
+        ("effort", "total $Q$", dict(color="black", linewidth=1.8)),
+        ("effort_potential", "potential $Q_p$", dict(color="tab:blue", linestyle="--")),
+        ("effort_damping", "damping $Q_d$", dict(color="tab:orange", linestyle="-.")),
+        ("effort_gravity", "gravity comp.", dict(color="tab:green", linestyle=":")),
+    )
     effort_axes = []
     for i, name in enumerate(tr.joint_names):
         ax = fig.add_subplot(effort_grid[0, i], sharex=ax_rev)
         for field, label, style in parts:
             ax.plot(tr.state_time, getattr(tr, field)[:, i], label=label, **style)
-        ax.set_title(f'Effort, {name}')
-        ax.set_ylabel('effort [N]' if is_prismatic[i] else 'effort [N m]')
+        ax.set_title(f"Effort, {name}")
+        ax.set_ylabel("effort [N]" if is_prismatic[i] else "effort [N m]")
         effort_axes.append(ax)
     if effort_axes:
-        effort_axes[0].legend(loc='best', fontsize='small')
+        effort_axes[0].legend(loc="best", fontsize="small")
 
     t_end = max(float(tr.joint_time[-1]), float(tr.state_time[-1]), 1e-9)
     for ax in (ax_rev, ax_pri, ax_y, ax_z, ax_energy, *effort_axes):
         _mark_goal_changes(ax, changes)
         ax.set_xlim(0.0, t_end)
         ax.grid(True, alpha=0.3)
-        ax.set_xlabel('time [s]')
+        ax.set_xlabel("time [s]")
     for ax in (ax_y, ax_z, ax_energy):
-        ax.legend(loc='best', fontsize='small', ncols=2)
-    fig.suptitle(title or 'Transient of the potential-field controller', fontsize='x-large')
+        ax.legend(loc="best", fontsize="small", ncols=2)
+    fig.suptitle(title or "Transient of the potential-field controller", fontsize="x-large")
 
     output = Path(output)
     output.parent.mkdir(parents=True, exist_ok=True)
@@ -197,45 +226,69 @@ def draw_transient(
 
 
 def _names(text: str | None) -> list[str] | None:
-    return None if text is None else [item for item in text.split(',') if item]
+    return None if text is None else [item for item in text.split(",") if item]
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``plot`` executable; returns the process exit code."""
     parser = argparse.ArgumentParser(
-        prog='plot', description='Draw transient.png from a rosbag2 bag (MCAP or sqlite3).')
-    parser.add_argument('bag', type=Path, help='bag directory (holding metadata.yaml)')
-    parser.add_argument('-o', '--output', type=Path, default=Path('transient.png'),
-                        help='PNG to write (default transient.png)')
-    parser.add_argument('--joint-topic', default=DEFAULT_JOINT_TOPIC,
-                        help=f'sensor_msgs/JointState topic (default {DEFAULT_JOINT_TOPIC})')
-    parser.add_argument('--state-topic', default=DEFAULT_STATE_TOPIC,
-                        help=f'ControllerState topic (default {DEFAULT_STATE_TOPIC})')
-    parser.add_argument('--prismatic', metavar='JOINTS',
-                        help='comma-separated prismatic joints (default: from --robot, '
-                             'else from the joint names)')
-    parser.add_argument('--robot', type=Path, metavar='YAML',
-                        help='robot description giving the joint types (default: the '
-                             "project's config/robots/rhothetaphi.yaml when found)")
-    parser.add_argument('--y-units', metavar='UNITS', help='comma-separated unit of each y')
-    parser.add_argument('--z-units', metavar='UNITS', help='comma-separated unit of each z')
-    parser.add_argument('--title', help='figure title')
+        prog="plot", description="Draw transient.png from a rosbag2 bag (MCAP or sqlite3)."
+    )
+    parser.add_argument("bag", type=Path, help="bag directory (holding metadata.yaml)")
+    parser.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("transient.png"),
+        help="PNG to write (default transient.png)",
+    )
+    parser.add_argument(
+        "--joint-topic",
+        default=DEFAULT_JOINT_TOPIC,
+        help=f"sensor_msgs/JointState topic (default {DEFAULT_JOINT_TOPIC})",
+    )
+    parser.add_argument(
+        "--state-topic",
+        default=DEFAULT_STATE_TOPIC,
+        help=f"ControllerState topic (default {DEFAULT_STATE_TOPIC})",
+    )
+    parser.add_argument(
+        "--prismatic",
+        metavar="JOINTS",
+        help="comma-separated prismatic joints (default: from --robot, else from the joint names)",
+    )
+    parser.add_argument(
+        "--robot",
+        type=Path,
+        metavar="YAML",
+        help="robot description giving the joint types (default: the "
+        "project's config/robots/rhothetaphi.yaml when found)",
+    )
+    parser.add_argument("--y-units", metavar="UNITS", help="comma-separated unit of each y")
+    parser.add_argument("--z-units", metavar="UNITS", help="comma-separated unit of each z")
+    parser.add_argument("--title", help="figure title")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     try:
         transient = load_transient(args.bag, args.joint_topic, args.state_topic)
         prismatic = _names(args.prismatic)
         if prismatic is None and args.robot is not None:
-            prismatic = guess_prismatic(transient.joint_names,
-                                        joint_types_from_description(args.robot))
-        output = draw_transient(transient, args.output, prismatic_joints=prismatic,
-                                y_units=_names(args.y_units), z_units=_names(args.z_units),
-                                title=args.title)
+            prismatic = guess_prismatic(
+                transient.joint_names, joint_types_from_description(args.robot)
+            )
+        output = draw_transient(
+            transient,
+            args.output,
+            prismatic_joints=prismatic,
+            y_units=_names(args.y_units),
+            z_units=_names(args.z_units),
+            title=args.title,
+        )
     except (BagError, ValueError) as err:
-        print(f'plot: {err}', file=sys.stderr)
+        print(f"plot: {err}", file=sys.stderr)
         return 1
-    print(f'wrote {output}')
+    print(f"wrote {output}")
     return 0
 
 
-if __name__ == '__main__':
+if __name__ == "__main__":
     sys.exit(main())

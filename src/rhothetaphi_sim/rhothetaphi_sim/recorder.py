@@ -37,7 +37,6 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 from rclpy.signals import SignalHandlerOptions
-from rhothetaphi_sim.bag_types import DefinitionResolver, TypeDefinitionError
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -48,6 +47,8 @@ from rosbags.interfaces import (
 )
 from rosbags.rosbag2 import StoragePlugin, Writer
 
+from rhothetaphi_sim.bag_types import DefinitionResolver, TypeDefinitionError
+
 #: Queue depth of every recording subscription: ~2 s of a 500 Hz topic.
 RECORD_QUEUE_DEPTH = 1000
 #: How often (s) the graph is searched for the topics still to subscribe.
@@ -55,7 +56,7 @@ DISCOVERY_PERIOD = 0.5
 #: Longest time (s) spent draining received messages after a stop request.
 DRAIN_TIME = 1.0
 
-_STORAGES = {'mcap': StoragePlugin.MCAP, 'sqlite3': StoragePlugin.SQLITE3}
+_STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
 
 
 def _qos_time(duration) -> QosTime:
@@ -66,7 +67,7 @@ def _qos_time(duration) -> QosTime:
 
 def _enum_by_name(enum_type, policy):
     """Map an rclpy policy enum to the rosbags enum of the same name (UNKNOWN if none)."""
-    return enum_type.__members__.get(getattr(policy, 'name', ''), enum_type.UNKNOWN)
+    return enum_type.__members__.get(getattr(policy, "name", ""), enum_type.UNKNOWN)
 
 
 def offered_qos(profile: QoSProfile) -> Qos:
@@ -105,8 +106,8 @@ def recording_qos(offered: list[QoSProfile], depth: int = RECORD_QUEUE_DEPTH) ->
 
 def message_class(msgtype: str):
     """The generated Python class of ``pkg/msg/Name`` (needed for the type support)."""
-    pkg, _, name = msgtype.split('/')
-    return getattr(importlib.import_module(f'{pkg}.msg'), name)
+    pkg, _, name = msgtype.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), name)
 
 
 class RecorderNode(Node):
@@ -121,7 +122,7 @@ class RecorderNode(Node):
         writer: Writer,
         topics: list[str] | None,
         exclude: str | None = None,
-        node_name: str = 'recorder',
+        node_name: str = "recorder",
     ) -> None:
         super().__init__(node_name)
         self._writer = writer
@@ -152,26 +153,35 @@ class RecorderNode(Node):
                 continue  # only subscribers so far: the offered QoS is not known yet
             if len(types) > 1:
                 self.get_logger().warning(
-                    f'{topic} has several types {types}; recording {types[0]}')
-            self._subscribe(topic, types[0], [p.qos_profile for p in publishers],
-                            [str(p.topic_type_hash) for p in publishers])
+                    f"{topic} has several types {types}; recording {types[0]}"
+                )
+            self._subscribe(
+                topic,
+                types[0],
+                [p.qos_profile for p in publishers],
+                [str(p.topic_type_hash) for p in publishers],
+            )
 
-    def _subscribe(self, topic: str, msgtype: str, offered: list[QoSProfile],
-                   graph_hashes: list[str]) -> None:
+    def _subscribe(
+        self, topic: str, msgtype: str, offered: list[QoSProfile], graph_hashes: list[str]
+    ) -> None:
         try:
             msgdef, rihs01 = self._resolver.definition(msgtype)
             cls = message_class(msgtype)
         except (TypeDefinitionError, ImportError, AttributeError, ValueError) as err:
-            self.get_logger().error(f'not recording {topic} ({msgtype}): {err}')
+            self.get_logger().error(f"not recording {topic} ({msgtype}): {err}")
             self._ignored.add(topic)
             return
-        if any(h.startswith('RIHS01_') and h != rihs01 for h in graph_hashes):
+        if any(h.startswith("RIHS01_") and h != rihs01 for h in graph_hashes):
             self.get_logger().warning(
-                f'{topic}: definition hash {rihs01} differs from the publisher\'s '
-                f'{graph_hashes}; the .msg found may not be the one the publisher was built with'
+                f"{topic}: definition hash {rihs01} differs from the publisher's "
+                f"{graph_hashes}; the .msg found may not be the one the publisher was built with"
             )
         connection = self._writer.add_connection(
-            topic, msgtype, msgdef=msgdef, rihs01=rihs01,
+            topic,
+            msgtype,
+            msgdef=msgdef,
+            rihs01=rihs01,
             offered_qos_profiles=[offered_qos(p) for p in offered],
         )
         self.counts[topic] = 0
@@ -182,8 +192,9 @@ class RecorderNode(Node):
             counts[topic] += 1
 
         self._recording_subscriptions[topic] = self.create_subscription(
-            cls, topic, record, recording_qos(offered), raw=True)
-        self.get_logger().info(f'recording {topic} [{msgtype}]')
+            cls, topic, record, recording_qos(offered), raw=True
+        )
+        self.get_logger().info(f"recording {topic} [{msgtype}]")
 
     def missing_topics(self) -> list[str]:
         """Named topics that never got a publisher."""
@@ -200,41 +211,61 @@ def _make_executor():
 
 def _parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
-        prog='recorder', description='Record ROS 2 topics into a rosbag2 bag (rosbags).')
-    parser.add_argument('topics', nargs='*', help='topics to record')
-    parser.add_argument('-a', '--all', action='store_true',
-                        help='record every topic, including ones that appear later')
-    parser.add_argument('-x', '--exclude', metavar='REGEX',
-                        help='with --all: skip topics matching this regular expression')
-    parser.add_argument('-o', '--output', type=Path,
-                        help='bag directory to create (default rosbag2_<date>-<time>)')
-    parser.add_argument('-s', '--storage', choices=sorted(_STORAGES), default='mcap',
-                        help='storage format (default mcap)')
-    parser.add_argument('-d', '--duration', type=float, metavar='SECONDS',
-                        help='stop after this many seconds of wall time')
+        prog="recorder", description="Record ROS 2 topics into a rosbag2 bag (rosbags)."
+    )
+    parser.add_argument("topics", nargs="*", help="topics to record")
+    parser.add_argument(
+        "-a",
+        "--all",
+        action="store_true",
+        help="record every topic, including ones that appear later",
+    )
+    parser.add_argument(
+        "-x",
+        "--exclude",
+        metavar="REGEX",
+        help="with --all: skip topics matching this regular expression",
+    )
+    parser.add_argument(
+        "-o", "--output", type=Path, help="bag directory to create (default rosbag2_<date>-<time>)"
+    )
+    parser.add_argument(
+        "-s",
+        "--storage",
+        choices=sorted(_STORAGES),
+        default="mcap",
+        help="storage format (default mcap)",
+    )
+    parser.add_argument(
+        "-d",
+        "--duration",
+        type=float,
+        metavar="SECONDS",
+        help="stop after this many seconds of wall time",
+    )
     args, _ros_args = parser.parse_known_args(argv)
     if bool(args.topics) == args.all:
-        parser.error('name the topics to record, or give --all (not both)')
+        parser.error("name the topics to record, or give --all (not both)")
     if args.exclude and not args.all:
-        parser.error('--exclude only applies with --all')
+        parser.error("--exclude only applies with --all")
     if args.duration is not None and not args.duration > 0:
-        parser.error(f'--duration must be positive, got {args.duration}')
+        parser.error(f"--duration must be positive, got {args.duration}")
     if args.exclude:
         try:
             re.compile(args.exclude)
         except re.error as err:
-            parser.error(f'--exclude {args.exclude!r} is not a regular expression: {err}')
+            parser.error(f"--exclude {args.exclude!r} is not a regular expression: {err}")
     if args.output is None:
-        args.output = Path(datetime.now().strftime('rosbag2_%Y_%m_%d-%H_%M_%S'))
+        args.output = Path(datetime.now().strftime("rosbag2_%Y_%m_%d-%H_%M_%S"))
     if args.output.exists():
-        parser.error(f'output {args.output} exists already; choose a new directory')
+        parser.error(f"output {args.output} exists already; choose a new directory")
     return args
 
 
 def _record_until_stopped(executor, node: RecorderNode, stop: dict, duration: float | None) -> None:
     """Spin until a stop request or the duration, then drain what has already arrived."""
     deadline = None if duration is None else time.monotonic() + duration
-    while not stop['requested'] and (deadline is None or time.monotonic() < deadline):
+    while not stop["requested"] and (deadline is None or time.monotonic() < deadline):
         executor.spin_once(timeout_sec=0.1)
     # Drain: keep spinning while a pass still brings new messages.
     drain_end = time.monotonic() + DRAIN_TIME
@@ -248,13 +279,14 @@ def _record_until_stopped(executor, node: RecorderNode, stop: dict, duration: fl
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``recorder`` executable; returns the process exit code."""
     args = _parse_args(sys.argv[1:] if argv is None else argv)
-    stop = {'requested': False}
+    stop = {"requested": False}
 
     def request_stop(signum, _frame) -> None:
-        stop['requested'] = True
+        stop["requested"] = True
 
-    rclpy.init(args=sys.argv if argv is None else None,
-               signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=sys.argv if argv is None else None, signal_handler_options=SignalHandlerOptions.NO
+    )
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
 
@@ -275,13 +307,16 @@ def main(argv: list[str] | None = None) -> int:
         executor.shutdown(timeout_sec=1.0)
         rclpy.try_shutdown()
     for topic in node.missing_topics():
-        print(f'recorder: topic {topic} never had a publisher; nothing recorded', flush=True)
+        print(f"recorder: topic {topic} never had a publisher; nothing recorded", flush=True)
     for topic, count in sorted(node.counts.items()):
-        print(f'recorded {count} messages on {topic}', flush=True)
-    print(f'recorded {sum(node.counts.values())} messages in total into {args.output} '
-          f'({args.storage})', flush=True)
+        print(f"recorded {count} messages on {topic}", flush=True)
+    print(
+        f"recorded {sum(node.counts.values())} messages in total into {args.output} "
+        f"({args.storage})",
+        flush=True,
+    )
     return 0
 
 
-if __name__ == '__main__':
+if __name__ == "__main__":
     sys.exit(main())

@@ -15,10 +15,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
 from rhothetaphi_sim.bag_reader import BagError, read_topics
 
-DEFAULT_JOINT_TOPIC = '/joint_states'
-DEFAULT_STATE_TOPIC = '/controller/state'
+DEFAULT_JOINT_TOPIC = "/joint_states"
+DEFAULT_STATE_TOPIC = "/controller/state"
 
 
 @dataclass(frozen=True)
@@ -62,7 +63,7 @@ def _rows(messages: list, field: str, width: int, topic: str, allow_empty: bool)
             out[i] = values
         elif not (allow_empty and values.size == 0):
             raise BagError(
-                f'{topic} message {i}: field {field} has {values.size} values, expected {width}'
+                f"{topic} message {i}: field {field} has {values.size} values, expected {width}"
             )
     return out
 
@@ -70,7 +71,7 @@ def _rows(messages: list, field: str, width: int, topic: str, allow_empty: bool)
 def _reorder(names: list[str], to: list[str], topic: str) -> np.ndarray:
     missing = [n for n in to if n not in names]
     if missing:
-        raise BagError(f'{topic} has no joint {", ".join(missing)} (it has {names})')
+        raise BagError(f"{topic} has no joint {', '.join(missing)} (it has {names})")
     return np.array([names.index(n) for n in to])
 
 
@@ -97,23 +98,25 @@ def load_transient(
             state_log.append(log_time)
     for topic, messages in ((joint_topic, joints), (state_topic, states)):
         if not messages:
-            raise BagError(f'bag {bag_path} holds no message on {topic}')
+            raise BagError(f"bag {bag_path} holds no message on {topic}")
 
     joint_names = list(joints[0].name)
     n = len(joint_names)
     for i, msg in enumerate(joints):
         if list(msg.name) != joint_names:
-            raise BagError(f'{joint_topic} message {i}: joint names {list(msg.name)} differ '
-                           f'from the first message\'s {joint_names}')
+            raise BagError(
+                f"{joint_topic} message {i}: joint names {list(msg.name)} differ "
+                f"from the first message's {joint_names}"
+            )
     state_names = list(states[0].joint_names) or joint_names
     order = _reorder(state_names, joint_names, state_topic)
 
     joint_stamps = np.array([_stamp_ns(m) for m in joints], dtype=np.int64)
     state_stamps = np.array([_stamp_ns(m) for m in states], dtype=np.int64)
     if np.all(joint_stamps > 0) and np.all(state_stamps > 0):
-        time_source = 'header'
+        time_source = "header"
     else:
-        time_source = 'receive'
+        time_source = "receive"
         joint_stamps = np.array(joint_log, dtype=np.int64)
         state_stamps = np.array(state_log, dtype=np.int64)
     t0 = min(joint_stamps.min(), state_stamps.min())
@@ -121,19 +124,19 @@ def load_transient(
     m, p = len(states[0].y), len(states[0].z)
     per_joint = {
         field: _rows(states, field, len(state_names), state_topic, allow_empty=False)[:, order]
-        for field in ('effort', 'effort_potential', 'effort_damping', 'effort_gravity')
+        for field in ("effort", "effort_potential", "effort_damping", "effort_gravity")
     }
     return Transient(
         joint_names=joint_names,
         joint_time=(joint_stamps - t0) * 1e-9,
-        position=_rows(joints, 'position', n, joint_topic, allow_empty=False),
-        velocity=_rows(joints, 'velocity', n, joint_topic, allow_empty=True),
-        applied_effort=_rows(joints, 'effort', n, joint_topic, allow_empty=True),
+        position=_rows(joints, "position", n, joint_topic, allow_empty=False),
+        velocity=_rows(joints, "velocity", n, joint_topic, allow_empty=True),
+        applied_effort=_rows(joints, "effort", n, joint_topic, allow_empty=True),
         state_time=(state_stamps - t0) * 1e-9,
-        y=_rows(states, 'y', m, state_topic, allow_empty=False),
-        y_goal=_rows(states, 'y_goal', m, state_topic, allow_empty=False),
-        z=_rows(states, 'z', p, state_topic, allow_empty=False),
-        z_goal=_rows(states, 'z_goal', p, state_topic, allow_empty=False),
+        y=_rows(states, "y", m, state_topic, allow_empty=False),
+        y_goal=_rows(states, "y_goal", m, state_topic, allow_empty=False),
+        z=_rows(states, "z", p, state_topic, allow_empty=False),
+        z_goal=_rows(states, "z_goal", p, state_topic, allow_empty=False),
         potential=np.array([float(s.potential) for s in states]),
         kinetic_energy=np.array([float(s.kinetic_energy) for s in states]),
         converged=np.array([bool(s.converged) for s in states]),

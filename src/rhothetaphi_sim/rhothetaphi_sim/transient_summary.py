@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from rhothetaphi_control.metrics import transient_metrics
+
 from rhothetaphi_sim.transient import Transient
 
 #: Goal components closer than this are the same goal (goals come from parameters).
@@ -43,8 +44,8 @@ def summarise(transient: Transient) -> dict:
     - ``peak_effort``: max |Q| per joint over the run (commanded, after clamping), by name.
     """
     tr = transient
-    names = [f'y{j + 1}' for j in range(tr.y.shape[1])]
-    names += [f'z{k + 1}' for k in range(tr.z.shape[1])]
+    names = [f"y{j + 1}" for j in range(tr.y.shape[1])]
+    names += [f"z{k + 1}" for k in range(tr.z.shape[1])]
     values = np.hstack([tr.y, tr.z])
     goals = np.hstack([tr.y_goal, tr.z_goal])
     period = float(np.median(np.diff(tr.state_time))) if len(tr.state_time) > 1 else 0.0
@@ -59,32 +60,42 @@ def summarise(transient: Transient) -> dict:
             moved = np.abs(goals[start] - goals[start - 1]) > GOAL_CHANGE_TOLERANCE
             measured = np.flatnonzero(moved).tolist()
         t = tr.state_time[start:stop] - tr.state_time[start]
-        metrics = transient_metrics(t, values[start:stop, measured], goals[start, measured],
-                                    tr.effort[start:stop], period,
-                                    [names[i] for i in measured])
-        segments.append({
-            'start_time': float(tr.state_time[start]),
-            'end_time': float(tr.state_time[stop - 1]),
-            'y_goal': _floats(tr.y_goal[start]),
-            'z_goal': _floats(tr.z_goal[start]),
-            **metrics,
-        })
+        metrics = transient_metrics(
+            t,
+            values[start:stop, measured],
+            goals[start, measured],
+            tr.effort[start:stop],
+            period,
+            [names[i] for i in measured],
+        )
+        segments.append(
+            {
+                "start_time": float(tr.state_time[start]),
+                "end_time": float(tr.state_time[stop - 1]),
+                "y_goal": _floats(tr.y_goal[start]),
+                "z_goal": _floats(tr.z_goal[start]),
+                **metrics,
+            }
+        )
 
     return {
-        'time_source': tr.time_source,
-        'duration': float(max(tr.state_time[-1], tr.joint_time[-1])),
-        'joint_names': list(tr.joint_names),
-        'messages': {'joint_states': len(tr.joint_time), 'controller_state': len(tr.state_time)},
-        'final': {
-            'y': _floats(tr.y[-1]), 'y_goal': _floats(tr.y_goal[-1]),
-            'y_error': _floats(tr.y[-1] - tr.y_goal[-1]),
-            'z': _floats(tr.z[-1]), 'z_goal': _floats(tr.z_goal[-1]),
-            'z_error': _floats(tr.z[-1] - tr.z_goal[-1]),
-            'potential': float(tr.potential[-1]),
-            'kinetic_energy': float(tr.kinetic_energy[-1]),
-            'converged': bool(tr.converged[-1]),
+        "time_source": tr.time_source,
+        "duration": float(max(tr.state_time[-1], tr.joint_time[-1])),
+        "joint_names": list(tr.joint_names),
+        "messages": {"joint_states": len(tr.joint_time), "controller_state": len(tr.state_time)},
+        "final": {
+            "y": _floats(tr.y[-1]),
+            "y_goal": _floats(tr.y_goal[-1]),
+            "y_error": _floats(tr.y[-1] - tr.y_goal[-1]),
+            "z": _floats(tr.z[-1]),
+            "z_goal": _floats(tr.z_goal[-1]),
+            "z_error": _floats(tr.z[-1] - tr.z_goal[-1]),
+            "potential": float(tr.potential[-1]),
+            "kinetic_energy": float(tr.kinetic_energy[-1]),
+            "converged": bool(tr.converged[-1]),
         },
-        'segments': segments,
-        'peak_effort': dict(zip(tr.joint_names, _floats(np.max(np.abs(tr.effort), axis=0)),
-                                strict=True)),
+        "segments": segments,
+        "peak_effort": dict(
+            zip(tr.joint_names, _floats(np.max(np.abs(tr.effort), axis=0)), strict=True)
+        ),
     }
