@@ -31,14 +31,13 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    B[l,j,k] = E_jk s_l^T I^c_{lk} (s_j x s_k) - (s_j x s_l)^T I^c_{ljk} s_k with
    I^c_{lk}, I^c_{ljk} the inertia of the bodies moved by all of those joints, and
    b^{l,jk} = (B[l,j,k] + B[l,k,j]) / 2.  Then dA_lj/dq_k = b^{l,jk} + b^{j,lk}.
-6. qdd = A^-1 (tau - coriolis - gravity) by Cholesky-free np.linalg.solve (A is SPD).
+6. qdd = A^-1 (tau - coriolis - gravity) by LAPACK's Cholesky solver dposv (A is SPD).
 
 The per-q kinematics of the last q is cached (keyed by its bytes); every returned array is new.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
+from scipy.linalg.lapack import dposv
 
 from .description import RobotDescription, read_robot_description
 from .validation import body_index, fast_vector, read_only
@@ -56,6 +55,10 @@ CROSS_FORCE = np.zeros((6, 6, 6))
 CROSS_FORCE[:3, :3, :3] = _EPS
 CROSS_FORCE[:3, 3:, 3:] = _EPS
 CROSS_FORCE[3:, :3, 3:] = _EPS
+# a @ _SKEW_MAP -> [a]x flattened, a @ _MOTION_CROSS_MAP -> (a x .) as a flattened 6x6 matrix
+_SKEW_MAP = np.ascontiguousarray(_EPS.transpose(1, 0, 2).reshape(3, 9))
+_MOTION_CROSS_MAP = np.ascontiguousarray(CROSS_MOTION.transpose(1, 0, 2).reshape(6, 36))
+_SWAP = np.array([3, 4, 5, 0, 1, 2])
 
 
 def _skew(vectors: np.ndarray) -> np.ndarray:
@@ -74,13 +77,17 @@ def _body_spatial_inertia(mass: float, com: np.ndarray, inertia: np.ndarray) -> 
     return spatial
 
 
-@dataclass(frozen=True)
 class _Kinematics:
-    rotation: np.ndarray  # (n, 3, 3) body frames in the base frame
-    origin: np.ndarray  # (n, 3) body frame origins o_i
-    motion: np.ndarray  # (n, 6) joint motion vectors s_j
-    inertia: np.ndarray  # (n, 6, 6) spatial inertias I_i at O, base axes
-    composite: np.ndarray  # (n, 6, 6) I^c_j = sum_i E_ji I_i
+    """Per-q quantities (internal; never handed to callers)."""
+
+    __slots__ = ("rotation", "origin", "motion", "inertia", "composite")
+
+    def __init__(self, rotation, origin, motion, inertia, composite):
+        self.rotation = rotation  # (n, 3, 3) body frames in the base frame
+        self.origin = origin  # (n, 3) body frame origins o_i
+        self.motion = motion  # (n, 6) joint motion vectors s_j
+        self.inertia = inertia  # (n, 6, 6) spatial inertias I_i at O, base axes
+        self.composite = composite  # (n, 6, 6) I^c_j = sum_i E_ji I_i
 
 
 class TreeRobot:
@@ -117,6 +124,8 @@ class TreeRobot:
         self.ancestors = read_only(ancestors)
         self._E = np.ascontiguousarray(ancestors)
         self._Et = np.ascontiguousarray(ancestors.T)
+        # [E^T | 1]: one product adds the base acceleration to every body
+        self._Et_base = np.ascontiguousarray(np.concatenate([ancestors.T, np.ones((n, 1))], 1))
         self._E_strict = self._E - np.eye(n)
         self._eye = np.eye(n)
 
@@ -130,20 +139,31 @@ class TreeRobot:
             cover *= 2
 
         axes = np.array([b.axis for b in bodies])
-        place_rotation = np.array([b.rotation for b in bodies])
         self._axes = axes
-        self._revolute = revolute
         self._revolute_col = revolute[:, None]
         self._slide = (prismatic * self.lengths)[:, None]  # lambda_i l_i
-        self._skew_axes = _skew(axes) * revolute[:, None, None]
-        self._skew_axes2 = self._skew_axes @ self._skew_axes
-        self._place_rotation = place_rotation
-        self._place_origin = np.array([b.origin for b in bodies])
-        self._slide_direction = np.einsum("nij,nj->ni", place_rotation, axes) * self._slide
-        template = np.zeros((n + 1, 4, 4))
-        template[0] = np.eye(4)
-        template[1:, 3, 3] = 1.0
-        self._template = template
+        # Parent-to-body transform, flattened: T_i(q_i) = C0 + sin q_i C1 + (1 - cos q_i) C2
+        # + q_i C3 (Rodrigues for revolute joints, l_i q_i along the axis for prismatic ones);
+        # slot 0 is E_0 (identity).
+        skew = _skew(axes) * revolute[:, None, None]
+        place = np.zeros((n, 4, 4))
+        place[:, :3, :3] = [b.rotation for b in bodies]
+        place[:, :3, 3] = [b.origin for b in bodies]
+        place[:, 3, 3] = 1.0
+        basis = np.zeros((n + 1, 4, 4, 4))
+        basis[0, 0] = np.eye(4)
+        basis[1:, 0] = place
+        basis[1:, 1, :3, :3] = place[:, :3, :3] @ skew
+        basis[1:, 2, :3, :3] = place[:, :3, :3] @ skew @ skew
+        basis[1:, 3, :3, 3] = np.einsum("nij,nj->ni", place[:, :3, :3], axes) * self._slide
+        self._transform_basis = np.ascontiguousarray(basis.reshape(n + 1, 4, 16))
+        coefficients = np.zeros((n + 1, 1, 4))
+        coefficients[:, 0, 0] = 1.0
+        self._coefficients = coefficients
+        # joint motion vector in body coordinates, in the order (v, omega) that the force
+        # transform X_f = [[R, [o]x R], [0, R]] maps to the base frame's (v_O, omega) order
+        local_motion = np.concatenate([axes * self._slide, axes * revolute[:, None]], axis=1)
+        self._local_motion = local_motion[:, :, None]
         self._body_inertia = np.array(
             [_body_spatial_inertia(b.mass, b.com, b.inertia) for b in bodies]
         )
@@ -162,31 +182,22 @@ class TreeRobot:
         if key == self._cache_key:
             return self._cache
         n = self.n
-        angle = q * self._revolute
-        sin, one_minus_cos = np.sin(angle), 1.0 - np.cos(angle)
-        joint_rotation = (
-            self._skew_axes * sin[:, None, None] + self._skew_axes2 * one_minus_cos[:, None, None]
-        )
-        joint_rotation += np.eye(3)
-        transform = self._template.copy()
-        transform[1:, :3, :3] = self._place_rotation @ joint_rotation
-        transform[1:, :3, 3] = self._place_origin + self._slide_direction * q[:, None]
-        for jump in self._jumps:
+        coefficients = self._coefficients.copy()
+        coefficients[1:, 0, 1] = np.sin(q)
+        coefficients[1:, 0, 2] = 1.0 - np.cos(q)
+        coefficients[1:, 0, 3] = q
+        transform = (coefficients @ self._transform_basis).reshape(n + 1, 4, 4)
+        for jump in self._jumps:  # compose along the tree: T_i <- T_jump(i) T_i
             transform = transform[jump] @ transform
         rotation = transform[1:, :3, :3]
         origin = transform[1:, :3, 3]
-        axis = np.einsum("nij,nj->ni", rotation, self._axes)
-        motion = np.empty((n, 6))
-        motion[:, :3] = axis * self._revolute_col
-        motion[:, 3:] = (
-            np.einsum("ijk,nj,nk->ni", _EPS, origin, axis) * self._revolute_col + axis * self._slide
-        )
         force_transform = np.zeros((n, 6, 6))
         force_transform[:, :3, :3] = rotation
         force_transform[:, 3:, 3:] = rotation
-        force_transform[:, :3, 3:] = np.einsum("ijk,nj,nkl->nil", _EPS, origin, rotation)
+        force_transform[:, :3, 3:] = (origin @ _SKEW_MAP).reshape(n, 3, 3) @ rotation
+        motion = (force_transform @ self._local_motion)[:, _SWAP, 0]
         inertia = force_transform @ self._body_inertia @ force_transform.transpose(0, 2, 1)
-        composite = (self._E @ inertia.reshape(n, 36)).reshape(n, 6, 6)
+        composite = self._E.dot(inertia.reshape(n, 36)).reshape(n, 6, 6)
         kinematics = _Kinematics(rotation, origin, motion, inertia, composite)
         self._cache_key, self._cache = key, kinematics
         return kinematics
@@ -214,24 +225,30 @@ class TreeRobot:
     # -- dynamics --------------------------------------------------------------------------
     def _inertia(self, kinematics: _Kinematics) -> np.ndarray:
         motion = kinematics.motion
-        momentum = np.einsum("nij,nj->ni", kinematics.composite, motion)  # I^c_k s_k
-        products = motion @ momentum.T  # [j, k] = s_j . I^c_k s_k
+        momentum = kinematics.composite @ motion[:, :, None]  # I^c_k s_k
+        products = motion.dot(momentum[:, :, 0].T)  # [j, k] = s_j . I^c_k s_k
         upper = products * self._E_strict
         return upper + upper.T + products * self._eye
 
     def _bias(self, kinematics: _Kinematics, qd: np.ndarray, base_acceleration) -> np.ndarray:
         """Newton-Euler generalised forces with qdd = 0 (coriolis, plus gravity if given)."""
-        motion, inertia = kinematics.motion, kinematics.inertia
-        velocity = self._Et @ (motion * qd[:, None])
-        motion_rate = np.einsum("ijk,nj,nk->ni", CROSS_MOTION, velocity, motion)
-        acceleration = self._Et @ (motion_rate * qd[:, None])
-        if base_acceleration is not None:
-            acceleration += base_acceleration
-        momentum = np.einsum("nij,nj->ni", inertia, velocity)
-        force = np.einsum("nij,nj->ni", inertia, acceleration) + np.einsum(
-            "ijk,nj,nk->ni", CROSS_FORCE, velocity, momentum
-        )
-        return np.einsum("ni,ni->n", motion, self._E @ force)
+        n, motion, inertia = self.n, kinematics.motion, kinematics.inertia
+        velocity = self._Et.dot(motion * qd[:, None])  # V_i = sum_j E_ji s_j qd_j
+        cross = velocity.dot(_MOTION_CROSS_MAP).reshape(n, 6, 6)  # (V_i x .)
+        motion_rate = (cross @ motion[:, :, None])[:, :, 0]  # V_j x s_j
+        both = np.empty((n, 6, 2))
+        if base_acceleration is None:
+            both[:, :, 0] = self._Et.dot(motion_rate * qd[:, None])
+        else:
+            terms = np.empty((n + 1, 6))
+            np.multiply(motion_rate, qd[:, None], out=terms[:n])
+            terms[n] = base_acceleration
+            both[:, :, 0] = self._Et_base.dot(terms)
+        both[:, :, 1] = velocity
+        products = inertia @ both  # (I_i a_i, I_i V_i)
+        # f_i = I_i a_i + V_i x* I_i V_i, with (V x*) = -(V x)^T
+        force = products[:, :, 0] - (cross.transpose(0, 2, 1) @ products[:, :, 1:])[:, :, 0]
+        return (motion * self._E.dot(force)).sum(axis=1)
 
     def inertia(self, q) -> np.ndarray:
         """A(q), (n, n), symmetric positive definite (for bodies with positive inertia)."""
@@ -245,8 +262,8 @@ class TreeRobot:
     def gravity(self, q) -> np.ndarray:
         """dU_g/dq = -sum_i m_i g . d c_i / dq, (n,)."""
         kinematics = self._kinematics(self._q(q))
-        force = np.einsum("nij,j->ni", kinematics.inertia[:, :, 3:], -self.gravity_vector)
-        return np.einsum("ni,ni->n", kinematics.motion, self._E @ force)
+        force = kinematics.inertia[:, :, 3:].dot(self._gravity_acceleration[3:])  # I_i (0, -g)
+        return (kinematics.motion * self._E.dot(force)).sum(axis=1)
 
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """qdd solving A qdd + coriolis + gravity = tau."""
@@ -254,7 +271,12 @@ class TreeRobot:
         qd = fast_vector(qd, self.n, "qd")
         tau = fast_vector(tau, self.n, "tau")
         bias = self._bias(kinematics, qd, self._gravity_acceleration)
-        return np.linalg.solve(self._inertia(kinematics), tau - bias)
+        _, qdd, info = dposv(self._inertia(kinematics), tau - bias)
+        if info != 0:
+            raise np.linalg.LinAlgError(
+                f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
+            )
+        return qdd
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """tau = A qdd + coriolis + gravity."""
