@@ -122,6 +122,7 @@ def test_bag_cut_mid_run_is_complete_and_plots(tmp_path, stop_signal, storage):
         assert recorder.stop(stop_signal, timeout=20) == 0, recorder.output()
     finally:
         publisher.stop(signal.SIGTERM)
+        recorder.stop(signal.SIGTERM, timeout=20)  # no-op when already stopped above
     recorded = printed_counts(recorder, "recorded")
     messages = read_with_bag_definitions_only(bag)
     for topic in TOPICS:
