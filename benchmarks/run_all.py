@@ -5,7 +5,7 @@ for the model, a reference computation for the controller, the targets for the l
 script runs them one after the other (never two at once: they would share the 2 cores),
 collects what they print, and writes one report with the machine and the date.
 
-    python benchmarks/run_all.py [--quick] [--only model,controller,loop]
+    python benchmarks/run_all.py [--quick] [--only model,controller,recorder,loop]
 """
 
 from __future__ import annotations
@@ -28,6 +28,8 @@ BENCHMARKS = {
               "Dynamics per call (us) against Pinocchio's crba / rnea / aba"),
     "controller": ("bench_controller.py", [], ["--quick"],
                    "Controller compute per step (us), each damping mode"),
+    "recorder": ("bench_recorder.py", [], ["--quick"],
+                 "Recorder: rosbags Writer.write per message against a plain file write"),
     "loop": ("bench_loop.py", [], ["--duration", "10"],
              "ROS 2 loop between processes: latency, missed ticks, CPU; lockstep rate"),
 }

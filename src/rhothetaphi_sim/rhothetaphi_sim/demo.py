@@ -353,7 +353,7 @@ def main(argv: list[str] | None = None) -> int:
     summary["retarget"] = {"time": args.retarget_time, "y_goal": list(args.retarget_goal)}
     summary["recorded_messages"] = recorded_counts(processes["recorder"])
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    draw_transient(transient, run_dir / "transient.png",
+    draw_transient(transient, run_dir / "transient.png", y_units=["m"], z_units=["rad", "m"],
                    title=f"RHOTHETAPHI, paper section 5 ({summary['mode']})")
 
     print_table(summary)
