@@ -40,7 +40,7 @@ def per_call_us(function, states, calls, repeats):
 
 def bench(label, robot, twin, calls, repeats, rng):
     n = robot.n
-    lower = np.maximum(twin.lower if hasattr(twin, "lower") else robot.lower_limits, -np.pi)
+    lower = np.maximum(robot.lower_limits, -np.pi)
     upper = np.minimum(robot.upper_limits, np.pi)
     ours = [
         (rng.uniform(lower, upper), rng.normal(size=n), rng.normal(size=n)) for _ in range(POOL)
