@@ -209,14 +209,14 @@ class TreeRobot:
         """Base-frame position of the point at ``offset`` (body frame) on ``body``, (3,)."""
         kinematics = self._kinematics(self._q(q))
         i = body_index(body, self.body_names)
-        offset = fast_vector(np.asarray(offset, dtype=float), 3, "offset")
+        offset = fast_vector(offset, 3, "offset")
         return kinematics.origin[i] + kinematics.rotation[i] @ offset
 
     def point_jacobian(self, q, body, offset) -> np.ndarray:
         """d point / dq, (3, n): column j = E_ji (omega_j x point + v_j) from s_j."""
         kinematics = self._kinematics(self._q(q))
         i = body_index(body, self.body_names)
-        offset = fast_vector(np.asarray(offset, dtype=float), 3, "offset")
+        offset = fast_vector(offset, 3, "offset")
         point = kinematics.origin[i] + kinematics.rotation[i] @ offset
         motion = kinematics.motion
         columns = np.cross(motion[:, :3], point) + motion[:, 3:]
