@@ -1,6 +1,6 @@
 """Controller compute time per step (median and p99 microseconds) on RHOTHETAPHI, per mode.
 
-    .venv/bin/python benchmarks/bench_controller.py [--calls 3000]
+    .venv/bin/python benchmarks/bench_controller.py [--calls 3000] [--quick]
 
 Printed side by side, in the same run and on the same random states, with two references:
 the model's forward_dynamics call and a plain joint-space PD with gravity compensation
@@ -82,11 +82,14 @@ def bench_robot(label: str, robot, calls: int) -> list[tuple[str, float, float]]
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--calls", type=int, default=3000)
+    parser.add_argument("--quick", action="store_true", help="500 calls per case")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.calls = 500
     robots = [("closed form", RhothetaphiClosedForm())]
     try:
         robots.append(("TreeRobot yaml", load_robot(default_robot_file())))
-    except NotImplementedError as error:
+    except (NotImplementedError, OSError, ValueError) as error:
         print(f"(generic model skipped: {error})")
     print(f"# controller compute per step, {args.calls} random states, "
           f"{platform.processor() or platform.machine()}, Python {platform.python_version()}, "
