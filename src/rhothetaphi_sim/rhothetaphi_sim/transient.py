@@ -5,8 +5,9 @@ joint) and ``rhothetaphi_msgs/ControllerState`` (goal variables y against Y^f, s
 variables z against Z^f, potential V, kinetic energy T, and the commanded effort with its
 parts Q_p, Q_d and gravity compensation).
 
-Time is in seconds from the first message of either topic.  Header stamps are used when every
-message has one (they carry simulation time), otherwise the bag's receive times.
+Time is in seconds from the first message of either topic.  Header stamps are used when they are
+set and non-decreasing (they carry simulation time, which starts at 0), otherwise the bag's
+receive times.
 """
 
 from __future__ import annotations
@@ -75,6 +76,16 @@ def _reorder(names: list[str], to: list[str], topic: str) -> np.ndarray:
     return np.array([names.index(n) for n in to])
 
 
+def _stamps_usable(stamps: np.ndarray) -> bool:
+    """Header stamps are a time base when set and non-decreasing.
+
+    Simulation time starts at 0, so the first stamp may be zero; every later one must not be.
+    """
+    if stamps.size == 0 or np.any(np.diff(stamps) < 0):
+        return False
+    return bool(np.all(stamps[1:] > 0)) and (stamps.size > 1 or stamps[0] > 0)
+
+
 def load_transient(
     bag_path: Path | str,
     joint_topic: str = DEFAULT_JOINT_TOPIC,
@@ -113,7 +124,7 @@ def load_transient(
 
     joint_stamps = np.array([_stamp_ns(m) for m in joints], dtype=np.int64)
     state_stamps = np.array([_stamp_ns(m) for m in states], dtype=np.int64)
-    if np.all(joint_stamps > 0) and np.all(state_stamps > 0):
+    if _stamps_usable(joint_stamps) and _stamps_usable(state_stamps):
         time_source = "header"
     else:
         time_source = "receive"
