@@ -32,6 +32,16 @@ def test_arrays_match_what_was_written(tmp_path, storage):
     np.testing.assert_allclose(tr.potential, law["potential"])
 
 
+def test_simulation_time_from_zero_is_a_header_time_base(tmp_path):
+    # The simulator stamps with simulation time: the first stamp is exactly 0.
+    bag = tmp_path / "bag"
+    law = write_synthetic_bag(bag, duration=1.0, rate=RATE, start_ns=0)
+    tr = load_transient(bag)
+    assert tr.time_source == "header"
+    np.testing.assert_allclose(tr.joint_time, law["t"], atol=1e-9)
+    np.testing.assert_allclose(tr.state_time, law["t"], atol=1e-9)
+
+
 def test_receive_time_is_used_when_messages_carry_no_stamp(tmp_path):
     bag = tmp_path / "bag"
     law = write_synthetic_bag(bag, duration=1.0, rate=RATE, header_stamps=False)
