@@ -14,4 +14,4 @@ simulator:
     # the description's generic model (agreement ~1e-15 over the run), several times faster.
     plant_model: "closed_form"          # or "description" (load_robot of the file above)
     duration: 0.0                       # s of simulation time, then exit; 0 = until stopped
-    loop_qos: "best_effort"             # command subscription: best_effort (keep 1) | reliable
+    loop_qos: "best_effort"             # command subscription (keep last 10): best_effort | reliable

@@ -28,6 +28,7 @@ import time
 import numpy as np
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -61,9 +62,11 @@ COMMAND_TOPIC = "/effort_controller/commands"
 CONTROLLER_STATE_TOPIC = "~/state"
 MAX_WAIT = 0.05  # s, longest sleep of the loop
 LOG_THROTTLE = 1.0  # s
+PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 
-#: Publishers are reliable (a recorder can lose nothing); see docs/NODES.md.
-PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+#: Publishers are reliable with a deep history, so a reliable subscriber that lags (a recorder
+#: while lockstep runs flat out) still gets every message; see docs/NODES.md.
+PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=PUBLISHER_DEPTH,
                            reliability=ReliabilityPolicy.RELIABLE)
 
 
@@ -210,6 +213,11 @@ class ControllerNode(Node):
             self.check_watchdog(now)
             executor.spin_once(timeout_sec=min(self.watchdog.remaining(now) + 1e-3, MAX_WAIT))
 
+    def flush_publishers(self, timeout: float = 1.0) -> None:
+        """Let reliable subscribers (e.g. a recorder) receive the last messages before exit."""
+        for publisher in (self.command_pub, self.state_pub):
+            publisher.wait_for_all_acked(Duration(seconds=timeout))
+
     def statistics(self) -> dict:
         return {"event": "stopped", **self.counts}
 
@@ -240,6 +248,7 @@ def main(args=None) -> int:
     try:
         node.run(executor)
     finally:
+        node.flush_publishers()
         print(json.dumps(node.statistics()), flush=True)
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()

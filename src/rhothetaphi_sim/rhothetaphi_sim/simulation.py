@@ -90,8 +90,8 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
                        "is published again (a restarted controller picks it up).",
                        minimum=1e-3, maximum=1e6),
     SimulatorParameter("loop_qos", "best_effort", "string",
-                       "Reliability of the command subscription: 'best_effort' (keep last 1, "
-                       "freshest command) or 'reliable' (keep last 10)."),
+                       "Reliability of the command subscription (keep last 10): "
+                       "'best_effort' or 'reliable'."),
 )
 PARAMETER_NAMES = tuple(p.name for p in SIMULATOR_PARAMETERS)
 LOOP_QOS_CHOICES = ("best_effort", "reliable")

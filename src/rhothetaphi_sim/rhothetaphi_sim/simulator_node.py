@@ -37,6 +37,7 @@ from rcl_interfaces.msg import (
     ParameterType,
     SetParametersResult,
 )
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -69,6 +70,7 @@ COMMAND_TOPIC = "/effort_controller/commands"
 #: Longest a loop iteration sleeps, s (bounds the reaction to a stop request).
 MAX_WAIT = 0.05
 LOG_THROTTLE = 1.0  # s
+PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 
 _TYPES = {
     "double": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
@@ -76,18 +78,22 @@ _TYPES = {
     "double_array": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
 }
 
-#: Publishers are reliable (a recorder can lose nothing); see docs/NODES.md for the choice.
-PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+#: Publishers are reliable with a deep history, so a reliable subscriber that lags (a recorder
+#: while lockstep runs flat out) still gets every message; see docs/NODES.md.
+PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=PUBLISHER_DEPTH,
                            reliability=ReliabilityPolicy.RELIABLE)
 
 
 def loop_qos(choice: str) -> QoSProfile:
-    """The control-loop subscription QoS: best effort keep last 1, or reliable keep last 10."""
-    if choice == "reliable":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                          reliability=ReliabilityPolicy.RELIABLE)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                      reliability=ReliabilityPolicy.BEST_EFFORT)
+    """The command subscription QoS: best effort or reliable, keep last 10.
+
+    A queue of 10 rather than 1: keep-last counts across every publisher of the topic, so
+    with depth 1 a burst from a second (e.g. rogue) publisher could displace the controller's
+    answer.  Stale commands in the queue are applied and superseded at once.
+    """
+    reliability = (ReliabilityPolicy.RELIABLE if choice == "reliable"
+                   else ReliabilityPolicy.BEST_EFFORT)
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=reliability)
 
 
 def make_executor():
@@ -304,6 +310,11 @@ class SimulatorNode(Node):
                 self.counts["published"] -= 1  # a repeat, not a new state
                 self.publish_state()
 
+    def flush_publishers(self, timeout: float = 1.0) -> None:
+        """Let reliable subscribers (e.g. a recorder) receive the last states before exit."""
+        for publisher in (self.state_pub, self.clock_pub):
+            publisher.wait_for_all_acked(Duration(seconds=timeout))
+
     def statistics(self) -> dict:
         stats = {"event": "stopped", "mode": self.settings.mode, "sim_time": self.plant.time,
                  **self.counts, "stale": self.gate.stale, "resends": self.gate.resends,
@@ -342,6 +353,7 @@ def main(args=None) -> int:
     try:
         node.run(executor)
     finally:
+        node.flush_publishers()
         print(json.dumps(node.statistics()), flush=True)
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()

@@ -1,0 +1,188 @@
+"""Helpers of the node integration tests: start the nodes, watch topics, call services.
+
+Every process inherits the test run's isolated domain (conftest.py).  The Observer lives in
+the test process with a private rclpy context spun by a background thread.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from pathlib import Path
+
+from procutil import python_process
+
+REPO = Path(__file__).resolve().parents[2]
+CONTROLLER_YAML = str(REPO / "config" / "controller.yaml")
+SIMULATOR_YAML = str(REPO / "config" / "simulator.yaml")
+START = (-math.pi / 2, 0.0, 0.5)
+
+
+def ros_overrides(overrides: dict) -> list[str]:
+    args = []
+    for name, value in overrides.items():
+        args += ["-p", f"{name}:={value}"]
+    return args
+
+
+def start_simulator(name="simulator", **overrides):
+    process = python_process(["-m", "rhothetaphi_sim.simulator_node", "--ros-args",
+                              "--params-file", SIMULATOR_YAML, *ros_overrides(overrides)],
+                             name=name)
+    process.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
+    return process
+
+
+def start_controller(name="controller", **overrides):
+    process = python_process(["-m", "rhothetaphi_control.controller_node", "--ros-args",
+                              "--params-file", CONTROLLER_YAML, *ros_overrides(overrides)],
+                             name=name)
+    process.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
+    return process
+
+
+def stop_cleanly(process, **kwargs) -> int:
+    """Stop with SIGINT; assert exit code 0 and no traceback; return the code."""
+    code = process.stop(**kwargs)
+    output = "\n".join(process.lines)
+    assert "Traceback" not in output, output[-3000:]
+    assert code == 0, f"{process.name} exited {code}\n{process.output()}"
+    return code
+
+
+def final_statistics(process, timeout=60.0) -> dict:
+    return process.wait_for_json(lambda r: r.get("event") == "stopped", timeout=timeout)
+
+
+def stamp_ns(header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+class Observer:
+    """Records /joint_states and /controller/state; optional rogue command publisher."""
+
+    def __init__(self, rogue_period: float | None = None):
+        import rclpy
+        import rclpy.executors
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from sensor_msgs.msg import JointState
+        from std_msgs.msg import Float64MultiArray
+
+        from rhothetaphi_msgs.msg import ControllerState
+
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node("test_observer", context=self.context,
+                                      start_parameter_services=False)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        deep = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
+                          reliability=ReliabilityPolicy.RELIABLE)
+        self.lock = threading.Lock()
+        self.joint_states: list = []  # (stamp_ns, position, velocity, effort)
+        self.controller_states: list = []  # (stamp_ns, message)
+        self.node.create_subscription(JointState, "/joint_states", self._on_joint_state, deep)
+        self.node.create_subscription(ControllerState, "/controller/state",
+                                      self._on_controller_state, deep)
+        self.rogue_sent = 0
+        if rogue_period:
+            self._rogue = self.node.create_publisher(Float64MultiArray,
+                                                     "/effort_controller/commands", 10)
+            self._rogue_msg = Float64MultiArray()
+            self.node.create_timer(rogue_period, self._send_rogue)
+        self._running = True
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self):
+        while self._running:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def _on_joint_state(self, msg):
+        record = (stamp_ns(msg.header), tuple(msg.position), tuple(msg.velocity),
+                  tuple(msg.effort))
+        with self.lock:
+            self.joint_states.append(record)
+
+    def _on_controller_state(self, msg):
+        with self.lock:
+            self.controller_states.append((stamp_ns(msg.header), msg))
+
+    def _send_rogue(self):
+        bad = ([float("nan"), 0.0, 0.0], [1.0, 2.0], [0.0, float("inf"), 1.0, 5.0])
+        self._rogue_msg.data = bad[self.rogue_sent % len(bad)]
+        self._rogue.publish(self._rogue_msg)
+        self.rogue_sent += 1
+
+    def wait_connected(self, publishers: dict, subscribers: dict, timeout=20.0):
+        """Until each topic has at least the given number of publishers / subscribers."""
+        deadline = time.monotonic() + timeout
+        while True:
+            ok = all(self.node.count_publishers(t) >= n for t, n in publishers.items()) and all(
+                self.node.count_subscribers(t) >= n for t, n in subscribers.items())
+            if ok:
+                time.sleep(0.3)  # endpoint matching completes shortly after discovery
+                return
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"not connected within {timeout} s: publishers {publishers}, "
+                                   f"subscribers {subscribers}")
+            time.sleep(0.05)
+
+    def wait_for(self, predicate, timeout: float, what: str):
+        """First controller state (stamp_ns, msg) after the call that satisfies predicate."""
+        deadline = time.monotonic() + timeout
+        seen = len(self.controller_states)
+        while time.monotonic() < deadline:
+            with self.lock:
+                fresh = self.controller_states[seen:]
+                seen += len(fresh)
+            for stamp, msg in fresh:
+                if predicate(stamp, msg):
+                    return stamp, msg
+            time.sleep(0.02)
+        last = self.controller_states[-1] if self.controller_states else None
+        raise TimeoutError(f"{what}: not within {timeout} s; last controller state {last}")
+
+    def wait_for_joint_state(self, predicate, timeout: float, what: str, from_start=False):
+        """First joint state record after the call (or ever) that satisfies predicate."""
+        deadline = time.monotonic() + timeout
+        seen = 0 if from_start else len(self.joint_states)
+        while time.monotonic() < deadline:
+            with self.lock:
+                fresh = self.joint_states[seen:]
+                seen += len(fresh)
+            for record in fresh:
+                if predicate(record):
+                    return record
+            time.sleep(0.02)
+        last = self.joint_states[-1] if self.joint_states else None
+        raise TimeoutError(f"{what}: not within {timeout} s; last joint state {last}")
+
+    def call_trigger(self, service: str, timeout=10.0):
+        from std_srvs.srv import Trigger
+
+        client = self.node.create_client(Trigger, service)
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise TimeoutError(f"no service {service}")
+        future = client.call_async(Trigger.Request())
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return future.result()
+
+    def close(self):
+        self._running = False
+        self._thread.join(timeout=2.0)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self._rclpy.try_shutdown(context=self.context)
+
+
+def set_parameters(node_name: str, **values):
+    """(exit code, message) of param_set for name=value texts, the `ros2 param set` way."""
+    from rhothetaphi_control.param_set import set_parameters as param_set
+
+    return param_set(node_name, [(name, str(value)) for name, value in values.items()],
+                     timeout=10.0)

@@ -1,0 +1,126 @@
+"""Simulator and controller as separate processes in lockstep: convergence on the paper's
+experiment, live re-targeting through SetParameters, rejected values, determinism, rogue
+commands, agreement with the offline closed loop."""
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("rhothetaphi_msgs")
+
+from rosutil import (  # noqa: E402
+    CONTROLLER_YAML,
+    SIMULATOR_YAML,
+    Observer,
+    final_statistics,
+    set_parameters,
+    start_controller,
+    start_simulator,
+    stop_cleanly,
+)
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+TOLERANCE = 1e-4
+RUN_DURATION = 3.0  # s of simulation time of the determinism runs
+
+
+def settled_at(goal_y):
+    def predicate(stamp, msg):
+        return (msg.converged and abs(msg.y[0] - goal_y) < TOLERANCE
+                and abs(msg.z[0] - math.pi / 4) < TOLERANCE and abs(msg.z[1] - 0.634) < TOLERANCE)
+    return predicate
+
+
+def test_converges_retargets_live_and_rejects_bad_values():
+    observer = Observer()
+    simulator = start_simulator(mode="lockstep", lockstep_resend_period=0.05)
+    controller = start_controller()
+    try:
+        stamp, msg = observer.wait_for(settled_at(0.5), timeout=90,
+                                       what="convergence on the paper's experiment")
+        assert stamp <= 20e9, f"converged only at t = {stamp * 1e-9} s"
+        alpha1 = observer.joint_states[-1][1][0]
+        assert alpha1 == pytest.approx(-0.699, abs=5e-3)  # the minimum on the starting side
+
+        rejected = {
+            ("y_goal", "[.nan]"): "not finite",
+            ("y_goal", "[0.5, 0.6]"): "wrong length",
+            ("y_goal", "[5.0]"): "outside the reach",
+            ("y_weights", "[-1.0]"): "negative",
+            ("control_rate", "1000.0"): "read-only",
+            ("damping.zeta", "-1.0"): "range",
+        }
+        for (name, text), words in rejected.items():
+            code, message = set_parameters("/controller", **{name: text})
+            assert code == 1, message
+            assert message.startswith("Setting parameter failed") and words in message, message
+        # Atomic: a good goal with a bad weight changes nothing.
+        code, message = set_parameters("/controller", y_goal="[0.6]", z_weights="[10.0, -5.0]")
+        assert code == 1 and "z_weights" in message and "negative" in message, message
+        _, after = observer.wait_for(lambda s, m: True, timeout=10, what="a state after refusals")
+        assert list(after.y_goal) == [0.5]
+
+        code, message = set_parameters("/controller", y_goal="[0.6]")
+        assert (code, message) == (0, "Set parameter successful")
+        changed, _ = observer.wait_for(lambda s, m: list(m.y_goal) == [0.6], timeout=10,
+                                       what="the new goal in force")
+        settled, _ = observer.wait_for(settled_at(0.6), timeout=90,
+                                       what="re-convergence on y1 = 0.6")
+        assert settled - changed <= 20e9
+    finally:
+        observer.close()
+        stop_cleanly(controller, sig=__import__("signal").SIGTERM)
+        stop_cleanly(simulator)
+
+
+def lockstep_run(rogue: bool):
+    observer = Observer(rogue_period=0.0005 if rogue else None)
+    simulator = start_simulator(mode="lockstep", hold_at=0.0, duration=RUN_DURATION,
+                                lockstep_resend_period=0.05)
+    controller = start_controller()
+    try:
+        observer.wait_connected(publishers={"/joint_states": 1, "/controller/state": 1},
+                                subscribers={"/joint_states": 2,
+                                             "/effort_controller/commands": 1})
+        assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
+        statistics = final_statistics(simulator, timeout=90)
+        last = round(RUN_DURATION * 1e9)
+        observer.wait_for_joint_state(lambda record: record[0] == last, timeout=5,
+                                      what="the final state", from_start=True)
+    finally:
+        observer.close()
+        stop_cleanly(controller)
+        stop_cleanly(simulator)
+    states = {}
+    for stamp, position, velocity, effort in observer.joint_states:
+        record = np.array(position + velocity + effort)
+        if stamp in states:  # a state published again while waiting: must be the same
+            np.testing.assert_array_equal(states[stamp], record)
+        states[stamp] = record
+    stamps = sorted(states)
+    assert stamps == [2_000_000 * k for k in range(len(stamps))], "states missing"
+    return statistics, np.array([states[s] for s in stamps]), observer.rogue_sent
+
+
+def test_lockstep_runs_are_identical_ignore_rogue_commands_and_match_offline():
+    from rhothetaphi_control.offline import load_setup, run_closed_loop
+
+    clean_stats, clean, _ = lockstep_run(rogue=False)
+    rogue_stats, rogue, rogue_sent = lockstep_run(rogue=True)
+
+    samples = round(RUN_DURATION / 0.002) + 1
+    assert clean.shape == rogue.shape == (samples, 9)
+    np.testing.assert_array_equal(clean, rogue)  # bit for bit, rogue commands or not
+    assert rogue_sent > 100
+    assert rogue_stats["wrong_length"] > 0 and rogue_stats["non_finite"] > 0
+    assert clean_stats["wrong_length"] == clean_stats["non_finite"] == 0
+
+    robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
+    offline = run_closed_loop(robot, parameters, settings, RUN_DURATION)
+    np.testing.assert_allclose(clean[:, 0:3], offline.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(clean[:, 3:6], offline.qd, rtol=0, atol=1e-9)
+    # JointState.effort is what was applied over the step before the state.
+    np.testing.assert_allclose(clean[1:, 6:9], offline.effort[:-1], rtol=0, atol=1e-9)
+    assert np.abs(clean[-1, :3] - clean[0, :3]).max() > 0.1  # the arm did move
