@@ -46,6 +46,7 @@ def stop_cleanly(process, **kwargs) -> int:
     """Stop with SIGINT; assert exit code 0 and no traceback; return the code."""
     code = process.stop(**kwargs)
     output = "\n".join(process.lines)
+    print(f"--- {process.name} (exit {code}) ---\n{process.output()}")  # shown on failure
     assert "Traceback" not in output, output[-3000:]
     assert code == 0, f"{process.name} exited {code}\n{process.output()}"
     return code

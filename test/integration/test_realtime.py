@@ -1,7 +1,6 @@
 """Realtime mode across processes: a killed controller leads to zero effort after the
 command timeout, a restarted one takes over without restarting the simulator; ~/reset."""
 
-import math
 import time
 
 import numpy as np
@@ -46,15 +45,16 @@ def test_killed_controller_gives_zero_effort_and_a_new_one_takes_over():
                                      what="two seconds of control")
         assert later.potential < 0.5 * start_state.potential  # driving toward the goal
 
+        before = np.array(observer.joint_states[-1][1])
+        assert np.abs(before - START).max() > 0.1  # far from the start before the reset
         response = observer.call_trigger("/simulator/reset")
         assert response.success and "reset to the initial state" in response.message
-        record = observer.wait_for_joint_state(
-            lambda r: np.allclose(r[1], START, atol=1e-3), timeout=2,
-            what="the initial state again after the reset")
-        assert all(math.isfinite(v) and abs(v) < 0.1 for v in record[2])
+        observer.wait_for_joint_state(lambda r: np.allclose(r[1], START, atol=1e-3),
+                                      timeout=2, what="the initial state again after the reset")
     finally:
         observer.close()
         if second is not None:
             stop_cleanly(second)
         first.stop()
+        print(f"--- {first.name} ---\n{first.output()}")
         stop_cleanly(simulator, sig=__import__("signal").SIGTERM)

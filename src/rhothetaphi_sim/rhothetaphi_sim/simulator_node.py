@@ -156,6 +156,8 @@ class SimulatorNode(Node):
         self.stop_requested = False
         self.hold_at = settings.hold_at
         self.pending = True  # the plant's current state has not been published yet
+        self.first_publish: float | None = None
+        self.last_publish: float | None = None
         self.counts = {"published": 0, "accepted": 0, "wrong_length": 0, "non_finite": 0}
 
         self.state_msg = JointState()
@@ -182,6 +184,9 @@ class SimulatorNode(Node):
         msg.effort = self.plant.applied_effort.tolist()
         self.state_pub.publish(msg)
         now = time.monotonic()
+        if self.first_publish is None:
+            self.first_publish = now
+        self.last_publish = now
         self.latency.published(stamp_ns, now)
         if self.lockstep:
             self.gate.published(stamp_ns, now)
@@ -319,6 +324,8 @@ class SimulatorNode(Node):
         stats = {"event": "stopped", "mode": self.settings.mode, "sim_time": self.plant.time,
                  **self.counts, "stale": self.gate.stale, "resends": self.gate.resends,
                  "timeouts": self.watchdog.timeouts, "latency": self.latency.summary(),
+                 "wall_time": (self.last_publish - self.first_publish
+                               if self.first_publish is not None else 0.0),
                  "q": self.plant.q.tolist(), "qd": self.plant.qd.tolist()}
         if self.schedule is not None:
             stats.update(ticks=self.schedule.ticks, missed=self.schedule.missed,
