@@ -36,15 +36,16 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
 The per-q kinematics of the last q is cached (keyed by its bytes); every returned array is new.
 """
 
+import math
+
 import numpy as np
 from scipy.linalg.lapack import dposv
 
+from . import _homogeneous_forms as forms
 from .description import RobotDescription, read_robot_description
-from .validation import body_index, fast_vector, read_only
+from .validation import as_vector, body_index, read_only
 
-_EPS = np.zeros((3, 3, 3))
-_EPS[0, 1, 2] = _EPS[1, 2, 0] = _EPS[2, 0, 1] = 1.0
-_EPS[0, 2, 1] = _EPS[2, 1, 0] = _EPS[1, 0, 2] = -1.0
+_EPS = forms.EPSILON
 # Spatial cross products as bilinear tensors: (m1 x m2)_i = CROSS_MOTION[i, j, k] m1_j m2_k,
 # (m x* f)_i = CROSS_FORCE[i, j, k] m_j f_k, with m = (omega, v) and f = (n, f).
 CROSS_MOTION = np.zeros((6, 6, 6))
@@ -55,39 +56,42 @@ CROSS_FORCE = np.zeros((6, 6, 6))
 CROSS_FORCE[:3, :3, :3] = _EPS
 CROSS_FORCE[:3, 3:, 3:] = _EPS
 CROSS_FORCE[3:, :3, 3:] = _EPS
-# a @ _SKEW_MAP -> [a]x flattened, a @ _MOTION_CROSS_MAP -> (a x .) as a flattened 6x6 matrix
-_SKEW_MAP = np.ascontiguousarray(_EPS.transpose(1, 0, 2).reshape(3, 9))
+# a @ _MOTION_CROSS_MAP -> (a x .) as a flattened 6x6 matrix
 _MOTION_CROSS_MAP = np.ascontiguousarray(CROSS_MOTION.transpose(1, 0, 2).reshape(6, 36))
-_SWAP = np.array([3, 4, 5, 0, 1, 2])
+_ONES6 = np.ones(6)
+_S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
 
 
-def _skew(vectors: np.ndarray) -> np.ndarray:
-    """[v]x for each row of an (n, 3) array."""
-    return -np.einsum("ijk,nk->nij", _EPS, vectors)
-
-
-def _body_spatial_inertia(mass: float, com: np.ndarray, inertia: np.ndarray) -> np.ndarray:
-    """6x6 spatial inertia of a body about its frame origin, body axes."""
-    c = _skew(com[None, :])[0]
-    spatial = np.zeros((6, 6))
-    spatial[:3, :3] = inertia - mass * c @ c
-    spatial[:3, 3:] = mass * c
-    spatial[3:, :3] = -mass * c
-    spatial[3:, 3:] = mass * np.eye(3)
-    return spatial
+def _finite_vector(value, n: int, name: str) -> np.ndarray:
+    """A finite float64 (n,) ndarray is returned as it is (never mutated), else as_vector."""
+    if type(value) is np.ndarray and value.shape == (n,) and value.dtype == np.float64:
+        # value . value is finite for every finite value below 1e154 (ndarray.dot: ~0.3 us)
+        if math.isfinite(value.dot(value)) or np.isfinite(value).all():
+            return value
+        raise ValueError(f"{name} must be finite, got {value.tolist()}")
+    return as_vector(value, n, name)
 
 
 class _Kinematics:
-    """Per-q quantities (internal; never handed to callers)."""
+    """Per-q quantities (internal; neither they nor views of them are handed to callers)."""
 
-    __slots__ = ("rotation", "origin", "motion", "inertia", "composite")
+    __slots__ = ("transform", "motion", "inertia", "composite", "composite_gravity")
 
-    def __init__(self, rotation, origin, motion, inertia, composite):
-        self.rotation = rotation  # (n, 3, 3) body frames in the base frame
-        self.origin = origin  # (n, 3) body frame origins o_i
-        self.motion = motion  # (n, 6) joint motion vectors s_j
-        self.inertia = inertia  # (n, 6, 6) spatial inertias I_i at O, base axes
-        self.composite = composite  # (n, 6, 6) I^c_j = sum_i E_ji I_i
+    def __init__(self, transform, body, composite):
+        n = len(body)
+        self.transform = transform  # (n, 4, 4) body placements T_i in the base frame
+        self.motion = body[:, :_S]  # (n, 6) joint motion vectors s_j
+        self.inertia = body[:, _S:_I].reshape(n, 6, 6)  # spatial inertias I_i at O, base axes
+        self.composite = composite[:, : _I - _S].reshape(n, 6, 6)  # I^c_j = sum_i E_ji I_i
+        self.composite_gravity = composite[:, _I - _S :]  # I^c_j a_g, a_g = (0, -g)
+
+    @property
+    def rotation(self):  # (n, 3, 3) body frames in the base frame
+        return self.transform[:, :3, :3]
+
+    @property
+    def origin(self):  # (n, 3) body frame origins o_i
+        return self.transform[:, :3, 3]
 
 
 class TreeRobot:
@@ -124,10 +128,9 @@ class TreeRobot:
         self.ancestors = read_only(ancestors)
         self._E = np.ascontiguousarray(ancestors)
         self._Et = np.ascontiguousarray(ancestors.T)
-        # [E^T | 1]: one product adds the base acceleration to every body
-        self._Et_base = np.ascontiguousarray(np.concatenate([ancestors.T, np.ones((n, 1))], 1))
         self._E_strict = self._E - np.eye(n)
-        self._eye = np.eye(n)
+        # parents listed before children: E is upper triangular, so is the masked s^T I^c s
+        self._topological = bool((np.triu(ancestors) == ancestors).all())
 
         # pointer-jumping schedule on slots (0 = E_0, i + 1 = body i)
         jump = np.concatenate([[0], parent + 1])
@@ -139,13 +142,11 @@ class TreeRobot:
             cover *= 2
 
         axes = np.array([b.axis for b in bodies])
-        self._axes = axes
-        self._revolute_col = revolute[:, None]
-        self._slide = (prismatic * self.lengths)[:, None]  # lambda_i l_i
-        # Parent-to-body transform, flattened: T_i(q_i) = C0 + sin q_i C1 + (1 - cos q_i) C2
-        # + q_i C3 (Rodrigues for revolute joints, l_i q_i along the axis for prismatic ones);
-        # slot 0 is E_0 (identity).
-        skew = _skew(axes) * revolute[:, None, None]
+        slide = prismatic * self.lengths  # lambda_i l_i
+        # Parent-to-body transform, flattened: T_i(q_i) = C0 + sin q_i C1 + cos q_i C2 + q_i C3
+        # (Rodrigues P (1 + sin K + (1 - cos) K^2) for revolute joints, l_i q_i along the axis
+        # for prismatic ones); slot 0 is E_0 (identity).
+        skew = forms.skew(axes) * revolute[:, None, None]
         place = np.zeros((n, 4, 4))
         place[:, :3, :3] = [b.rotation for b in bodies]
         place[:, :3, 3] = [b.origin for b in bodies]
@@ -154,22 +155,26 @@ class TreeRobot:
         basis[0, 0] = np.eye(4)
         basis[1:, 0] = place
         basis[1:, 1, :3, :3] = place[:, :3, :3] @ skew
-        basis[1:, 2, :3, :3] = place[:, :3, :3] @ skew @ skew
-        basis[1:, 3, :3, 3] = np.einsum("nij,nj->ni", place[:, :3, :3], axes) * self._slide
+        basis[1:, 2, :3, :3] = -(place[:, :3, :3] @ skew @ skew)
+        basis[1:, 0, :3, :3] -= basis[1:, 2, :3, :3]
+        basis[1:, 3, :3, 3] = np.einsum("nij,nj->ni", place[:, :3, :3], axes) * slide[:, None]
         self._transform_basis = np.ascontiguousarray(basis.reshape(n + 1, 4, 16))
         coefficients = np.zeros((n + 1, 1, 4))
         coefficients[:, 0, 0] = 1.0
         self._coefficients = coefficients
-        # joint motion vector in body coordinates, in the order (v, omega) that the force
-        # transform X_f = [[R, [o]x R], [0, R]] maps to the base frame's (v_O, omega) order
-        local_motion = np.concatenate([axes * self._slide, axes * revolute[:, None]], axis=1)
-        self._local_motion = local_motion[:, :, None]
-        self._body_inertia = np.array(
-            [_body_spatial_inertia(b.mass, b.com, b.inertia) for b in bodies]
-        )
+        # body-fixed forms L_j (joint screw) and J_i (pseudo-inertia), see _homogeneous_forms
+        self._forms = np.array(
+            [
+                [
+                    forms.screw_form(b.axis, lam, b.length),
+                    forms.pseudo_inertia(b.mass, b.com, b.inertia),
+                ]
+                for b, lam in zip(bodies, prismatic, strict=True)
+            ]
+        ).reshape(n, 2, 4, 4)
+        self._readout = forms.readout(description.gravity)
         self._masses = np.array([b.mass for b in bodies])
         self._coms = np.array([b.com for b in bodies])
-        self._gravity_acceleration = np.concatenate([np.zeros(3), -description.gravity])
         self._cache_key = None
         self._cache = None
 
@@ -177,46 +182,46 @@ class TreeRobot:
         return f"TreeRobot({self.name!r}, n={self.n}, joints={list(self.joint_names)})"
 
     # -- kinematics -----------------------------------------------------------------------
+    def _placements(self, q: np.ndarray) -> np.ndarray:
+        """T_i, the 4x4 placements of E_0 (slot 0) and of every body (slot i + 1) at q."""
+        coefficients = self._coefficients.copy()  # rows (1, sin q_i, cos q_i, q_i)
+        np.sin(q, out=coefficients[1:, 0, 1])
+        np.cos(q, out=coefficients[1:, 0, 2])
+        coefficients[1:, 0, 3] = q
+        transform = (coefficients @ self._transform_basis).reshape(self.n + 1, 4, 4)
+        for jump in self._jumps:  # compose along the tree: T_i <- T_jump(i) T_i
+            transform = transform.take(jump, axis=0) @ transform
+        return transform
+
     def _kinematics(self, q: np.ndarray) -> _Kinematics:
+        """s_j, I_i, I^c_j from one congruence T_i (L_j, J_i) T_i^T and one readout product."""
         key = q.tobytes()
         if key == self._cache_key:
             return self._cache
         n = self.n
-        coefficients = self._coefficients.copy()
-        coefficients[1:, 0, 1] = np.sin(q)
-        coefficients[1:, 0, 2] = 1.0 - np.cos(q)
-        coefficients[1:, 0, 3] = q
-        transform = (coefficients @ self._transform_basis).reshape(n + 1, 4, 4)
-        for jump in self._jumps:  # compose along the tree: T_i <- T_jump(i) T_i
-            transform = transform[jump] @ transform
-        rotation = transform[1:, :3, :3]
-        origin = transform[1:, :3, 3]
-        force_transform = np.zeros((n, 6, 6))
-        force_transform[:, :3, :3] = rotation
-        force_transform[:, 3:, 3:] = rotation
-        force_transform[:, :3, 3:] = (origin @ _SKEW_MAP).reshape(n, 3, 3) @ rotation
-        motion = (force_transform @ self._local_motion)[:, _SWAP, 0]
-        inertia = force_transform @ self._body_inertia @ force_transform.transpose(0, 2, 1)
-        composite = self._E.dot(inertia.reshape(n, 36)).reshape(n, 6, 6)
-        kinematics = _Kinematics(rotation, origin, motion, inertia, composite)
+        transform = self._placements(q)[1:, None]
+        world = transform @ self._forms @ transform.transpose(0, 1, 3, 2)
+        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g)
+        composite = self._E.dot(body[:, _S:])  # (I^c_j, I^c_j a_g)
+        kinematics = _Kinematics(transform[:, 0], body, composite)
         self._cache_key, self._cache = key, kinematics
         return kinematics
 
     def _q(self, q):
-        return fast_vector(q, self.n, "q")
+        return _finite_vector(q, self.n, "q")
 
     def point(self, q, body, offset) -> np.ndarray:
         """Base-frame position of the point at ``offset`` (body frame) on ``body``, (3,)."""
         kinematics = self._kinematics(self._q(q))
         i = body_index(body, self.body_names)
-        offset = fast_vector(offset, 3, "offset")
+        offset = _finite_vector(offset, 3, "offset")
         return kinematics.origin[i] + kinematics.rotation[i] @ offset
 
     def point_jacobian(self, q, body, offset) -> np.ndarray:
         """d point / dq, (3, n): column j = E_ji (omega_j x point + v_j) from s_j."""
         kinematics = self._kinematics(self._q(q))
         i = body_index(body, self.body_names)
-        offset = fast_vector(offset, 3, "offset")
+        offset = _finite_vector(offset, 3, "offset")
         point = kinematics.origin[i] + kinematics.rotation[i] @ offset
         motion = kinematics.motion
         columns = np.cross(motion[:, :3], point) + motion[:, 3:]
@@ -224,54 +229,70 @@ class TreeRobot:
 
     # -- dynamics --------------------------------------------------------------------------
     def _inertia(self, kinematics: _Kinematics) -> np.ndarray:
-        motion = kinematics.motion
-        momentum = kinematics.composite @ motion[:, :, None]  # I^c_k s_k
-        products = motion.dot(momentum[:, :, 0].T)  # [j, k] = s_j . I^c_k s_k
-        upper = products * self._E_strict
-        return upper + upper.T + products * self._eye
+        """A: the ancestor products s_j^T I^c_k s_k mirrored, 0 for different branches."""
+        products = self._ancestor_products(kinematics)
+        return products + (products * self._E_strict).T
 
-    def _bias(self, kinematics: _Kinematics, qd: np.ndarray, base_acceleration) -> np.ndarray:
-        """Newton-Euler generalised forces with qdd = 0 (coriolis, plus gravity if given)."""
-        n, motion, inertia = self.n, kinematics.motion, kinematics.inertia
-        velocity = self._Et.dot(motion * qd[:, None])  # V_i = sum_j E_ji s_j qd_j
+    def _velocity_forces(self, kinematics: _Kinematics, qd: np.ndarray) -> np.ndarray:
+        """Newton-Euler body forces with qdd = 0, g = 0: f_i = I_i a_i + V_i x* I_i V_i, (n, 6).
+
+        V_i = sum_j E_ji s_j qd_j and a_i = sum_j E_ji (V_j x s_j) qd_j.
+        """
+        n, motion = self.n, kinematics.motion
+        weighted = self._Et * qd  # [i, j] = E_ji qd_j
+        velocity = weighted.dot(motion)
         cross = velocity.dot(_MOTION_CROSS_MAP).reshape(n, 6, 6)  # (V_i x .)
-        motion_rate = (cross @ motion[:, :, None])[:, :, 0]  # V_j x s_j
-        both = np.empty((n, 6, 2))
-        if base_acceleration is None:
-            both[:, :, 0] = self._Et.dot(motion_rate * qd[:, None])
-        else:
-            terms = np.empty((n + 1, 6))
-            np.multiply(motion_rate, qd[:, None], out=terms[:n])
-            terms[n] = base_acceleration
-            both[:, :, 0] = self._Et_base.dot(terms)
-        both[:, :, 1] = velocity
-        products = inertia @ both  # (I_i a_i, I_i V_i)
-        # f_i = I_i a_i + V_i x* I_i V_i, with (V x*) = -(V x)^T
-        force = products[:, :, 0] - (cross.transpose(0, 2, 1) @ products[:, :, 1:])[:, :, 0]
-        return (motion * self._E.dot(force)).sum(axis=1)
+        acceleration = weighted.dot((cross @ motion[:, :, None]).reshape(n, 6))
+        both = np.concatenate((acceleration, velocity), axis=1).reshape(n, 2, 6)
+        products = kinematics.inertia @ both.transpose(0, 2, 1)  # (I_i a_i, I_i V_i)
+        # V x* = -(V x)^T
+        return products[:, :, 0] - (cross.transpose(0, 2, 1) @ products[:, :, 1:]).reshape(n, 6)
+
+    def _joint_forces(self, kinematics: _Kinematics, subtree_forces: np.ndarray) -> np.ndarray:
+        """tau_j = s_j . F_j for the total force F_j on the bodies moved by joint j, (n,)."""
+        return (kinematics.motion * subtree_forces).dot(_ONES6)
+
+    def _bias(self, kinematics: _Kinematics, qd: np.ndarray) -> np.ndarray:
+        """coriolis + gravity: s_j . (sum_i E_ji f_i + I^c_j a_g), (n,)."""
+        subtree = self._E.dot(self._velocity_forces(kinematics, qd))
+        return self._joint_forces(kinematics, subtree + kinematics.composite_gravity)
 
     def inertia(self, q) -> np.ndarray:
         """A(q), (n, n), symmetric positive definite (for bodies with positive inertia)."""
         return self._inertia(self._kinematics(self._q(q)))
 
     def coriolis(self, q, qd) -> np.ndarray:
-        """sum_jk b^{l,jk} qd_j qd_k = -S, (n,)."""
+        """sum_jk b^{l,jk} qd_j qd_k = -S = s_l . sum_i E_li f_i, (n,)."""
         kinematics = self._kinematics(self._q(q))
-        return self._bias(kinematics, fast_vector(qd, self.n, "qd"), None)
+        forces = self._velocity_forces(kinematics, _finite_vector(qd, self.n, "qd"))
+        return self._joint_forces(kinematics, self._E.dot(forces))
 
     def gravity(self, q) -> np.ndarray:
-        """dU_g/dq = -sum_i m_i g . d c_i / dq, (n,)."""
+        """dU_g/dq = -sum_i m_i g . d c_i / dq = s_j . I^c_j (0, -g), (n,)."""
         kinematics = self._kinematics(self._q(q))
-        force = kinematics.inertia[:, :, 3:].dot(self._gravity_acceleration[3:])  # I_i (0, -g)
-        return (kinematics.motion * self._E.dot(force)).sum(axis=1)
+        return self._joint_forces(kinematics, kinematics.composite_gravity)
+
+    def _ancestor_products(self, kinematics: _Kinematics) -> np.ndarray:
+        """a^{jk} = s_j^T I^c_k s_k where joint j is an ancestor of (or is) joint k, else 0."""
+        motion = kinematics.motion
+        momentum = (kinematics.composite @ motion[:, :, None]).reshape(self.n, 6)  # I^c_k s_k
+        return motion.dot(momentum.T) * self._E
 
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
-        """qdd solving A qdd + coriolis + gravity = tau."""
+        """qdd solving A qdd + coriolis + gravity = tau (LAPACK Cholesky dposv).
+
+        dposv reads one triangle of A only: with parents before children the upper triangle
+        of A is ``_ancestor_products``, and the symmetrisation of ``_inertia`` is skipped.
+        """
         kinematics = self._kinematics(self._q(q))
-        qd = fast_vector(qd, self.n, "qd")
-        tau = fast_vector(tau, self.n, "tau")
-        bias = self._bias(kinematics, qd, self._gravity_acceleration)
-        _, qdd, info = dposv(self._inertia(kinematics), tau - bias)
+        qd = _finite_vector(qd, self.n, "qd")
+        tau = _finite_vector(tau, self.n, "tau")
+        rhs = tau - self._bias(kinematics, qd)
+        if self._topological:
+            upper = self._ancestor_products(kinematics)
+        else:
+            upper = self._inertia(kinematics)
+        _, qdd, info = dposv(upper, rhs, lower=0, overwrite_a=1, overwrite_b=1)
         if info != 0:
             raise np.linalg.LinAlgError(
                 f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
@@ -281,10 +302,9 @@ class TreeRobot:
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """tau = A qdd + coriolis + gravity."""
         kinematics = self._kinematics(self._q(q))
-        qd = fast_vector(qd, self.n, "qd")
-        qdd = fast_vector(qdd, self.n, "qdd")
-        bias = self._bias(kinematics, qd, self._gravity_acceleration)
-        return self._inertia(kinematics) @ qdd + bias
+        qd = _finite_vector(qd, self.n, "qd")
+        qdd = _finite_vector(qdd, self.n, "qdd")
+        return self._inertia(kinematics).dot(qdd) + self._bias(kinematics, qd)
 
     def christoffel(self, q) -> np.ndarray:
         """b[l, j, k] = b^{l,jk} = 1/2 (dA_lj/dq_k + dA_lk/dq_j - dA_jk/dq_l), (n, n, n)."""
@@ -308,7 +328,7 @@ class TreeRobot:
 
     def kinetic_energy(self, q, qd) -> float:
         """T = 1/2 qd^T A qd."""
-        qd = fast_vector(qd, self.n, "qd")
+        qd = _finite_vector(qd, self.n, "qd")
         return 0.5 * float(qd @ self.inertia(q) @ qd)
 
     def potential_energy(self, q) -> float:
