@@ -132,6 +132,9 @@ def main(argv=None) -> int:
             "critical zeta 0.7": {"damping.mode": "critical", "damping.zeta": 0.7},
             "critical zeta 0.85": {"damping.mode": "critical", "damping.zeta": 0.85},
             "critical zeta 1": {"damping.mode": "critical", "damping.zeta": 1.0},
+            "critical zeta 1, floor_ratio 0.3": {"damping.mode": "critical",
+                                                 "damping.zeta": 1.0,
+                                                 "damping.floor_ratio": 0.3},
         }
         table = dict(zip(configs, pool.map(paper_run, configs.values()), strict=True))
         results["damping_table"] = table
@@ -140,7 +143,7 @@ def main(argv=None) -> int:
         r = robot()
         starts = rng.uniform(r.lower_limits, r.upper_limits, size=(starts_count, 3)).tolist()
         basin_modes = {name: configs[name] for name in list(configs)
-                       if name.startswith(("diagonal", "critical zeta 0.85", "critical zeta 1"))}
+                       if not name.startswith("critical zeta 0.7")}
         basin = {}
         for name, change in basin_modes.items():
             basin[name] = list(pool.map(basin_run, [(change, s) for s in starts],

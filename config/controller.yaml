@@ -19,7 +19,7 @@ controller:
     damping:
       mode: "critical"                  # or "diagonal" (uses gains)
       zeta: 1.0
-      gains: [4.0, 4.0, 8.0]            # diagonal mode only, N m s/rad, N m s/rad, N s
+      gains: [4.0, 5.6, 4.0]            # diagonal mode only (grid-search best, docs/CONTROL.md)
       floor_ratio: 0.1
       floor_frequency: 0.1
     control_rate: 500.0                 # Hz; 1/(control_rate dt) must be a whole number

@@ -80,8 +80,10 @@ PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(di
     _description("damping.zeta", 1.0, "double",
                  "Damping ratio of every linearised mode in critical mode (> 0).",
                  minimum=1e-6, maximum=100.0),
-    _description("damping.gains", (4.0, 4.0, 8.0), "double_array",
-                 "Per-joint damping gains of diagonal mode, >= 0 (N m s/rad, N s/m).",),
+    _description("damping.gains", (4.0, 5.6, 4.0), "double_array",
+                 "Per-joint damping gains of diagonal mode, >= 0 (N m s/rad for revolute, "
+                 "N s per unit of x for prismatic joints); the default is the best of the grid "
+                 "search on the paper's experiment (docs/CONTROL.md)."),
     _description("damping.floor_ratio", 0.1, "double",
                  "Critical mode: null-space modes are damped as if their frequency were this "
                  "fraction of the fastest mode's (0 < ratio <= 1).", minimum=1e-6, maximum=1.0),
