@@ -8,7 +8,7 @@ import pytest
 from conftest import PAPER_SIM
 from rhothetaphi_control.offline import run_closed_loop
 
-from rhothetaphi_control import Controller
+from rhothetaphi_control import Controller, ControllerParameters
 
 # The minimum on the starting side: (0.634 + 0.29) cos(a1) cos(pi/4) = 0.5, a1 < 0.
 ALPHA1_STARTING_SIDE = -math.acos(0.5 / ((0.634 + 0.29) * math.cos(math.pi / 4)))
@@ -88,3 +88,22 @@ def test_prioritized_meets_a_conflicting_goal_exactly_weighted_sum_misses(robot,
     assert abs(missed.y[-1, 0] - 0.5) > 1e-2
     # at rest on the goal manifold with the projected potential force stationary
     assert met.converged[-1]
+
+
+def test_generic_robot_description_gives_the_same_control(robot, paper_parameters):
+    """The node loads the YAML TreeRobot; the control law must not depend on the model class."""
+    from rhothetaphi_model import default_robot_file, load_robot
+
+    generic = load_robot(default_robot_file())
+    parameters = ControllerParameters.from_dict(generic, paper_parameters.as_dict())
+    rng = np.random.default_rng(8)
+    for mode in ("critical", "diagonal"):
+        for task_mode in ("weighted_sum", "prioritized"):
+            change = {"damping.mode": mode, "task_mode": task_mode}
+            closed = Controller(robot, paper_parameters.with_updates(robot, change))
+            tree = Controller(generic, parameters.with_updates(generic, change))
+            for _ in range(10):
+                q = rng.uniform(robot.lower_limits, robot.upper_limits)
+                qd = rng.normal(size=3)
+                np.testing.assert_allclose(tree.compute(q, qd).effort,
+                                           closed.compute(q, qd).effort, rtol=1e-9, atol=1e-9)
