@@ -286,6 +286,30 @@ def recorded_counts(recorder: ManagedProcess) -> dict[str, int]:
     return counts
 
 
+def stopped_statistics(process: ManagedProcess) -> dict:
+    """The JSON statistics a node prints when it stops (empty if it printed none)."""
+    for line in reversed(process.lines):
+        try:
+            record = json.loads(line)
+        except ValueError:
+            continue
+        if isinstance(record, dict) and record.get("event") == "stopped":
+            return record
+    return {}
+
+
+def published_counts(processes: dict) -> dict[str, int]:
+    """Messages the nodes say they published, per topic (what the bag must hold)."""
+    simulator = stopped_statistics(processes["simulator"])
+    controller = stopped_statistics(processes["controller"])
+    counts = {}
+    if "published" in simulator:
+        counts[JOINT_TOPIC] = simulator["published"] + simulator.get("resends", 0)
+    if "samples" in controller:
+        counts[STATE_TOPIC] = controller["samples"]
+    return counts
+
+
 def print_table(summary: dict) -> None:
     final = summary["final"]
     print("\n  variable      final        goal       error")
@@ -352,11 +376,20 @@ def main(argv: list[str] | None = None) -> int:
     summary["mode"] = "lockstep" if args.lockstep else "realtime"
     summary["retarget"] = {"time": args.retarget_time, "y_goal": list(args.retarget_goal)}
     summary["recorded_messages"] = recorded_counts(processes["recorder"])
+    summary["published_messages"] = published_counts(processes)
+    lost = {topic: count - summary["recorded_messages"].get(topic, 0)
+            for topic, count in summary["published_messages"].items()
+            if summary["recorded_messages"].get(topic, 0) != count}
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     draw_transient(transient, run_dir / "transient.png", y_units=["m"], z_units=["rad", "m"],
                    title=f"RHOTHETAPHI, paper section 5 ({summary['mode']})")
 
     print_table(summary)
+    recorded = ", ".join(f"{topic} {count}" for topic, count in
+                         sorted(summary["recorded_messages"].items()))
+    print(f"  recorded: {recorded}")
+    if lost:
+        print(f"  WARNING: published but not recorded: {lost}", file=sys.stderr)
     print(f"\n  bag:      {bag}\n  plot:     {run_dir / 'transient.png'}\n"
           f"  summary:  {run_dir / 'summary.json'}")
     return 0 if not failed else 1
