@@ -13,7 +13,8 @@ base frame, two body-fixed 4x4 matrices transform the same way, X -> T_i X T_i^T
   spatial inertia about O linearly: [[tr(Sigma) 1 - Sigma, [h]x], [-[h]x, m 1]], h = m c.
 
 So one batched congruence and one constant ``readout`` matrix give s_j, I_i and I_i a_g
-(a_g = (0, -g), the base acceleration that stands for gravity) for all bodies at once.
+(a_g = (0, -g), the base acceleration that stands for gravity) and the 4x4 twist matrix
+hat(s_j) = [[[d]x, m], [0, 0]] (and its transpose) for all bodies at once.
 """
 
 import numpy as np
@@ -24,6 +25,15 @@ EPSILON[0, 2, 1] = EPSILON[2, 1, 0] = EPSILON[1, 0, 2] = -1.0
 
 MOTION_SIZE = 6  # columns 0..5 of the readout: s_j
 INERTIA_SIZE = 36  # columns 6..41: I_i (6x6, row major); columns 42..47: I_i a_g
+HAT_START = MOTION_SIZE + INERTIA_SIZE + 6  # columns 48..63: hat(s_j); 64..79: hat(s_j)^T
+
+
+def hat(twist) -> np.ndarray:
+    """4x4 matrix of a twist (omega, v): [[[omega]x, v], [0, 0]], so d/dt T = hat(V) T."""
+    matrix = np.zeros((4, 4))
+    matrix[:3, :3] = skew(np.asarray(twist[:3], dtype=float)[None, :])[0]
+    matrix[:3, 3] = twist[3:]
+    return matrix
 
 
 def skew(vectors: np.ndarray) -> np.ndarray:
@@ -50,7 +60,7 @@ def pseudo_inertia(mass: float, com: np.ndarray, inertia: np.ndarray) -> np.ndar
 
 
 def readout(gravity: np.ndarray) -> np.ndarray:
-    """(32, 48) map from the flattened (T L T^T, T J T^T) to (s_j, I_i, I_i a_g)."""
+    """(32, 80) map from flattened (T L T^T, T J T^T) to (s_j, I_i, I_i a_g, hat s_j, ^T)."""
     screw = np.zeros((4, 4, MOTION_SIZE))  # antisymmetric parts averaged
     for k in range(3):
         screw[3, k, k], screw[k, 3, k] = 0.5, -0.5  # d_k
@@ -70,8 +80,12 @@ def readout(gravity: np.ndarray) -> np.ndarray:
             spatial[h_entry][3:, :3] -= half_skew
     spatial[3, 3, 3:, 3:] = np.eye(3)
     gravity_force = spatial[:, :, :, 3:] @ -np.asarray(gravity, dtype=float)  # I (0, -g)
-    out = np.zeros((2, 16, MOTION_SIZE + INERTIA_SIZE + 6))
+    hats = np.array([hat(unit) for unit in np.eye(6)])  # (6, 4, 4), linear in the twist
+    out = np.zeros((2, 16, HAT_START + 32))
     out[0, :, :MOTION_SIZE] = screw.reshape(16, MOTION_SIZE)
     out[1, :, MOTION_SIZE : MOTION_SIZE + INERTIA_SIZE] = spatial.reshape(16, INERTIA_SIZE)
-    out[1, :, MOTION_SIZE + INERTIA_SIZE :] = gravity_force.reshape(16, 6)
+    out[1, :, MOTION_SIZE + INERTIA_SIZE : HAT_START] = gravity_force.reshape(16, 6)
+    out[0, :, HAT_START : HAT_START + 16] = out[0, :, :MOTION_SIZE] @ hats.reshape(6, 16)
+    hats_transposed = hats.transpose(0, 2, 1).reshape(6, 16)
+    out[0, :, HAT_START + 16 :] = out[0, :, :MOTION_SIZE] @ hats_transposed
     return out.reshape(32, -1)

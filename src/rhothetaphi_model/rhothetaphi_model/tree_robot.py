@@ -58,8 +58,11 @@ CROSS_FORCE[:3, 3:, 3:] = _EPS
 CROSS_FORCE[3:, :3, 3:] = _EPS
 # a @ _MOTION_CROSS_MAP -> (a x .) as a flattened 6x6 matrix
 _MOTION_CROSS_MAP = np.ascontiguousarray(CROSS_MOTION.transpose(1, 0, 2).reshape(6, 36))
-_ONES6 = np.ones(6)
+# row-wise dot product sum_x a[i, x] b[i, x] in one call (np.vecdot needs numpy >= 2.0)
+_rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i", a, b))
 _S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
+_H = forms.HAT_START
+_BLOCK_BASIS_MAX_N = 8  # up to this n the transform basis is applied as one block-diagonal dot
 
 
 def _finite_vector(value, n: int, name: str) -> np.ndarray:
@@ -75,15 +78,34 @@ def _finite_vector(value, n: int, name: str) -> np.ndarray:
 class _Kinematics:
     """Per-q quantities (internal; neither they nor views of them are handed to callers)."""
 
-    __slots__ = ("transform", "motion", "inertia", "composite", "composite_gravity")
+    __slots__ = (
+        "transform",
+        "body",
+        "motion",
+        "composite_all",
+        "composite",
+        "twist",
+        "twist_transposed",
+        "pseudo_inertia",
+    )
 
-    def __init__(self, transform, body, composite):
-        n = len(body)
+    def __init__(self, transform, world, body, composite):
         self.transform = transform  # (n, 4, 4) body placements T_i in the base frame
+        self.body = body  # (n, 80) readout: s_j, I_i, I_i a_g, hat(s_j), hat(s_j)^T
         self.motion = body[:, :_S]  # (n, 6) joint motion vectors s_j
-        self.inertia = body[:, _S:_I].reshape(n, 6, 6)  # spatial inertias I_i at O, base axes
-        self.composite = composite[:, : _I - _S].reshape(n, 6, 6)  # I^c_j = sum_i E_ji I_i
-        self.composite_gravity = composite[:, _I - _S :]  # I^c_j a_g, a_g = (0, -g)
+        self.composite_all = composite  # (n, 42) I^c_j = sum_i E_ji I_i, I^c_j a_g
+        self.composite = composite[:, : _I - _S].reshape(len(body), 6, 6)  # I^c_j
+        self.twist = body[:, _H : _H + 16]  # (n, 16) hat(s_j), flattened
+        self.twist_transposed = body[:, _H + 16 :]  # (n, 16) hat(s_j)^T, flattened
+        self.pseudo_inertia = world[:, 1]  # (n, 4, 4) J_i in the base frame
+
+    @property
+    def inertia(self):  # (n, 6, 6) spatial inertias I_i at O, base axes
+        return self.body[:, _S:_I].reshape(len(self.body), 6, 6)
+
+    @property
+    def composite_gravity(self):  # (n, 6) I^c_j a_g, a_g = (0, -g)
+        return self.composite_all[:, _I - _S :]
 
     @property
     def rotation(self):  # (n, 3, 3) body frames in the base frame
@@ -159,8 +181,15 @@ class TreeRobot:
         basis[1:, 0, :3, :3] -= basis[1:, 2, :3, :3]
         basis[1:, 3, :3, 3] = np.einsum("nij,nj->ni", place[:, :3, :3], axes) * slide[:, None]
         self._transform_basis = np.ascontiguousarray(basis.reshape(n + 1, 4, 16))
-        coefficients = np.zeros((n + 1, 1, 4))
-        coefficients[:, 0, 0] = 1.0
+        if n <= _BLOCK_BASIS_MAX_N:  # one 2D product beats the batched one at small n
+            self._block_basis = np.zeros((n + 1, 4, n + 1, 16))
+            for slot in range(n + 1):
+                self._block_basis[slot, :, slot] = self._transform_basis[slot]
+            self._block_basis = self._block_basis.reshape(4 * (n + 1), 16 * (n + 1))
+        else:
+            self._block_basis = None
+        coefficients = np.zeros((n + 1, 4))
+        coefficients[:, 0] = 1.0
         self._coefficients = coefficients
         # body-fixed forms L_j (joint screw) and J_i (pseudo-inertia), see _homogeneous_forms
         self._forms = np.array(
@@ -175,6 +204,8 @@ class TreeRobot:
         self._readout = forms.readout(description.gravity)
         self._masses = np.array([b.mass for b in bodies])
         self._coms = np.array([b.com for b in bodies])
+        self._gravity_hat = forms.hat(np.concatenate([np.zeros(3), -description.gravity]))
+        self._gravity_hat = self._gravity_hat.reshape(16)  # hat(a_0), a_0 = (0, -g)
         self._cache_key = None
         self._cache = None
 
@@ -185,10 +216,14 @@ class TreeRobot:
     def _placements(self, q: np.ndarray) -> np.ndarray:
         """T_i, the 4x4 placements of E_0 (slot 0) and of every body (slot i + 1) at q."""
         coefficients = self._coefficients.copy()  # rows (1, sin q_i, cos q_i, q_i)
-        np.sin(q, out=coefficients[1:, 0, 1])
-        np.cos(q, out=coefficients[1:, 0, 2])
-        coefficients[1:, 0, 3] = q
-        transform = (coefficients @ self._transform_basis).reshape(self.n + 1, 4, 4)
+        np.sin(q, out=coefficients[1:, 1])
+        np.cos(q, out=coefficients[1:, 2])
+        coefficients[1:, 3] = q
+        if self._block_basis is None:
+            transform = coefficients[:, None, :] @ self._transform_basis
+        else:
+            transform = coefficients.reshape(-1).dot(self._block_basis)
+        transform = transform.reshape(self.n + 1, 4, 4)
         for jump in self._jumps:  # compose along the tree: T_i <- T_jump(i) T_i
             transform = transform.take(jump, axis=0) @ transform
         return transform
@@ -202,8 +237,8 @@ class TreeRobot:
         transform = self._placements(q)[1:, None]
         world = transform @ self._forms @ transform.transpose(0, 1, 3, 2)
         body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g)
-        composite = self._E.dot(body[:, _S:])  # (I^c_j, I^c_j a_g)
-        kinematics = _Kinematics(transform[:, 0], body, composite)
+        composite = self._E.dot(body[:, _S:_H])  # (I^c_j, I^c_j a_g)
+        kinematics = _Kinematics(transform[:, 0], world, body, composite)
         self._cache_key, self._cache = key, kinematics
         return kinematics
 
@@ -228,55 +263,56 @@ class TreeRobot:
         return (columns * self._E[:, i : i + 1]).T
 
     # -- dynamics --------------------------------------------------------------------------
+    def _ancestor_products(self, kinematics: _Kinematics) -> np.ndarray:
+        """a^{jk} = s_j^T I^c_k s_k where joint j is an ancestor of (or is) joint k, else 0."""
+        motion = kinematics.motion
+        momentum = (kinematics.composite @ motion[:, :, None]).reshape(self.n, 6)  # I^c_k s_k
+        return motion.dot(momentum.T) * self._E
+
     def _inertia(self, kinematics: _Kinematics) -> np.ndarray:
         """A: the ancestor products s_j^T I^c_k s_k mirrored, 0 for different branches."""
         products = self._ancestor_products(kinematics)
         return products + (products * self._E_strict).T
 
-    def _velocity_forces(self, kinematics: _Kinematics, qd: np.ndarray) -> np.ndarray:
-        """Newton-Euler body forces with qdd = 0, g = 0: f_i = I_i a_i + V_i x* I_i V_i, (n, 6).
+    def _joint_forces(self, kinematics: _Kinematics, qd, base_acceleration) -> np.ndarray:
+        """Generalised forces with qdd = 0 in the Lagrange form of Uicker and Kahn, (n,).
 
-        V_i = sum_j E_ji s_j qd_j and a_i = sum_j E_ji (V_j x s_j) qd_j.
+        With d T_i / d q_j = E_ji hat(s_j) T_i and the pseudo-inertias J_i,
+        tau_j = sum_i E_ji tr(hat(s_j) J_i Acc_i^T), where d^2 T_i / dt^2 = Acc_i T_i,
+        Acc_i = hat(a_i) + hat(V_i)^2, V_i = sum_k E_ki s_k qd_k and
+        a_i = sum_k E_ki (V_k x s_k) qd_k + a_0 (hat(V x s) = [hat V, hat s]).
+        a_0 = 0 gives coriolis = -S; a_0 = (0, -g) adds gravity.
         """
-        n, motion = self.n, kinematics.motion
-        weighted = self._Et * qd  # [i, j] = E_ji qd_j
-        velocity = weighted.dot(motion)
-        cross = velocity.dot(_MOTION_CROSS_MAP).reshape(n, 6, 6)  # (V_i x .)
-        acceleration = weighted.dot((cross @ motion[:, :, None]).reshape(n, 6))
-        both = np.concatenate((acceleration, velocity), axis=1).reshape(n, 2, 6)
-        products = kinematics.inertia @ both.transpose(0, 2, 1)  # (I_i a_i, I_i V_i)
-        # V x* = -(V x)^T
-        return products[:, :, 0] - (cross.transpose(0, 2, 1) @ products[:, :, 1:]).reshape(n, 6)
-
-    def _joint_forces(self, kinematics: _Kinematics, subtree_forces: np.ndarray) -> np.ndarray:
-        """tau_j = s_j . F_j for the total force F_j on the bodies moved by joint j, (n,)."""
-        return (kinematics.motion * subtree_forces).dot(_ONES6)
+        n, twist = self.n, kinematics.twist
+        twist_matrices = twist.reshape(n, 4, 4)
+        weighted = self._Et * qd  # [i, k] = E_ki qd_k
+        velocity = weighted.dot(twist).reshape(n, 4, 4)  # hat(V_i)
+        rates = velocity @ twist_matrices - twist_matrices @ velocity  # hat(V_k x s_k)
+        acceleration = weighted.dot(rates.reshape(n, 16))
+        if base_acceleration is not None:
+            acceleration += base_acceleration
+        acceleration = acceleration.reshape(n, 4, 4) + velocity @ velocity  # Acc_i
+        moments = kinematics.pseudo_inertia @ acceleration.transpose(0, 2, 1)  # J_i Acc_i^T
+        subtree = self._E.dot(moments.reshape(n, 16))
+        return _rowwise_dot(kinematics.twist_transposed, subtree)  # tr(hat(s_j) M_j)
 
     def _bias(self, kinematics: _Kinematics, qd: np.ndarray) -> np.ndarray:
-        """coriolis + gravity: s_j . (sum_i E_ji f_i + I^c_j a_g), (n,)."""
-        subtree = self._E.dot(self._velocity_forces(kinematics, qd))
-        return self._joint_forces(kinematics, subtree + kinematics.composite_gravity)
+        """coriolis + gravity (base acceleration a_0 = (0, -g)), (n,)."""
+        return self._joint_forces(kinematics, qd, self._gravity_hat)
 
     def inertia(self, q) -> np.ndarray:
         """A(q), (n, n), symmetric positive definite (for bodies with positive inertia)."""
         return self._inertia(self._kinematics(self._q(q)))
 
     def coriolis(self, q, qd) -> np.ndarray:
-        """sum_jk b^{l,jk} qd_j qd_k = -S = s_l . sum_i E_li f_i, (n,)."""
+        """sum_jk b^{l,jk} qd_j qd_k = -S, (n,)."""
         kinematics = self._kinematics(self._q(q))
-        forces = self._velocity_forces(kinematics, _finite_vector(qd, self.n, "qd"))
-        return self._joint_forces(kinematics, self._E.dot(forces))
+        return self._joint_forces(kinematics, _finite_vector(qd, self.n, "qd"), None)
 
     def gravity(self, q) -> np.ndarray:
         """dU_g/dq = -sum_i m_i g . d c_i / dq = s_j . I^c_j (0, -g), (n,)."""
         kinematics = self._kinematics(self._q(q))
-        return self._joint_forces(kinematics, kinematics.composite_gravity)
-
-    def _ancestor_products(self, kinematics: _Kinematics) -> np.ndarray:
-        """a^{jk} = s_j^T I^c_k s_k where joint j is an ancestor of (or is) joint k, else 0."""
-        motion = kinematics.motion
-        momentum = (kinematics.composite @ motion[:, :, None]).reshape(self.n, 6)  # I^c_k s_k
-        return motion.dot(momentum.T) * self._E
+        return _rowwise_dot(kinematics.motion, kinematics.composite_gravity)
 
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """qdd solving A qdd + coriolis + gravity = tau (LAPACK Cholesky dposv).
