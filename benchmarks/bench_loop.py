@@ -14,6 +14,10 @@ simulator (publish_rate = control_rate = rate, dt = 1 ms) runs with the controll
   and late ticks (served more than half a period after they were due);
 - CPU per node: user + system time of each process over the run (/proc), in % of one core.
 
+`--priority 0 50` repeats every realtime case with both nodes under SCHED_FIFO 50 (the
+`realtime_priority` parameter), the way a real robot's control loop runs: load average is
+printed per case because other processes share the cores.
+
 Lockstep: control steps per second over --lockstep-duration s of simulation time, beside the
 offline closed loop (no ROS, same classes, same process count of model/controller calls) as
 the reference.  Target (issue 5): 1000 Hz with p99 < 1 ms and < 0.1 % missed ticks.
@@ -102,9 +106,11 @@ def stop(process) -> dict:
     raise RuntimeError(f"{process.name} gave no statistics:\n{process.output()}")
 
 
-def realtime_case(rate: float, qos: str, duration: float) -> dict:
-    simulator, controller = run_pair({"mode": "realtime", "publish_rate": rate, "loop_qos": qos},
-                                     {"control_rate": rate, "loop_qos": qos})
+def realtime_case(rate: float, qos: str, duration: float, priority: int = 0) -> dict:
+    simulator, controller = run_pair({"mode": "realtime", "publish_rate": rate, "loop_qos": qos,
+                                      "realtime_priority": priority},
+                                     {"control_rate": rate, "loop_qos": qos,
+                                      "realtime_priority": priority})
     try:
         release()
         cpu0 = {p.name: cpu_seconds(p.proc.pid) for p in (simulator, controller)}
@@ -118,6 +124,7 @@ def realtime_case(rate: float, qos: str, duration: float) -> dict:
         simulator_stats = stop(simulator)
     expected = simulator_stats["ticks"] + simulator_stats["missed"]
     return {"mode": "realtime", "rate": rate, "qos": qos, "duration": wall,
+            "priority": priority, "load_average": os.getloadavg()[0],
             "latency": simulator_stats["latency"], "ticks": simulator_stats["ticks"],
             "missed": simulator_stats["missed"], "late": simulator_stats["late"],
             "slips": simulator_stats["slips"],
@@ -125,9 +132,10 @@ def realtime_case(rate: float, qos: str, duration: float) -> dict:
             "cpu_percent": cpu, "controller_rejected": controller_stats["rejected"]}
 
 
-def lockstep_case(sim_duration: float, qos: str) -> dict:
+def lockstep_case(sim_duration: float, qos: str, priority: int = 0) -> dict:
     simulator, controller = run_pair({"mode": "lockstep", "duration": sim_duration,
-                                      "loop_qos": qos}, {"loop_qos": qos})
+                                      "loop_qos": qos, "realtime_priority": priority},
+                                     {"loop_qos": qos, "realtime_priority": priority})
     try:
         release()
         stats = simulator.wait_for_json(lambda r: r.get("event") == "stopped",
@@ -137,7 +145,8 @@ def lockstep_case(sim_duration: float, qos: str) -> dict:
         stop(controller)
         stop(simulator)
     steps = stats["published"] - 1
-    return {"mode": "lockstep", "qos": qos, "sim_time": stats["sim_time"], "wall": wall,
+    return {"mode": "lockstep", "qos": qos, "priority": priority,
+            "load_average": os.getloadavg()[0], "sim_time": stats["sim_time"], "wall": wall,
             "steps_per_second": steps / wall, "latency": stats["latency"],
             "resends": stats["resends"]}
 
@@ -174,7 +183,8 @@ def fmt(value, digits=3) -> str:
 def print_table(results: dict) -> None:
     print(f"\nmachine: {results['machine']}\ndate: {results['date']}  "
           f"(realtime runs of {results['duration']:.0f} s)\n")
-    header = (f"{'mode':9s} {'rate Hz':>7s} {'qos':12s} {'p50 ms':>7s} {'p99 ms':>7s} "
+    header = (f"{'mode':9s} {'rate Hz':>7s} {'qos':12s} {'FIFO':>4s} {'load':>4s} "
+              f"{'p50 ms':>7s} {'p99 ms':>7s} "
               f"{'max ms':>7s} {'ticks':>7s} {'missed':>6s} {'miss %':>7s} {'late':>5s} "
               f"{'sim CPU%':>8s} {'ctl CPU%':>8s}  target")
     print(header)
@@ -183,7 +193,8 @@ def print_table(results: dict) -> None:
         latency = row["latency"]
         ok = (latency.get("p99_ms", 1e9) < TARGET_P99_MS
               and row["missed_percent"] < TARGET_MISSED_PERCENT)
-        print(f"{'realtime':9s} {row['rate']:7.0f} {row['qos']:12s} "
+        print(f"{'realtime':9s} {row['rate']:7.0f} {row['qos']:12s} {row['priority']:4d} "
+              f"{row['load_average']:4.1f} "
               f"{fmt(latency.get('p50_ms'))!s:>7s} {fmt(latency.get('p99_ms'))!s:>7s} "
               f"{fmt(latency.get('max_ms'))!s:>7s} {row['ticks']:7d} {row['missed']:6d} "
               f"{row['missed_percent']:7.3f} {row['late']:5d} "
@@ -192,7 +203,8 @@ def print_table(results: dict) -> None:
               f"{'met' if ok else 'NOT met'}")
     reference = results["offline"]["steps_per_second"]
     for row in results["lockstep"]:
-        print(f"\nlockstep ({row['qos']}): {row['steps_per_second']:.0f} control steps/s "
+        print(f"\nlockstep ({row['qos']}, FIFO {row['priority']}, load "
+              f"{row['load_average']:.1f}): {row['steps_per_second']:.0f} control steps/s "
               f"({row['sim_time']:.1f} s simulated in {row['wall']:.1f} s wall, "
               f"{row['sim_time'] / row['wall']:.2f}x real time; round trip p50 "
               f"{fmt(row['latency'].get('p50_ms'))} ms)   reference, offline loop without ROS: "
@@ -208,19 +220,26 @@ def main(argv=None) -> int:
                         choices=["best_effort", "reliable"], help="loop subscription QoS")
     parser.add_argument("--lockstep-duration", type=float, default=10.0,
                         help="simulated seconds of the lockstep case (default 10)")
+    parser.add_argument("--priority", type=int, nargs="+", default=[0],
+                        help="realtime_priority of both nodes (0 = normal scheduling, "
+                             "e.g. 0 50 to compare with SCHED_FIFO 50)")
     parser.add_argument("--json", default="", help="also write the results here")
     args = parser.parse_args(argv)
 
     results = {"machine": machine(),
                "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
                "duration": args.duration, "realtime": [], "lockstep": []}
-    for qos in args.qos:
-        for rate in args.rates:
-            print(f"realtime {rate:.0f} Hz, {qos}: {args.duration:.0f} s ...", flush=True)
-            results["realtime"].append(realtime_case(rate, qos, args.duration))
-    for qos in args.qos:
-        print(f"lockstep, {qos}: {args.lockstep_duration:.0f} s simulated ...", flush=True)
-        results["lockstep"].append(lockstep_case(args.lockstep_duration, qos))
+    for priority in args.priority:
+        for qos in args.qos:
+            for rate in args.rates:
+                print(f"realtime {rate:.0f} Hz, {qos}, priority {priority}: "
+                      f"{args.duration:.0f} s ...", flush=True)
+                results["realtime"].append(realtime_case(rate, qos, args.duration, priority))
+    for priority in args.priority:
+        for qos in args.qos:
+            print(f"lockstep, {qos}, priority {priority}: {args.lockstep_duration:.0f} s "
+                  f"simulated ...", flush=True)
+            results["lockstep"].append(lockstep_case(args.lockstep_duration, qos, priority))
     results["offline"] = offline_reference(min(args.lockstep_duration, 4.0))
     print_table(results)
     if args.json:

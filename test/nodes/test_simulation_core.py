@@ -44,6 +44,8 @@ def settings(**changes):
     ("loop_qos", "fastest", "expected one of best_effort, reliable"),
     ("plant_model", "pinocchio", "expected one of description, closed_form"),
     ("duration", -1.0, "must be >= 0"),
+    ("realtime_priority", 100, "integer 0-99"),
+    ("realtime_priority", 1.5, "integer 0-99"),
 ])
 def test_bad_settings_name_the_parameter(name, value, words):
     with pytest.raises(SimulatorParameterError) as error:

@@ -43,6 +43,7 @@ from rhothetaphi_control.control_loop import (
     StateWatchdog,
 )
 from rhothetaphi_control.controller import Controller
+from rhothetaphi_control.node_runtime import make_executor, set_realtime_priority
 from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
@@ -79,17 +80,6 @@ def loop_qos(choice: str) -> QoSProfile:
                       reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
-def make_executor():
-    """rclpy.experimental.EventsExecutor where present, else the single-threaded executor."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-
-        return SingleThreadedExecutor()
-    return EventsExecutor()
-
-
 class ControllerNode(Node):
     """Thin ROS shell around Controller (see the module docstring)."""
 
@@ -105,6 +95,7 @@ class ControllerNode(Node):
         self.reader = JointStateReader(robot.joint_names)
         self.sample_hold = SampleHold(self.controller.parameters.control_rate)
         self.watchdog = StateWatchdog(own["state_timeout"])
+        self.realtime_priority = int(own["realtime_priority"])
         self.held_effort = np.zeros(robot.n)
         self.last_tag = format_answer_tag(0, 0)
         self.stop_requested = False
@@ -239,8 +230,10 @@ def main(args=None) -> int:
     signal.signal(signal.SIGTERM, request_stop)
     executor = make_executor()
     executor.add_node(node)
+    scheduling = set_realtime_priority(node.realtime_priority)
     p = node.controller.parameters
     print(json.dumps({"event": "ready", "node": node.get_fully_qualified_name(),
+                      "scheduling": scheduling,
                       "y_goal": p.y_goal.tolist(), "z_goal": p.z_goal.tolist(),
                       "control_rate": p.control_rate}), flush=True)
     gc.collect()

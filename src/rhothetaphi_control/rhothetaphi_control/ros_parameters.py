@@ -11,7 +11,12 @@ from __future__ import annotations
 
 from array import array
 
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterType,
+)
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 from rclpy.parameter import Parameter
 
@@ -20,6 +25,7 @@ from .parameters import ParameterDescription, ParameterError
 _TYPES = {
     "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
     "double": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
+    "integer": (ParameterType.PARAMETER_INTEGER, Parameter.Type.INTEGER),
     "string": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
     "double_array": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
     "string_array": (ParameterType.PARAMETER_STRING_ARRAY, Parameter.Type.STRING_ARRAY),
@@ -34,6 +40,10 @@ NODE_PARAMETERS = (
         "loop_qos", "best_effort", "string",
         "Reliability of the /joint_states subscription: 'best_effort' (keep last 1, the "
         "freshest state) or 'reliable' (keep last 10).", read_only=True),
+    ParameterDescription(
+        "realtime_priority", 0, "integer",
+        "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal scheduling; "
+        "needs the privilege (root or CAP_SYS_NICE).", read_only=True, minimum=0, maximum=99),
 )
 LOOP_QOS_CHOICES = ("best_effort", "reliable")
 
@@ -50,6 +60,9 @@ def descriptor_for(description: ParameterDescription) -> ParameterDescriptor:
         upper = 1e308 if description.maximum is None else float(description.maximum)
         descriptor.floating_point_range = [FloatingPointRange(from_value=lower, to_value=upper,
                                                               step=0.0)]
+    elif description.type == "integer" and description.minimum is not None:
+        descriptor.integer_range = [IntegerRange(from_value=int(description.minimum),
+                                                 to_value=int(description.maximum), step=1)]
     return descriptor
 
 

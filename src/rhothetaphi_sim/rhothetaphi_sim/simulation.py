@@ -44,7 +44,7 @@ class SimulatorParameter:
 
     name: str
     default: object
-    type: str  # "double" | "string" | "double_array"
+    type: str  # "double" | "integer" | "string" | "double_array"
     description: str
     read_only: bool = True
     minimum: float | None = None
@@ -89,6 +89,10 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
                        "Lockstep: wall-clock seconds without an answer before the latest state "
                        "is published again (a restarted controller picks it up).",
                        minimum=1e-3, maximum=1e6),
+    SimulatorParameter("realtime_priority", 0, "integer",
+                       "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal "
+                       "scheduling; needs the privilege (root or CAP_SYS_NICE).",
+                       minimum=0, maximum=99),
     SimulatorParameter("loop_qos", "best_effort", "string",
                        "Reliability of the command subscription (keep last 10): "
                        "'best_effort' or 'reliable'."),
@@ -161,6 +165,7 @@ class SimulatorSettings:
     hold_at: float
     lockstep_resend_period: float
     loop_qos: str
+    realtime_priority: int
     steps_per_publish: int
 
     @classmethod
@@ -199,10 +204,16 @@ class SimulatorSettings:
         hold_at = _number("hold_at", values["hold_at"])
         resend = _positive("lockstep_resend_period", values["lockstep_resend_period"])
         loop_qos = _choice("loop_qos", values["loop_qos"], LOOP_QOS_CHOICES)
+        priority = values["realtime_priority"]
+        if isinstance(priority, bool) or not isinstance(priority, int | np.integer) \
+                or not 0 <= priority <= 99:
+            raise SimulatorParameterError("realtime_priority",
+                                          f"expected an integer 0-99, got {priority!r}")
         for array in (q0, qd0):
             array.setflags(write=False)
         return cls(robot_file, plant_model, dt, integrator, publish_rate, mode,
-                   command_timeout, q0, qd0, duration, hold_at, resend, loop_qos, k)
+                   command_timeout, q0, qd0, duration, hold_at, resend, loop_qos,
+                   int(priority), k)
 
     @property
     def publish_period(self) -> float:

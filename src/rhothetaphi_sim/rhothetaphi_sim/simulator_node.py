@@ -33,6 +33,7 @@ import numpy as np
 import rclpy
 from rcl_interfaces.msg import (
     FloatingPointRange,
+    IntegerRange,
     ParameterDescriptor,
     ParameterType,
     SetParametersResult,
@@ -42,6 +43,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rhothetaphi_control.node_runtime import make_executor, set_realtime_priority
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -74,6 +76,7 @@ PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 
 _TYPES = {
     "double": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
+    "integer": (ParameterType.PARAMETER_INTEGER, Parameter.Type.INTEGER),
     "string": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
     "double_array": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
 }
@@ -96,17 +99,6 @@ def loop_qos(choice: str) -> QoSProfile:
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=reliability)
 
 
-def make_executor():
-    """rclpy.experimental.EventsExecutor where present, else the single-threaded executor."""
-    try:
-        from rclpy.experimental import EventsExecutor
-    except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-
-        return SingleThreadedExecutor()
-    return EventsExecutor()
-
-
 def declare_parameters(node: Node, specs) -> dict:
     """Declare every parameter with its descriptor; the values in force (None -> default)."""
     values = {}
@@ -118,6 +110,9 @@ def declare_parameters(node: Node, specs) -> dict:
         if spec.type == "double" and (spec.minimum is not None or spec.maximum is not None):
             descriptor.floating_point_range = [FloatingPointRange(
                 from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+        elif spec.type == "integer" and spec.minimum is not None:
+            descriptor.integer_range = [IntegerRange(from_value=int(spec.minimum),
+                                                     to_value=int(spec.maximum), step=1)]
         has_default = not (isinstance(spec.default, tuple) and not spec.default)
         default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
         try:
@@ -351,7 +346,9 @@ def main(args=None) -> int:
     signal.signal(signal.SIGTERM, request_stop)
     executor = make_executor()
     executor.add_node(node)
+    scheduling = set_realtime_priority(node.settings.realtime_priority)
     print(json.dumps({"event": "ready", "node": node.get_fully_qualified_name(),
+                      "scheduling": scheduling,
                       "mode": node.settings.mode, "publish_rate": node.settings.publish_rate,
                       "dt": node.settings.dt, "joint_names": list(node.robot.joint_names)}),
           flush=True)
