@@ -13,26 +13,35 @@ symbols of the first kind and S_l = -sum_jk b^{l,jk} qd_j qd_k (eq. 4).
 Method (exact, no augmented bodies; all quantities in the base frame, spatial vectors
 (omega, v_O) referred to the base origin O):
 
-1. Forward kinematics: the parent-to-body transforms of all joints are computed at once
-   (Rodrigues for lambda_i = 0, translation l_i q_i along the axis for lambda_i = 1), then
-   composed along the tree by pointer jumping: ceil(log2(depth)) batched 4x4 products instead
-   of one product per body.
-2. Joint motion vectors s_j = ((1 - lambda_j) z_j, (1 - lambda_j) o_j x z_j + lambda_j l_j z_j)
-   (z_j: world joint axis, o_j: body origin), the world spatial inertias I_i at O, and the
-   composite inertias I^c_j = sum_i E_ji I_i (one matrix product with E).
+1. Forward kinematics: the parent-to-body transforms of all joints are computed at once,
+   linear in (1, sin q_i, cos q_i, q_i) (Rodrigues for lambda_i = 0, translation l_i q_i
+   along the axis for lambda_i = 1), then composed along the tree by pointer jumping:
+   ceil(log2(depth)) batched 4x4 products instead of one product per body.
+2. One batched congruence T_i X T_i^T of two body-fixed 4x4 forms (``_homogeneous_forms``):
+   the joint's Pluecker matrix L_j and the body's pseudo-inertia J_i.  A constant linear
+   readout of the results gives the joint motion vectors
+   s_j = ((1 - lambda_j) z_j, (1 - lambda_j) o_j x z_j + lambda_j l_j z_j) (z_j: world joint
+   axis, o_j: body origin), their 4x4 twist matrices hat(s_j), the world spatial inertias
+   I_i at O and I_i a_g (a_g = (0, -g)); one product with E gives the composite inertias
+   I^c_j = sum_i E_ji I_i (and I^c_j a_g).
 3. A: body i's spatial Jacobian has columns E_ji s_j, so
    a^{jk} = sum_i E_ji E_ki s_j^T I_i s_k = s_j^T I^c_k s_k when joint j is an ancestor of
    (or is) joint k, symmetric, and 0 for joints on different branches.
-4. coriolis + gravity: a Newton-Euler pass written with E instead of loops: body velocities
-   V = E^T (s qd), bias accelerations a_i = sum_j E_ji (V_j x s_j) qd_j - g_spatial, body
-   forces f_i = I_i a_i + V_i x* I_i V_i, generalised forces s_j . sum_i E_ji f_i.
-5. b^{l,jk}: the Newton-Euler velocity terms are a quadratic form in qd; polarising it
+4. gravity: dU_g/dq_j = s_j . I^c_j a_g.  coriolis (+ gravity): Lagrange's equations in the
+   form of Uicker and Kahn, tau_j = sum_i E_ji tr(hat(s_j) J_i (d^2 T_i/dt^2 T_i^-1)^T) with
+   qdd = 0, where d^2 T_i/dt^2 T_i^-1 = hat(a_i) + hat(V_i)^2, body velocities
+   V_i = sum_k E_ki s_k qd_k, accelerations a_i = sum_k E_ki (V_k x s_k) qd_k (+ a_g), and
+   hat(V x s) = hat(V) hat(s) - hat(s) hat(V): a handful of batched 4x4 products.
+5. b^{l,jk}: the velocity terms of 4 are a quadratic form in qd; polarising it
    (replacing qd_j qd_k by unit vectors e_j, e_k) gives, exactly,
    B[l,j,k] = E_jk s_l^T I^c_{lk} (s_j x s_k) - (s_j x s_l)^T I^c_{ljk} s_k with
    I^c_{lk}, I^c_{ljk} the inertia of the bodies moved by all of those joints, and
    b^{l,jk} = (B[l,j,k] + B[l,k,j]) / 2.  Then dA_lj/dq_k = b^{l,jk} + b^{j,lk}.
-6. qdd = A^-1 (tau - coriolis - gravity) by LAPACK's Cholesky solver dposv (A is SPD).
+6. qdd = A^-1 (tau - coriolis - gravity) by LAPACK's Cholesky solver dposv (A is SPD), which
+   reads one triangle of A only.
 
+Every step is a fixed number of numpy calls whatever n (pointer jumping: ceil(log2(depth))):
+at small n their ~0.5-1 us overhead each dominates, so the code keeps that number low.
 The per-q kinematics of the last q is cached (keyed by its bytes); every returned array is new.
 """
 
@@ -62,12 +71,13 @@ _MOTION_CROSS_MAP = np.ascontiguousarray(CROSS_MOTION.transpose(1, 0, 2).reshape
 _rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i", a, b))
 _S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
 _H = forms.HAT_START
+_FLOAT64 = np.dtype(np.float64)  # native float64 (other byte orders take the as_vector path)
 _BLOCK_BASIS_MAX_N = 8  # up to this n the transform basis is applied as one block-diagonal dot
 
 
 def _finite_vector(value, n: int, name: str) -> np.ndarray:
     """A finite float64 (n,) ndarray is returned as it is (never mutated), else as_vector."""
-    if type(value) is np.ndarray and value.shape == (n,) and value.dtype == np.float64:
+    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (n,):
         # value . value is finite for every finite value below 1e154 (ndarray.dot: ~0.3 us)
         if math.isfinite(value.dot(value)) or np.isfinite(value).all():
             return value
@@ -206,8 +216,7 @@ class TreeRobot:
         self._coms = np.array([b.com for b in bodies])
         self._gravity_hat = forms.hat(np.concatenate([np.zeros(3), -description.gravity]))
         self._gravity_hat = self._gravity_hat.reshape(16)  # hat(a_0), a_0 = (0, -g)
-        self._cache_key = None
-        self._cache = None
+        self._cached = (None, None)  # (q bytes, _Kinematics): one attribute, swapped at once
 
     def __repr__(self) -> str:
         return f"TreeRobot({self.name!r}, n={self.n}, joints={list(self.joint_names)})"
@@ -231,15 +240,16 @@ class TreeRobot:
     def _kinematics(self, q: np.ndarray) -> _Kinematics:
         """s_j, I_i, I^c_j from one congruence T_i (L_j, J_i) T_i^T and one readout product."""
         key = q.tobytes()
-        if key == self._cache_key:
-            return self._cache
+        cached_key, cached = self._cached
+        if key == cached_key:
+            return cached
         n = self.n
         transform = self._placements(q)[1:, None]
         world = transform @ self._forms @ transform.transpose(0, 1, 3, 2)
         body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g)
         composite = self._E.dot(body[:, _S:_H])  # (I^c_j, I^c_j a_g)
         kinematics = _Kinematics(transform[:, 0], world, body, composite)
-        self._cache_key, self._cache = key, kinematics
+        self._cached = (key, kinematics)
         return kinematics
 
     def _q(self, q):
