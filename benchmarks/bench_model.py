@@ -1,12 +1,13 @@
 """Benchmark: microseconds per call of the model's dynamics next to Pinocchio's, same run.
 
-    .venv/bin/python benchmarks/bench_model.py [--calls N] [--repeats R]
+    .venv/bin/python benchmarks/bench_model.py [--block-ms B] [--repeats R]
 
 Models: RHOTHETAPHI (closed form and generic TreeRobot from config/robots/rhothetaphi.yaml)
 and random serial chains of 3, 7, 12 and 30 joints (revolute and prismatic, non-unit l).
 Each function is called on a pool of different states (so no per-q cache helps) and the best
-of R repeats is reported.  References: Pinocchio crba (inertia), rnea (coriolis, gravity),
-aba (forward_dynamics) on the same model, same states.
+of R repeats of B ms is reported, ours and Pinocchio's repeats alternating.  References:
+Pinocchio crba (inertia), rnea (coriolis, gravity), aba (forward_dynamics) on the same model,
+same states.
 """
 
 import argparse
@@ -28,17 +29,33 @@ from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_ro
 POOL = 64
 
 
-def per_call_us(function, states, calls, repeats):
-    count = len(states)
+def per_call_us(functions, state_lists, block_seconds, repeats):
+    """Best time per call of each function, over ``repeats`` blocks of ~``block_seconds`` each.
 
-    def run():
-        for k in range(calls):
-            function(*states[k % count])
+    Every function gets blocks of the same duration (the number of calls per block is
+    calibrated), ours and Pinocchio's alternate, and the minimum over many short blocks is
+    kept: on a shared machine a block shorter than a scheduler time slice is often not
+    preempted, whoever's it is, so neither side is favoured.
+    """
+    timers = []
+    for function, states in zip(functions, state_lists, strict=True):
 
-    return min(timeit.repeat(run, number=1, repeat=repeats)) / calls * 1e6
+        def run(calls, function=function, states=states):
+            count = len(states)
+            for k in range(calls):
+                function(*states[k % count])
+
+        warm_up = min(timeit.repeat(lambda run=run: run(20), number=1, repeat=5)) / 20
+        calls = max(1, round(block_seconds / warm_up))
+        timers.append((timeit.Timer(lambda run=run, calls=calls: run(calls)), calls))
+    best = [float("inf")] * len(timers)
+    for _ in range(repeats):
+        for index, (timer, calls) in enumerate(timers):
+            best[index] = min(best[index], timer.timeit(number=1) / calls)
+    return [seconds * 1e6 for seconds in best]
 
 
-def bench(label, robot, twin, calls, repeats, rng):
+def bench(label, robot, twin, block_seconds, repeats, rng):
     n = robot.n
     lower = np.maximum(robot.lower_limits, -np.pi)
     upper = np.minimum(robot.upper_limits, np.pi)
@@ -76,16 +93,15 @@ def bench(label, robot, twin, calls, repeats, rng):
     ]
     results = []
     for name, our_call, their_call, reference in rows:
-        mine = per_call_us(our_call, ours, calls, repeats)
-        pins = per_call_us(their_call, theirs, calls, repeats)
+        mine, pins = per_call_us((our_call, their_call), (ours, theirs), block_seconds, repeats)
         results.append((label, n, name, mine, reference, pins, mine / pins))
     return results
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--calls", type=int, default=2000, help="calls per repeat")
-    parser.add_argument("--repeats", type=int, default=5, help="repeats (best is reported)")
+    parser.add_argument("--block-ms", type=float, default=0.5, help="duration of one repeat")
+    parser.add_argument("--repeats", type=int, default=200, help="repeats (best is reported)")
     arguments = parser.parse_args(argv)
     rng = np.random.default_rng(0)
     generic = load_robot(default_robot_file())
@@ -105,8 +121,9 @@ def main(argv=None):
         f"{'model':<24} {'n':>3} {'function':<17} {'ours us':>9} {'ref':<5} "
         f"{'pin us':>7} {'ratio':>6}"
     )
+    block_seconds = arguments.block_ms * 1e-3
     for label, robot, reference in cases:
-        for row in bench(label, robot, reference, arguments.calls, arguments.repeats, rng):
+        for row in bench(label, robot, reference, block_seconds, arguments.repeats, rng):
             print(
                 f"{row[0]:<24} {row[1]:>3} {row[2]:<17} {row[3]:>9.2f} {row[4]:<5} "
                 f"{row[5]:>7.2f} {row[6]:>6.1f}"
