@@ -55,18 +55,12 @@ from .description import RobotDescription, read_robot_description
 from .validation import as_vector, body_index, read_only
 
 _EPS = forms.EPSILON
-# Spatial cross products as bilinear tensors: (m1 x m2)_i = CROSS_MOTION[i, j, k] m1_j m2_k,
-# (m x* f)_i = CROSS_FORCE[i, j, k] m_j f_k, with m = (omega, v) and f = (n, f).
+# Spatial cross product as a bilinear tensor: (m1 x m2)_i = CROSS_MOTION[i, j, k] m1_j m2_k,
+# with m = (omega, v).
 CROSS_MOTION = np.zeros((6, 6, 6))
 CROSS_MOTION[:3, :3, :3] = _EPS
 CROSS_MOTION[3:, :3, 3:] = _EPS
 CROSS_MOTION[3:, 3:, :3] = _EPS
-CROSS_FORCE = np.zeros((6, 6, 6))
-CROSS_FORCE[:3, :3, :3] = _EPS
-CROSS_FORCE[:3, 3:, 3:] = _EPS
-CROSS_FORCE[3:, :3, 3:] = _EPS
-# a @ _MOTION_CROSS_MAP -> (a x .) as a flattened 6x6 matrix
-_MOTION_CROSS_MAP = np.ascontiguousarray(CROSS_MOTION.transpose(1, 0, 2).reshape(6, 36))
 # row-wise dot product sum_x a[i, x] b[i, x] in one call (np.vecdot needs numpy >= 2.0)
 _rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i", a, b))
 _S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
