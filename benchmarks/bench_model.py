@@ -1,6 +1,6 @@
 """Benchmark: microseconds per call of the model's dynamics next to Pinocchio's, same run.
 
-    .venv/bin/python benchmarks/bench_model.py [--block-ms B] [--repeats R]
+    .venv/bin/python benchmarks/bench_model.py [--block-ms B] [--repeats R] [--quick]
 
 Models: RHOTHETAPHI (closed form and generic TreeRobot from config/robots/rhothetaphi.yaml)
 and random serial chains of 3, 7, 12 and 30 joints (revolute and prismatic, non-unit l).
@@ -102,7 +102,10 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--block-ms", type=float, default=0.5, help="duration of one repeat")
     parser.add_argument("--repeats", type=int, default=200, help="repeats (best is reported)")
+    parser.add_argument("--quick", action="store_true", help="30 repeats (for make bench)")
     arguments = parser.parse_args(argv)
+    if arguments.quick:
+        arguments.repeats = min(arguments.repeats, 30)
     rng = np.random.default_rng(0)
     generic = load_robot(default_robot_file())
     twin = PinocchioTwin(generic)
