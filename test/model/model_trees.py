@@ -19,10 +19,12 @@ def random_inertia(rng):
     return [[float(v) for v in row] for row in matrix]
 
 
-def random_tree_data(n, rng, prismatic_share=0.4, gravity=(0.0, 0.0, -9.81), serial=False):
+def random_tree_data(n, rng, prismatic_share=0.4, gravity=(0.0, 0.0, -9.81), serial=False,
+                     shuffled=True):
     """A random tree description dict: branching, mixed joints, non-unit prismatic lengths l.
 
-    Bodies are listed in a shuffled order (the parent may come later in the list).
+    Bodies are listed in a shuffled order (the parent may come later in the list), or parents
+    first with ``shuffled=False`` (the model's one-triangle fast path for A).
     """
     names = [f"b{i}" for i in range(n)]
     bodies = []
@@ -54,7 +56,7 @@ def random_tree_data(n, rng, prismatic_share=0.4, gravity=(0.0, 0.0, -9.81), ser
                 "inertia": random_inertia(rng),
             }
         )
-    order = rng.permutation(n)
+    order = rng.permutation(n) if shuffled else np.arange(n)
     listed = [{"name": "root", "parent": None}] + [bodies[i] for i in order]
     return {"name": f"random{n}", "gravity": list(gravity), "bodies": listed}
 

@@ -58,6 +58,16 @@ def test_random_tree_matches_pinocchio(n, seed, options):
             assert_relative(robot.point(q, i, offset), expected)
 
 
+@pytest.mark.parametrize(("n", "seed"), [(5, 41), (12, 42), (30, 43)])
+def test_parents_first_branching_tree_matches_pinocchio(n, seed):
+    robot = random_tree(n, seed, shuffled=False)
+    assert (np.triu(robot.ancestors) == robot.ancestors).all()  # listed parents first
+    assert (robot.ancestors.sum(axis=1) == 1).sum() >= 2  # branching
+    twin = PinocchioTwin(robot)
+    for q, qd, x in states(n, seed):
+        check_against_pinocchio(robot, twin, q, qd, x)
+
+
 def test_prismatic_normalisation_is_the_coordinate_scaling():
     robot = random_tree(6, 17, prismatic_share=1.0)
     assert np.all(robot.lengths != 1.0)
