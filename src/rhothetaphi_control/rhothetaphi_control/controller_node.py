@@ -63,6 +63,7 @@ COMMAND_TOPIC = "/effort_controller/commands"
 CONTROLLER_STATE_TOPIC = "~/state"
 MAX_WAIT = 0.05  # s, longest sleep of the loop
 LOG_THROTTLE = 1.0  # s
+NO_DATA_HINT = 5.0  # s between "nothing received yet" warnings
 PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 
 #: Publishers are reliable with a deep history, so a reliable subscriber that lags (a recorder
@@ -198,10 +199,21 @@ class ControllerNode(Node):
 
     # ---- loop ----------------------------------------------------------------------------
 
+    def hint_if_no_data(self, now: float) -> None:
+        """Until the first joint state: say every NO_DATA_HINT s what the graph shows."""
+        if self.counts["states"] or self.counts["rejected"] or now < self.next_hint:
+            return
+        self.next_hint = now + NO_DATA_HINT
+        self.get_logger().warning(
+            f"no joint state received yet on {STATE_TOPIC} "
+            f"({self.count_publishers(STATE_TOPIC)} publishers seen)")
+
     def run(self, executor) -> None:
+        self.next_hint = time.monotonic() + NO_DATA_HINT
         while not self.stop_requested:
             now = time.monotonic()
             self.check_watchdog(now)
+            self.hint_if_no_data(now)
             executor.spin_once(timeout_sec=min(self.watchdog.remaining(now) + 1e-3, MAX_WAIT))
 
     def flush_publishers(self, timeout: float = 1.0) -> None:

@@ -72,6 +72,7 @@ COMMAND_TOPIC = "/effort_controller/commands"
 #: Longest a loop iteration sleeps, s (bounds the reaction to a stop request).
 MAX_WAIT = 0.05
 LOG_THROTTLE = 1.0  # s
+NO_DATA_HINT = 5.0  # s between "nothing received yet" warnings
 PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 
 _TYPES = {
@@ -152,6 +153,7 @@ class SimulatorNode(Node):
         self.hold_at = settings.hold_at
         self.pending = True  # the plant's current state has not been published yet
         self.first_publish: float | None = None
+        self.next_hint = time.monotonic() + NO_DATA_HINT
         self.last_publish: float | None = None
         self.counts = {"published": 0, "accepted": 0, "wrong_length": 0, "non_finite": 0}
 
@@ -257,6 +259,16 @@ class SimulatorNode(Node):
 
     # ---- loops -------------------------------------------------------------------------------
 
+    def hint_if_no_commands(self, now: float) -> None:
+        """Until the first valid command: say every NO_DATA_HINT s what the graph shows."""
+        if self.counts["accepted"] or now < self.next_hint:
+            return
+        self.next_hint = now + NO_DATA_HINT
+        self.get_logger().warning(
+            f"no valid command received yet on {COMMAND_TOPIC} "
+            f"({self.count_publishers(COMMAND_TOPIC)} publishers, "
+            f"{self.count_subscribers(STATE_TOPIC)} subscribers of {STATE_TOPIC} seen)")
+
     def check_watchdog(self, now: float) -> None:
         if self.watchdog.check(now):
             self.plant.advance(self.schedule.step_target(now, self.plant.steps)
@@ -284,6 +296,7 @@ class SimulatorNode(Node):
                     continue
                 # Start, or end of a pause: the wall clock restarts from the plant's time.
                 schedule.rebase(self.plant.steps, now)
+                self.next_hint = now + NO_DATA_HINT
                 if self.watchdog.last_command is not None:
                     self.watchdog.last_command = now
                 self.publish_unless_held()
@@ -295,6 +308,7 @@ class SimulatorNode(Node):
                 self.publish_unless_held()
                 continue
             self.check_watchdog(now)
+            self.hint_if_no_commands(now)
             executor.spin_once(timeout_sec=min(max(schedule.deadline() - now, 0.0), MAX_WAIT))
 
     def _run_lockstep(self, executor) -> None:
@@ -305,7 +319,9 @@ class SimulatorNode(Node):
                     and self.gate.resend_due(time.monotonic())):
                 self.get_logger().warning(
                     f"lockstep: no command answering t = {self.plant.time:.6f} s within "
-                    f"{self.gate.resend_period} s; publishing that state again",
+                    f"{self.gate.resend_period} s; publishing that state again "
+                    f"({self.count_subscribers(STATE_TOPIC)} subscribers of {STATE_TOPIC}, "
+                    f"{self.count_publishers(COMMAND_TOPIC)} publishers of {COMMAND_TOPIC})",
                     throttle_duration_sec=5.0)
                 self.counts["published"] -= 1  # a repeat, not a new state
                 self.publish_state()
