@@ -6,9 +6,9 @@ SHELL := /bin/bash
 VENV := .venv
 STAMP := $(VENV)/.rhothetaphi-requirements
 PYTHON ?= python3
-# Keep DDS discovery on this machine and give every run its own domain.
+# Keep DDS discovery on this machine.  Every run takes a ROS domain of its own: the tests,
+# the demo and the loop benchmark each reserve a free one (rhothetaphi_sim/ros_domain.py).
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
-export ROS_DOMAIN_ID ?= $(shell echo $$(( $$$$ % 100 + 1 )))
 
 ifeq ($(ROS_DISTRO),jazzy)
   # A full ROS 2 Jazzy is sourced: use it; the venv sees its Python packages.

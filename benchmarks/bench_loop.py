@@ -36,11 +36,10 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(REPO / "test"))
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 100))
+from rhothetaphi_sim.processes import python_process  # noqa: E402
+from rhothetaphi_sim.ros_domain import ensure_domain  # noqa: E402
 
-from procutil import python_process  # noqa: E402
+ensure_domain()  # localhost discovery, a domain no other run uses
 
 SIMULATOR_YAML = str(REPO / "config" / "simulator.yaml")
 CONTROLLER_YAML = str(REPO / "config" / "controller.yaml")

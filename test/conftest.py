@@ -17,7 +17,10 @@ for package in ("rhothetaphi_model", "rhothetaphi_control", "rhothetaphi_sim"):
         sys.path.insert(0, path)
 
 # Every process a test starts inherits these: discovery never leaves the machine and each
-# test run takes its own domain so two runs on one machine never see each other.
+# test run holds a domain of its own (a lock per domain), so two runs on one machine never
+# see each other.  The test run always reserves one: an inherited ROS_DOMAIN_ID is ignored.
+from rhothetaphi_sim.ros_domain import ensure_domain  # noqa: E402
+
+os.environ.pop("ROS_DOMAIN_ID", None)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-if "ROS_DOMAIN_ID" not in os.environ:
-    os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 100)
+ensure_domain()

@@ -22,6 +22,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import signal
 import sys
 import time
@@ -29,6 +30,7 @@ from datetime import datetime
 from pathlib import Path
 
 from rhothetaphi_sim.processes import ManagedProcess
+from rhothetaphi_sim.ros_domain import ensure_domain
 
 JOINT_TOPIC = "/joint_states"
 COMMAND_TOPIC = "/effort_controller/commands"
@@ -342,7 +344,9 @@ def main(argv: list[str] | None = None) -> int:
         run_dir = run_dir.with_name(run_dir.name + "-lockstep")
     run_dir.mkdir(parents=True, exist_ok=False)
     bag = run_dir / "bag"
-    print(f"demo: writing {run_dir}", flush=True)
+    domain = ensure_domain()
+    print(f"demo: writing {run_dir} (ROS_DOMAIN_ID={domain}, discovery "
+          f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']})", flush=True)
 
     processes: dict[str, ManagedProcess] = {}
     observer = None
