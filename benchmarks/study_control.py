@@ -223,25 +223,45 @@ def plot(results):
     fig.savefig(IMG / "control_damping.png", dpi=110)
     plt.close(fig)
 
-    basin = results["basin"]
-    fig, axes = plt.subplots(1, len(basin), figsize=(4.2 * len(basin), 4), sharey=True)
+    plot_basin(results["basin"])
+    plot_prioritized(results["prioritized"])
+
+
+def plot_basin(basin):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    columns = 3
+    rows = math.ceil(len(basin) / columns)
+    fig, axes = plt.subplots(rows, columns, figsize=(13, 4.2 * rows), squeeze=False)
     colors = {"goal": "tab:green", "other": "tab:orange", "neither": "tab:red"}
-    for ax, (name, runs) in zip(np.atleast_1d(axes), basin.items(), strict=True):
+    for ax in axes.flat[len(basin):]:
+        ax.set_visible(False)
+    for ax, (name, runs) in zip(axes.flat, basin.items(), strict=False):
         for outcome, color in colors.items():
             pts = np.array([r["start"] for r in runs if r["outcome"] == outcome]).reshape(-1, 3)
             ax.scatter(pts[:, 0], pts[:, 1], s=10, c=color,
                        label=f"{outcome} ({len(pts)})")
         ax.set_title(name, fontsize=9)
         ax.set_xlabel("alpha1 at start (rad)")
-        ax.legend(fontsize=7, loc="lower right")
-    np.atleast_1d(axes)[0].set_ylabel("alpha2 at start (rad)")
-    fig.suptitle("Basin: outcome per start (x3 random too, not shown)")
+        ax.set_ylabel("alpha2 at start (rad)")
+        ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=3)
+    fig.suptitle("Basin: outcome per start at rest (x3 random too, not shown)")
     fig.tight_layout()
-    fig.savefig(IMG / "control_basin.png", dpi=110)
+    fig.savefig(IMG / "control_basin.png", dpi=100)
     plt.close(fig)
 
+
+def plot_prioritized(prioritized):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
-    for name, s in results["prioritized"].items():
+    for name, s in prioritized.items():
         tr = s["trajectory"]
         axes[0].plot(tr["t"], tr["y"], label=name)
         axes[1].plot(tr["t"], np.array(tr["q"])[:, 2], label=name)

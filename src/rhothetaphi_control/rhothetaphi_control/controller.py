@@ -67,6 +67,7 @@ class Controller:
                              f"{self.robot.n}")
         self._parameters = parameters
         self._potential = Potential.from_parameters(parameters)
+        self._diagonal_damping = diagonal_damping(parameters.damping_gains)
 
     def _check_state(self, name, value) -> np.ndarray:
         array = np.asarray(value, dtype=float)
@@ -75,6 +76,15 @@ class Controller:
         if not np.isfinite(array).all():
             raise ValueError(f"{name} must be finite, got {array}")
         return array
+
+    def _converged(self, terms, qd, effort_potential) -> bool:
+        tolerance = self._parameters.convergence_tolerance
+        if np.abs(terms.error_y).max(initial=0.0) > tolerance or np.abs(qd).max() > tolerance:
+            return False
+        jacobian = terms.jacobian
+        row_norms = terms.weights2 * np.sqrt((jacobian * jacobian).sum(axis=1))
+        force_scale = max(float(row_norms.max(initial=0.0)), 1e-300)
+        return bool(np.abs(effort_potential).max() <= tolerance * force_scale)
 
     def compute(self, q, qd) -> ControlOutput:
         """Efforts and diagnostics at the state (q, qd).
@@ -95,13 +105,13 @@ class Controller:
             effort_potential = prioritized_force(terms.force_y, terms.force_z,
                                                  terms.jacobian_y, inertia)
         else:
-            effort_potential = terms.force_y + terms.force_z
+            effort_potential = terms.force
 
         if p.damping_mode == "critical":
             damping = critical_damping(inertia, terms.gauss_newton_hessian(), p.damping_zeta,
                                        p.damping_floor_ratio, p.damping_floor_frequency)
         else:
-            damping = diagonal_damping(p.damping_gains)
+            damping = self._diagonal_damping
         effort_damping = -(damping @ qd)
 
         if p.gravity_compensation:
@@ -114,15 +124,7 @@ class Controller:
         effort = np.minimum(np.maximum(total, -limits), limits)
         saturated = np.abs(total) > limits
 
-        tolerance = p.convergence_tolerance
-        jacobian = terms.jacobian
-        row_norms = terms.weights2 * np.sqrt((jacobian * jacobian).sum(axis=1))
-        force_scale = max(float(row_norms.max(initial=0.0)), 1e-300)
-        converged = bool(
-            np.abs(terms.error_y).max(initial=0.0) <= tolerance
-            and np.abs(qd).max() <= tolerance
-            and np.abs(effort_potential).max() <= tolerance * force_scale
-        )
+        converged = self._converged(terms, qd, effort_potential)
         return ControlOutput(
             effort=effort,
             effort_potential=effort_potential,

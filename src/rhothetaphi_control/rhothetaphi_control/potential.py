@@ -22,9 +22,9 @@ import numpy as np
 from .tasks import TaskSet
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(eq=False, slots=True)
 class PotentialTerms:
-    """Everything the controller needs from the potential at one configuration q."""
+    """Everything the controller needs from the potential at one configuration q (read only)."""
 
     values: np.ndarray     # (Y, Z) stacked
     jacobian: np.ndarray   # J = [J_y; J_z], (m + p, n)
@@ -32,8 +32,8 @@ class PotentialTerms:
     weights2: np.ndarray   # W's diagonal 2 (alpha, beta)
     m: int                 # number of goal variables
     potential: float       # V
-    force_y: np.ndarray    # -J_y^T 2 alpha (Y - Y^f), the goal part of Q_p
-    force_z: np.ndarray    # -J_z^T 2 beta (Z - Z^f), the secondary part of Q_p
+    force: np.ndarray      # Q_p = -dU/dq = -J^T W e of the weighted-sum potential (eq. 10)
+    weighted: np.ndarray   # W e
 
     @property
     def y(self):
@@ -60,9 +60,14 @@ class PotentialTerms:
         return self.error[self.m:]
 
     @property
-    def force(self) -> np.ndarray:
-        """Q_p = -dU/dq of the weighted-sum potential (eq. 10)."""
-        return self.force_y + self.force_z
+    def force_y(self) -> np.ndarray:
+        """-J_y^T 2 alpha (Y - Y^f): the goal part of Q_p."""
+        return -(self.jacobian[:self.m].T @ self.weighted[:self.m])
+
+    @property
+    def force_z(self) -> np.ndarray:
+        """-J_z^T 2 beta (Z - Z^f): the secondary part of Q_p."""
+        return -(self.jacobian[self.m:].T @ self.weighted[self.m:])
 
     def gauss_newton_hessian(self) -> np.ndarray:
         """K = J^T W J with W = 2 diag(alpha, beta): the Gauss-Newton Hessian of U (PSD)."""
@@ -90,8 +95,5 @@ class Potential:
         error = values - self.goal
         weighted = self.weights2 * error
         potential = 0.5 * float(weighted @ error)
-        m = self.m
-        force_y = -(jacobian[:m].T @ weighted[:m])
-        force_z = -(jacobian[m:].T @ weighted[m:])
-        return PotentialTerms(values, jacobian, error, self.weights2, m, potential, force_y,
-                              force_z)
+        return PotentialTerms(values, jacobian, error, self.weights2, self.m, potential,
+                              -(jacobian.T @ weighted), weighted)
