@@ -11,8 +11,8 @@ Two modes:
 
 Optimality criterion.  Linearised about the current configuration, the closed loop is
 A ddq + D dq + K dq = 0.  With D of the form above, D is diagonal in the modal coordinates of
-(A, K) (classical damping): writing A = L L^T and L^-1 K L^-T = U diag(omega^2) U^T, then
-D = 2 zeta L U diag(omega) U^T L^T, so mode i obeys ddx + 2 zeta omega_i dx + omega_i^2 x = 0.
+(A, K) (classical damping): with the modes K phi_i = omega_i^2 A phi_i, Phi^T A Phi = I,
+D = A Phi diag(2 zeta omega) Phi^T A, so mode i obeys ddx + 2 zeta omega_i dx + omega_i^2 x = 0.
 For each mode, zeta = 1 is the damping that minimises the spectral abscissa (the largest real
 part of the closed-loop eigenvalues, -zeta omega + omega sqrt(zeta^2 - 1)): the fastest
 guaranteed exponential decay of that mode, reached without oscillation.  zeta < 1 trades a small
@@ -36,6 +36,7 @@ gravity compensation: dW/dt = -qd^T D qd <= 0 (tested).
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg.lapack import dsygv
 
 DAMPING_MODES = ("diagonal", "critical")
 
@@ -49,17 +50,20 @@ def critical_damping(inertia: np.ndarray, stiffness: np.ndarray, zeta: float,
                      floor_ratio: float, floor_frequency: float) -> np.ndarray:
     """D = 2 zeta A^1/2 (A^-1/2 K A^-1/2)^1/2 A^1/2 with the null-space floor (module docstring).
 
-    Computed with the Cholesky factor L of A (the expression A (A^-1 K)^1/2 does not depend on
-    which square-root factor of A is used) and one symmetric eigendecomposition.
+    Computed from the generalised symmetric eigenproblem K phi = omega^2 A phi (LAPACK dsygv,
+    what scipy.linalg.eigh(K, A) calls, without its Python overhead): with Phi^T A Phi = I,
+    D = A Phi diag(2 zeta omega) Phi^T A, which equals the formula above (A (A^-1 K)^1/2 does not
+    depend on the square-root factor of A; tested against scipy.linalg.sqrtm).
     """
-    factor = np.linalg.cholesky(inertia)
-    factor_inverse = np.linalg.inv(factor)
-    eigenvalues, modes = np.linalg.eigh(factor_inverse @ stiffness @ factor_inverse.T)
+    eigenvalues, modes, info = dsygv(stiffness, inertia)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"critical damping: generalised eigenproblem failed "
+                                    f"(dsygv info {info}); is A(q) positive definite?")
     frequencies = np.sqrt(np.maximum(eigenvalues, 0.0))
     highest = frequencies[-1]
     floor = floor_ratio * highest if highest > 0.0 else floor_frequency
     frequencies = np.maximum(frequencies, floor)
-    shape = factor @ modes
+    shape = inertia @ modes
     return (shape * (2.0 * zeta * frequencies)) @ shape.T
 
 
