@@ -1,6 +1,7 @@
 """Control study on the paper's experiment (docs/CONTROL.md): damping table, basin, prioritized.
 
     .venv/bin/python benchmarks/study_control.py [--workers 2] [--starts 200] [--quick]
+        [--output docs]
 
 1. Damping table: diagonal gains (a naive choice and the best of a coarse-to-fine grid search
    on the settling time) against critical damping at zeta 0.7, 0.85, 1 on the paper's §5
@@ -117,7 +118,12 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--starts", type=int, default=200)
     parser.add_argument("--quick", action="store_true", help="small grid, 20 starts")
+    parser.add_argument("--output", default=str(REPO / "docs"),
+                        help="folder for control_study.json and img/ (default docs/)")
     args = parser.parse_args(argv)
+    global IMG
+    output = Path(args.output)
+    IMG = output / "img"
     starts_count = 20 if args.quick else args.starts
     wall = time.perf_counter()
     results = {}
@@ -161,7 +167,8 @@ def main(argv=None) -> int:
     for section in ("damping_table", "prioritized"):
         for summary in light[section].values():
             summary.pop("trajectory")
-    (REPO / "docs" / "control_study.json").write_text(json.dumps(light, indent=1))
+    output.mkdir(parents=True, exist_ok=True)
+    (output / "control_study.json").write_text(json.dumps(light, indent=1))
     print(f"\nstudy wall time {time.perf_counter() - wall:.0f} s, {args.workers} workers")
     return 0
 
