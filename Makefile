@@ -24,14 +24,18 @@ WITH_ENV := source ./env.sh &&
 WITH_BUILD_ENV := RHOTHETAPHI_SKIP_INSTALL=1 source ./env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: help setup build test lint demo plot bench bench-model bench-controller bench-loop clean
+.PHONY: help setup build test lint demo plot bench bench-model bench-controller bench-loop \
+        study-control clean
 
 help:
+	@echo "make demo   - the paper's experiment over ROS 2: bag, transient.png, summary.json"
 	@echo "make test   - set up (.venv), build (colcon) and run every test"
 	@echo "make setup  - create/update .venv from the requirements files"
 	@echo "make build  - colcon build of src/ into install/"
 	@echo "make lint   - ruff"
+	@echo "make plot BAG=runs/<run>/bag - draw transient.png from any rosbag2 bag"
 	@echo "make bench  - every benchmark, report in docs/PERFORMANCE.md"
+	@echo "make bench-model | bench-controller | bench-loop | study-control"
 	@echo "make clean  - remove build/, install/, log/"
 
 $(STAMP): $(REQUIREMENTS)
