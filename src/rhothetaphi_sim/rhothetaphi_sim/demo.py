@@ -322,7 +322,10 @@ def print_table(summary: dict) -> None:
     for segment in summary["segments"]:
         print(f"\n  from t = {segment['start_time']:.2f} s (Y^f = {segment['y_goal']}): "
               f"settling (2 %) {fmt(segment['settling_time'])} s after the step, "
-              f"overshoot {fmt(segment['overshoot_percent'])} %")
+              f"overshoot {fmt(segment['overshoot_percent'])} % (worst variable)")
+        for name, metrics in segment.get("per_variable", {}).items():
+            print(f"    {name:<4} settles in {fmt(metrics['settling_time'])} s, "
+                  f"overshoot {fmt(metrics['overshoot_percent'])} %")
     peaks = ", ".join(f"{name} {value:.3f}" for name, value in summary["peak_effort"].items())
     print(f"  peak effort: {peaks}")
 
