@@ -33,6 +33,7 @@ from .metrics import transient_metrics
 from .parameter_files import (
     ParameterFileError,
     SimulationSettings,
+    packaged_config_file,
     read_ros_parameters,
 )
 from .parameters import ControllerParameters, ParameterError, unknown_parameters
@@ -196,13 +197,17 @@ def main(argv=None) -> int:
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--robot", default="", help="robot description YAML (default: the "
                         "controller file's robot_description_file, else RHOTHETAPHI)")
-    parser.add_argument("--params", default="config/controller.yaml",
-                        help="controller ROS parameter file")
-    parser.add_argument("--sim-params", default="config/simulator.yaml",
-                        help="simulator ROS parameter file")
+    parser.add_argument("--params", default=None,
+                        help="controller ROS parameter file (default: the workspace's "
+                             "config/controller.yaml)")
+    parser.add_argument("--sim-params", default=None,
+                        help="simulator ROS parameter file (default: the workspace's "
+                             "config/simulator.yaml)")
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds")
     parser.add_argument("--out", default="", help="CSV output (none if omitted)")
     args = parser.parse_args(argv)
+    args.params = args.params or str(packaged_config_file("controller.yaml"))
+    args.sim_params = args.sim_params or str(packaged_config_file("simulator.yaml"))
     try:
         robot, parameters, settings, note = load_setup(args.robot, args.params,
                                                        args.sim_params)

@@ -25,6 +25,28 @@ class ParameterFileError(ValueError):
         self.parameter = parameter
 
 
+def packaged_config_file(name: str) -> Path:
+    """The workspace's `config/<name>` (source tree first, then the installed share folder).
+
+    What the commands use when no parameter file is given, wherever they are started from.
+    """
+    for folder in Path(__file__).resolve().parents:
+        candidate = folder / "config" / name
+        if candidate.is_file():
+            return candidate
+    searched = [f"config/{name} above {Path(__file__).resolve().parent}"]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        candidate = Path(get_package_share_directory("rhothetaphi_control")) / "config" / name
+        if candidate.is_file():
+            return candidate
+        searched.append(str(candidate))
+    except (ImportError, LookupError):  # no ament index, or the package is not installed
+        pass
+    raise FileNotFoundError(f"config/{name} not found; searched: {', '.join(searched)}")
+
+
 def flatten(params: Mapping, prefix: str = "") -> dict:
     """{'damping': {'mode': 'x'}} -> {'damping.mode': 'x'}."""
     flat = {}

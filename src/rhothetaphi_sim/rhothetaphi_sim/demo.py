@@ -62,16 +62,12 @@ def executable(package: str, name: str) -> str:
 
 def config_file(name: str) -> str:
     """A parameter file of the workspace's config/ (source tree first, then the install)."""
-    for folder in Path(__file__).resolve().parents:
-        candidate = folder / "config" / name
-        if candidate.is_file():
-            return str(candidate)
-    from ament_index_python.packages import get_package_share_directory
+    from rhothetaphi_control.parameter_files import packaged_config_file
 
-    candidate = Path(get_package_share_directory("rhothetaphi_control")) / "config" / name
-    if not candidate.is_file():
-        raise DemoError(f"config/{name} not found in the source tree or the install")
-    return str(candidate)
+    try:
+        return str(packaged_config_file(name))
+    except FileNotFoundError as error:
+        raise DemoError(str(error)) from error
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
