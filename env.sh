@@ -12,26 +12,6 @@ _rtp_root="$(cd "$(dirname "${BASH_SOURCE[0]:-$0}")" && pwd)"
 if [ ! -x "$_rtp_root/.venv/bin/python" ]; then
   echo "rhothetaphi: no .venv yet; run 'make setup' (or 'make test') in $_rtp_root first" >&2
   unset _rtp_root
-
-# `rtp_run PACKAGE EXECUTABLE [ARGS...]`: what `ros2 run` does, where the ros2 CLI is missing
-# (it runs <prefix of PACKAGE>/lib/PACKAGE/EXECUTABLE, found through AMENT_PREFIX_PATH).
-rtp_run() {
-  if [ $# -lt 2 ]; then
-    echo "usage: rtp_run PACKAGE EXECUTABLE [ARGS...]" >&2
-    return 2
-  fi
-  local package="$1" executable="$2" prefix
-  shift 2
-  local IFS=:
-  for prefix in $AMENT_PREFIX_PATH; do
-    if [ -x "$prefix/lib/$package/$executable" ]; then
-      "$prefix/lib/$package/$executable" "$@"
-      return
-    fi
-  done
-  echo "rtp_run: no executable '$executable' in package '$package' (is the workspace built and sourced?)" >&2
-  return 1
-}
   return 1 2>/dev/null || exit 1
 fi
 
