@@ -227,38 +227,41 @@ class RhothetaphiClosedForm:
         return self._m3gl * x3 * math.sin(a2)
 
     # -- kinematics ------------------------------------------------------------------------
-    def _frame(self, q, body: int) -> tuple:
-        """(R, origin) of a body frame in the base frame."""
-        a1, a2, x3 = q
-        s1, c1, s2, c2 = math.sin(a1), math.cos(a1), math.sin(a2), math.cos(a2)
-        if body == 0:
-            rotation = np.array(((c1, -s1, 0.0), (s1, c1, 0.0), (0.0, 0.0, 1.0)))
-            return rotation, np.zeros(3)
-        rotation = np.array(((c1, -s1 * c2, s1 * s2), (s1, c1 * c2, -c1 * s2), (0.0, s2, c2)))
-        if body == 1:
-            return rotation, np.zeros(3)
-        return rotation, self.l * x3 * rotation[:, 1]  # telescope: l x3 u
+    # Plain floats throughout (no small numpy arrays: ~1 us instead of ~20 us per call).  The
+    # body frames, R and origin in the base frame, with u = R e_y the boom direction:
+    #   azimuth   R = Rz(a1)                origin 0
+    #   elevation R = Rz(a1) Rx(a2)         origin 0
+    #   telescope R = Rz(a1) Rx(a2)         origin l x3 u
+    def _point_and_columns(self, q, body, offset) -> tuple:
+        """(p, R e_y, c1, s1, index) of the point at ``offset`` on ``body``, as floats."""
+        a1, a2, x3 = unpack3(q, "q")
+        index = body_index(body, self.body_names)
+        ox, oy, oz = unpack3(offset, "offset")
+        s1, c1 = math.sin(a1), math.cos(a1)
+        if index == 0:
+            return ((c1 * ox - s1 * oy, s1 * ox + c1 * oy, oz), None, c1, s1, index)
+        s2, c2 = math.sin(a2), math.cos(a2)
+        u = (-s1 * c2, c1 * c2, s2)  # R e_y
+        w = (s1 * s2, -c1 * s2, c2)  # R e_z
+        along = oy + self.l * x3 if index == 2 else oy
+        p = (c1 * ox + u[0] * along + w[0] * oz,
+             s1 * ox + u[1] * along + w[1] * oz,
+             u[2] * along + w[2] * oz)
+        return p, u, c1, s1, index
 
     def point(self, q, body, offset) -> np.ndarray:
         """Base-frame position of the point at ``offset`` (body frame) on ``body``, (3,)."""
-        q = unpack3(q, "q")
-        index = body_index(body, self.body_names)
-        offset = np.array(unpack3(offset, "offset"))
-        rotation, origin = self._frame(q, index)
-        return origin + rotation @ offset
+        return np.array(self._point_and_columns(q, body, offset)[0])
 
     def point_jacobian(self, q, body, offset) -> np.ndarray:
-        """d point / dq, (3, 3).  All rotation axes pass through the gimbal centre (origin)."""
-        q = unpack3(q, "q")
-        index = body_index(body, self.body_names)
-        offset = np.array(unpack3(offset, "offset"))
-        rotation, origin = self._frame(q, index)
-        p = origin + rotation @ offset
-        a1 = q[0]
-        jacobian = np.zeros((3, 3))
-        jacobian[:, 0] = (-p[1], p[0], 0.0)  # e_z x p
-        if index >= 1:
-            jacobian[:, 1] = np.cross((math.cos(a1), math.sin(a1), 0.0), p)  # (Rz(a1) e_x) x p
-        if index == 2:
-            jacobian[:, 2] = self.l * rotation[:, 1]  # l u
-        return jacobian
+        """d point / dq, (3, 3).  All rotation axes pass through the gimbal centre (origin):
+        column 1 is e_z x p, column 2 (Rz(a1) e_x) x p, column 3 l u (telescope only)."""
+        (px, py, pz), u, c1, s1, index = self._point_and_columns(q, body, offset)
+        if index == 0:
+            return np.array(((-py, 0.0, 0.0), (px, 0.0, 0.0), (0.0, 0.0, 0.0)))
+        # (c1, s1, 0) x (px, py, pz) = (s1 pz, -c1 pz, c1 py - s1 px)
+        j1 = (s1 * pz, -c1 * pz, c1 * py - s1 * px)
+        if index == 1:
+            return np.array(((-py, j1[0], 0.0), (px, j1[1], 0.0), (0.0, j1[2], 0.0)))
+        lu = (self.l * u[0], self.l * u[1], self.l * u[2])
+        return np.array(((-py, j1[0], lu[0]), (px, j1[1], lu[1]), (0.0, j1[2], lu[2])))
