@@ -286,14 +286,7 @@ def recorded_counts(recorder: ManagedProcess) -> dict[str, int]:
 
 def stopped_statistics(process: ManagedProcess) -> dict:
     """The JSON statistics a node prints when it stops (empty if it printed none)."""
-    for line in reversed(process.lines):
-        try:
-            record = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(record, dict) and record.get("event") == "stopped":
-            return record
-    return {}
+    return process.last_json(lambda record: record.get("event") == "stopped") or {}
 
 
 def published_counts(processes: dict) -> dict[str, int]:

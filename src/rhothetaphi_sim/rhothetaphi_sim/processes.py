@@ -82,6 +82,17 @@ class ManagedProcess:
 
         return json.loads(self.wait_for_line(matches, timeout))
 
+    def last_json(self, predicate: Callable[[dict], bool]) -> dict | None:
+        """The last JSON-object line printed so far that satisfies `predicate` (or None)."""
+        for line in reversed(self.lines):
+            try:
+                record = json.loads(line)
+            except ValueError:
+                continue
+            if isinstance(record, dict) and predicate(record):
+                return record
+        return None
+
     def output(self) -> str:
         return "\n".join(self.lines[-60:])
 
