@@ -105,11 +105,13 @@ def stop(process) -> dict:
     raise RuntimeError(f"{process.name} gave no statistics:\n{process.output()}")
 
 
-def realtime_case(rate: float, qos: str, duration: float, priority: int = 0) -> dict:
+def realtime_case(rate: float, qos: str, duration: float, priority: int = 0,
+                  divider: int = 1) -> dict:
     simulator, controller = run_pair({"mode": "realtime", "publish_rate": rate, "loop_qos": qos,
                                       "realtime_priority": priority},
                                      {"control_rate": rate, "loop_qos": qos,
-                                      "realtime_priority": priority})
+                                      "realtime_priority": priority,
+                                      "state_publish_divider": divider})
     try:
         release()
         cpu0 = {p.name: cpu_seconds(p.proc.pid) for p in (simulator, controller)}
@@ -131,10 +133,11 @@ def realtime_case(rate: float, qos: str, duration: float, priority: int = 0) -> 
             "cpu_percent": cpu, "controller_rejected": controller_stats["rejected"]}
 
 
-def lockstep_case(sim_duration: float, qos: str, priority: int = 0) -> dict:
+def lockstep_case(sim_duration: float, qos: str, priority: int = 0, divider: int = 1) -> dict:
     simulator, controller = run_pair({"mode": "lockstep", "duration": sim_duration,
                                       "loop_qos": qos, "realtime_priority": priority},
-                                     {"loop_qos": qos, "realtime_priority": priority})
+                                     {"loop_qos": qos, "realtime_priority": priority,
+                                      "state_publish_divider": divider})
     try:
         release()
         stats = simulator.wait_for_json(lambda r: r.get("event") == "stopped",
@@ -181,7 +184,9 @@ def fmt(value, digits=3) -> str:
 
 def print_table(results: dict) -> None:
     print(f"\nmachine: {results['machine']}\ndate: {results['date']}  "
-          f"(realtime runs of {results['duration']:.0f} s)\n")
+          f"(realtime runs of {results['duration']:.0f} s; controller state_publish_divider "
+          f"{results.get('state_publish_divider', 1)}: ~/state every "
+          f"{results.get('state_publish_divider', 1)}. control sample)\n")
     header = (f"{'mode':9s} {'rate Hz':>7s} {'qos':12s} {'FIFO':>4s} {'load':>4s} "
               f"{'p50 ms':>7s} {'p99 ms':>7s} "
               f"{'max ms':>7s} {'ticks':>7s} {'missed':>6s} {'miss %':>7s} {'late':>5s} "
@@ -222,23 +227,28 @@ def main(argv=None) -> int:
     parser.add_argument("--priority", type=int, nargs="+", default=[0],
                         help="realtime_priority of both nodes (0 = normal scheduling, "
                              "e.g. 0 50 to compare with SCHED_FIFO 50)")
+    parser.add_argument("--state-publish-divider", type=int, default=1,
+                        help="controller publishes ~/state every k-th sample (default 1)")
     parser.add_argument("--json", default="", help="also write the results here")
     args = parser.parse_args(argv)
 
     results = {"machine": machine(),
                "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
-               "duration": args.duration, "realtime": [], "lockstep": []}
+               "duration": args.duration, "realtime": [], "lockstep": [],
+               "state_publish_divider": args.state_publish_divider}
     for priority in args.priority:
         for qos in args.qos:
             for rate in args.rates:
                 print(f"realtime {rate:.0f} Hz, {qos}, priority {priority}: "
                       f"{args.duration:.0f} s ...", flush=True)
-                results["realtime"].append(realtime_case(rate, qos, args.duration, priority))
+                results["realtime"].append(realtime_case(rate, qos, args.duration, priority,
+                                                         args.state_publish_divider))
     for priority in args.priority:
         for qos in args.qos:
             print(f"lockstep, {qos}, priority {priority}: {args.lockstep_duration:.0f} s "
                   f"simulated ...", flush=True)
-            results["lockstep"].append(lockstep_case(args.lockstep_duration, qos, priority))
+            results["lockstep"].append(lockstep_case(args.lockstep_duration, qos, priority,
+                                                     args.state_publish_divider))
     results["offline"] = offline_reference(min(args.lockstep_duration, 4.0))
     print_table(results)
     if args.json:

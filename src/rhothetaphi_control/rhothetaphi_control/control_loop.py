@@ -48,7 +48,10 @@ class JointStateReader:
             raise StateRejectedError(f"joint state has {count} names but {position.size} positions "
                                 f"and {velocity.size} velocities")
         q, qd = position[index], velocity[index]
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+        # q @ q + qd @ qd is finite for every finite state below ~1e153: one cheap test, the
+        # elementwise one only when it is not.
+        if not (math.isfinite(q @ q + qd @ qd)
+                or (np.isfinite(q).all() and np.isfinite(qd).all())):
             raise StateRejectedError(f"joint state is not finite: q = {q.tolist()}, "
                                 f"qd = {qd.tolist()}")
         return q, qd

@@ -12,6 +12,7 @@ efforts bit for bit.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,7 +74,9 @@ class Controller:
         array = np.asarray(value, dtype=float)
         if array.shape != (self.robot.n,):
             raise ValueError(f"{name} must have shape ({self.robot.n},), got {array.shape}")
-        if not np.isfinite(array).all():
+        # array @ array is finite for every finite state below ~1e154 (one cheap call); the
+        # elementwise test decides only when it is not.
+        if not (math.isfinite(array @ array) or np.isfinite(array).all()):
             raise ValueError(f"{name} must be finite, got {array}")
         return array
 

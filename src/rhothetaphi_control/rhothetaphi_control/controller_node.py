@@ -97,6 +97,7 @@ class ControllerNode(Node):
         self.sample_hold = SampleHold(self.controller.parameters.control_rate)
         self.watchdog = StateWatchdog(own["state_timeout"])
         self.realtime_priority = int(own["realtime_priority"])
+        self.state_publish_divider = int(own["state_publish_divider"])
         self.held_effort = np.zeros(robot.n)
         self.last_tag = format_answer_tag(0, 0)
         self.stop_requested = False
@@ -105,7 +106,10 @@ class ControllerNode(Node):
         n = robot.n
         self.command_msg = Float64MultiArray()
         self.command_dim = MultiArrayDimension(label=self.last_tag, size=n, stride=n)
-        self.command_msg.layout.dim = [self.command_dim]
+        self.command_msg.layout.dim = [self.command_dim]  # the label is updated in place
+        # One ControllerState reused for every sample (publish serialises it at once).
+        self.state_msg = ControllerState()
+        self.state_msg.joint_names = list(robot.joint_names)
         self.command_pub = self.create_publisher(Float64MultiArray, COMMAND_TOPIC,
                                                  PUBLISHER_QOS)
         self.state_pub = self.create_publisher(ControllerState, CONTROLLER_STATE_TOPIC,
@@ -137,8 +141,9 @@ class ControllerNode(Node):
                 self._reject(str(error))
                 return
             self.held_effort = out.effort
+            if self.counts["samples"] % self.state_publish_divider == 0:
+                self._publish_state(msg.header, out)
             self.counts["samples"] += 1
-            self._publish_state(msg.header, out)
         self.counts["states"] += 1
         if self.watchdog.state_arrived(time.monotonic()):
             self.get_logger().info(f"joint states resumed on {STATE_TOPIC}: control resumes")
@@ -147,14 +152,12 @@ class ControllerNode(Node):
 
     def _publish_command(self, effort: np.ndarray, tag: str) -> None:
         self.command_dim.label = tag
-        self.command_msg.layout.dim = [self.command_dim]
         self.command_msg.data = effort.tolist()
         self.command_pub.publish(self.command_msg)
 
     def _publish_state(self, header, out) -> None:
-        msg = ControllerState()
+        msg = self.state_msg
         msg.header = header
-        msg.joint_names = list(self.robot.joint_names)
         msg.y, msg.y_goal = out.y.tolist(), out.y_goal.tolist()
         msg.z, msg.z_goal = out.z.tolist(), out.z_goal.tolist()
         msg.potential = float(out.potential)
@@ -190,6 +193,8 @@ class ControllerNode(Node):
         for parameter in parameters:
             if parameter.name == "state_timeout":
                 self.watchdog.timeout = float(parameter.value)
+            elif parameter.name == "state_publish_divider":
+                self.state_publish_divider = int(parameter.value)
         if updated is not None:
             self.controller.set_parameters(updated)
             self.get_logger().info(

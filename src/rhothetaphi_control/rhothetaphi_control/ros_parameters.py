@@ -44,6 +44,11 @@ NODE_PARAMETERS = (
         "realtime_priority", 0, "integer",
         "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal scheduling; "
         "needs the privilege (root or CAP_SYS_NICE).", read_only=True, minimum=0, maximum=99),
+    ParameterDescription(
+        "state_publish_divider", 1, "integer",
+        "Publish ControllerState on ~/state for every k-th control sample only (1 = every "
+        "sample, what the recorder and the demo need); the command goes out for every "
+        "state regardless.", minimum=1, maximum=1_000_000),
 )
 LOOP_QOS_CHOICES = ("best_effort", "reliable")
 

@@ -250,6 +250,8 @@ def validate_command(data, n: int) -> np.ndarray:
     if command.size != n:
         raise CommandRejectedError("wrong_length", f"command has {command.size} values, expected "
                                               f"{n} (one per joint, description order)")
+    if math.isfinite(command @ command):  # every finite command below ~1e154: one cheap test
+        return command
     bad = np.flatnonzero(~np.isfinite(command))
     if bad.size:
         raise CommandRejectedError("non_finite", f"command entry {int(bad[0])} is not finite "
