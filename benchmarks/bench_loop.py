@@ -95,14 +95,10 @@ def run_pair(simulator_overrides: dict, controller_overrides: dict):
 
 def stop(process) -> dict:
     process.stop(signal.SIGINT, timeout=20.0)
-    for line in reversed(process.lines):
-        try:
-            record = json.loads(line)
-        except ValueError:
-            continue
-        if isinstance(record, dict) and record.get("event") == "stopped":
-            return record
-    raise RuntimeError(f"{process.name} gave no statistics:\n{process.output()}")
+    record = process.last_json(lambda r: r.get("event") == "stopped")
+    if record is None:
+        raise RuntimeError(f"{process.name} gave no statistics:\n{process.output()}")
+    return record
 
 
 def realtime_case(rate: float, qos: str, duration: float, priority: int = 0,

@@ -32,7 +32,10 @@ def test_killed_controller_gives_zero_effort_and_a_new_one_takes_over():
         killed_at = time.monotonic()
         observer.wait_for_joint_state(effort_is_zero, timeout=5, what="zero effort")
         reaction = time.monotonic() - killed_at
-        assert COMMAND_TIMEOUT * 0.8 < reaction < COMMAND_TIMEOUT + 0.5, reaction
+        # Never before the timeout; the upper bound is loose because this process reads the
+        # states late when the machine is loaded (the exact timeout is unit-tested:
+        # test/nodes/test_simulation_core.py, CommandWatchdog).
+        assert COMMAND_TIMEOUT * 0.8 < reaction < 3.0, reaction
         simulator.wait_for_line(lambda line: "applying zero effort" in line, timeout=5)
         time.sleep(0.3)
         assert effort_is_zero(observer.joint_states[-1])  # stays zero with no controller

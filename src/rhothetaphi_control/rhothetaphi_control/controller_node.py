@@ -19,9 +19,6 @@ effort once and a warning; control resumes with the next state.  SIGINT/SIGTERM:
 
 from __future__ import annotations
 
-import gc
-import json
-import signal
 import sys
 import time
 
@@ -43,7 +40,7 @@ from rhothetaphi_control.control_loop import (
     StateWatchdog,
 )
 from rhothetaphi_control.controller import Controller
-from rhothetaphi_control.node_runtime import make_executor, set_realtime_priority
+from rhothetaphi_control.node_runtime import run_node
 from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
@@ -240,30 +237,10 @@ def main(args=None) -> int:
         rclpy.try_shutdown()
         return 2
 
-    def request_stop(signum, frame):
-        node.stop_requested = True
-
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
-    executor = make_executor()
-    executor.add_node(node)
-    scheduling = set_realtime_priority(node.realtime_priority)
     p = node.controller.parameters
-    print(json.dumps({"event": "ready", "node": node.get_fully_qualified_name(),
-                      "scheduling": scheduling,
-                      "y_goal": p.y_goal.tolist(), "z_goal": p.z_goal.tolist(),
-                      "control_rate": p.control_rate}), flush=True)
-    gc.collect()
-    gc.freeze()
-    try:
-        node.run(executor)
-    finally:
-        node.flush_publishers()
-        print(json.dumps(node.statistics()), flush=True)
-        executor.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(node, node.realtime_priority,
+                    {"y_goal": p.y_goal.tolist(), "z_goal": p.z_goal.tolist(),
+                     "control_rate": p.control_rate})
 
 
 if __name__ == "__main__":

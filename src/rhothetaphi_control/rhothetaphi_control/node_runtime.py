@@ -1,8 +1,12 @@
-"""What both nodes need to run a loop: the executor choice and optional real-time scheduling."""
+"""What both nodes need to run a loop: the executor choice, optional real-time scheduling,
+and the shared life cycle of a node process (ready line, loop, clean stop, statistics)."""
 
 from __future__ import annotations
 
+import gc
+import json
 import os
+import signal
 
 
 def make_executor():
@@ -42,3 +46,36 @@ def set_realtime_priority(priority: int) -> str:
     except (PermissionError, OSError) as error:
         return f"SCHED_FIFO {priority} refused ({error}); normal scheduling"
     return f"SCHED_FIFO priority {priority} on {len(threads)} threads"
+
+
+def run_node(node, realtime_priority: int, ready: dict) -> int:
+    """Run `node` until SIGINT/SIGTERM (or until it stops by itself); return the exit code 0.
+
+    `node` provides stop_requested, run(executor), flush_publishers() and statistics().
+    Prints one JSON line {"event": "ready", "node": ..., "scheduling": ..., **ready} once set
+    up, and the node's statistics as one JSON line when it stops.  The garbage collector is
+    frozen after set-up (it caused the worst loop stalls).
+    """
+    import rclpy
+
+    def request_stop(signum, frame):
+        node.stop_requested = True
+
+    signal.signal(signal.SIGINT, request_stop)
+    signal.signal(signal.SIGTERM, request_stop)
+    executor = make_executor()
+    executor.add_node(node)
+    scheduling = set_realtime_priority(realtime_priority)
+    print(json.dumps({"event": "ready", "node": node.get_fully_qualified_name(),
+                      "scheduling": scheduling, **ready}), flush=True)
+    gc.collect()
+    gc.freeze()
+    try:
+        node.run(executor)
+    finally:
+        node.flush_publishers()
+        print(json.dumps(node.statistics()), flush=True)
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

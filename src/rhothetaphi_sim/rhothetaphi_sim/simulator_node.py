@@ -23,9 +23,6 @@ at exit (SIGINT/SIGTERM or `duration` reached; exit code 0).  The logic is in si
 
 from __future__ import annotations
 
-import gc
-import json
-import signal
 import sys
 import time
 
@@ -43,7 +40,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rhothetaphi_control.node_runtime import make_executor, set_realtime_priority
+from rhothetaphi_control.node_runtime import run_node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -355,30 +352,10 @@ def main(args=None) -> int:
         rclpy.try_shutdown()
         return 2
 
-    def request_stop(signum, frame):
-        node.stop_requested = True
-
-    signal.signal(signal.SIGINT, request_stop)
-    signal.signal(signal.SIGTERM, request_stop)
-    executor = make_executor()
-    executor.add_node(node)
-    scheduling = set_realtime_priority(node.settings.realtime_priority)
-    print(json.dumps({"event": "ready", "node": node.get_fully_qualified_name(),
-                      "scheduling": scheduling,
-                      "mode": node.settings.mode, "publish_rate": node.settings.publish_rate,
-                      "dt": node.settings.dt, "joint_names": list(node.robot.joint_names)}),
-          flush=True)
-    gc.collect()
-    gc.freeze()
-    try:
-        node.run(executor)
-    finally:
-        node.flush_publishers()
-        print(json.dumps(node.statistics()), flush=True)
-        executor.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    settings = node.settings
+    return run_node(node, settings.realtime_priority,
+                    {"mode": settings.mode, "publish_rate": settings.publish_rate,
+                     "dt": settings.dt, "joint_names": list(node.robot.joint_names)})
 
 
 if __name__ == "__main__":

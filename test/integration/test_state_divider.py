@@ -1,0 +1,51 @@
+"""state_publish_divider thins /controller/state; the command still answers every state."""
+
+import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("rhothetaphi_msgs")
+
+from rosutil import (  # noqa: E402
+    Observer,
+    final_statistics,
+    set_parameters,
+    start_controller,
+    start_simulator,
+    stop_cleanly,
+)
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+DURATION = 1.0  # s of simulation time
+PERIOD_NS = 2_000_000  # 500 Hz
+
+
+def test_every_kth_sample_is_published_and_the_loop_keeps_every_state():
+    observer = Observer()
+    simulator = start_simulator(mode="lockstep", hold_at=0.0, duration=DURATION)
+    controller = start_controller(state_publish_divider=5)
+    try:
+        observer.wait_connected(publishers={"/joint_states": 1, "/controller/state": 1},
+                                subscribers={"/joint_states": 2,
+                                             "/effort_controller/commands": 1})
+        assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
+        simulator_stats = final_statistics(simulator, timeout=90)
+        last = round(DURATION * 1e9)
+        observer.wait_for_joint_state(lambda record: record[0] == last, timeout=5,
+                                      what="the final state", from_start=True)
+        assert set_parameters("/controller", state_publish_divider="0")[0] != 0  # range 1..
+    finally:
+        observer.close()
+        stop_cleanly(controller)
+        stop_cleanly(simulator)
+    controller_stats = final_statistics(controller)
+
+    state_stamps = sorted({stamp for stamp, *_ in observer.joint_states})
+    assert state_stamps == [PERIOD_NS * k for k in range(len(state_stamps))]
+    assert state_stamps[-1] == round(DURATION * 1e9)  # the loop ran to the end
+    published = sorted(stamp for stamp, _ in observer.controller_states)
+    assert published, "no ControllerState received"
+    steps = {b - a for a, b in zip(published, published[1:], strict=False)}
+    assert steps == {5 * PERIOD_NS}, steps  # one sample in five
+    samples = controller_stats["samples"]
+    assert len(published) == (samples + 4) // 5
+    assert simulator_stats["accepted"] >= len(state_stamps) - 1
