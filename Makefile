@@ -32,7 +32,7 @@ help:
 	@echo "make test   - set up (.venv), build (colcon) and run every test"
 	@echo "make setup  - create/update .venv from the requirements files"
 	@echo "make build  - colcon build of src/ into install/"
-	@echo "make lint   - ruff"
+	@echo "make lint   - ruff check and ruff format --check"
 	@echo "make plot BAG=runs/<run>/bag - draw transient.png from any rosbag2 bag"
 	@echo "make bench  - every benchmark, report in docs/PERFORMANCE.md"
 	@echo "make bench-model | bench-controller | bench-loop | study-control"
@@ -68,8 +68,7 @@ plot: build
 
 lint: setup
 	@$(WITH_BUILD_ENV) ruff check src test benchmarks
-	@$(WITH_BUILD_ENV) ruff format --check --quiet src test benchmarks || \
-	  echo "(ruff format would reformat some files; not enforced)"
+	@$(WITH_BUILD_ENV) ruff format --check src test benchmarks
 
 clean:
 	rm -rf build install log

@@ -50,8 +50,10 @@ def time_calls(function, states, repeats: int = 1) -> np.ndarray:
 
 def bench_robot(label: str, robot, calls: int) -> list[tuple[str, float, float]]:
     rng = np.random.default_rng(7)
-    states = [(rng.uniform(robot.lower_limits, robot.upper_limits), rng.normal(size=robot.n))
-              for _ in range(calls)]
+    states = [
+        (rng.uniform(robot.lower_limits, robot.upper_limits), rng.normal(size=robot.n))
+        for _ in range(calls)
+    ]
     rows = []
     zero = np.zeros(robot.n)
     goal = np.array([-0.7, 0.785, 0.634])
@@ -60,9 +62,10 @@ def bench_robot(label: str, robot, calls: int) -> list[tuple[str, float, float]]
     def plain_pd(q, qd):
         return -kp * (q - goal) - kd * qd + robot.gravity(q)
 
-    references = (("ref: model forward_dynamics", lambda q, qd: robot.forward_dynamics(q, qd,
-                                                                                      zero)),
-                  ("ref: plain joint PD + gravity", plain_pd))
+    references = (
+        ("ref: model forward_dynamics", lambda q, qd: robot.forward_dynamics(q, qd, zero)),
+        ("ref: plain joint PD + gravity", plain_pd),
+    )
     base = ControllerParameters.from_dict(robot, {})
     functions = list(references)
     for name, change in CASES:
@@ -74,8 +77,9 @@ def bench_robot(label: str, robot, calls: int) -> list[tuple[str, float, float]]
         gc.disable()
         samples = time_calls(function, states)
         gc.enable()
-        rows.append((f"{label}: {name}", float(np.median(samples)),
-                     float(np.percentile(samples, 99))))
+        rows.append(
+            (f"{label}: {name}", float(np.median(samples)), float(np.percentile(samples, 99)))
+        )
     return rows
 
 
@@ -91,9 +95,11 @@ def main(argv=None) -> int:
         robots.append(("TreeRobot yaml", load_robot(default_robot_file())))
     except (NotImplementedError, OSError, ValueError) as error:
         print(f"(generic model skipped: {error})")
-    print(f"# controller compute per step, {args.calls} random states, "
-          f"{platform.processor() or platform.machine()}, Python {platform.python_version()}, "
-          f"numpy {np.__version__}")
+    print(
+        f"# controller compute per step, {args.calls} random states, "
+        f"{platform.processor() or platform.machine()}, Python {platform.python_version()}, "
+        f"numpy {np.__version__}"
+    )
     print(f"{'case':62s} {'median us':>10s} {'p99 us':>10s}")
     for label, robot in robots:
         for name, median, p99 in bench_robot(label, robot, args.calls):

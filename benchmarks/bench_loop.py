@@ -62,8 +62,10 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, " \
-           f"Python {platform.python_version()}"
+    return (
+        f"{model}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
+        f"Python {platform.python_version()}"
+    )
 
 
 def start(module: str, params: str, overrides: dict, name: str):
@@ -85,10 +87,15 @@ def release(hold_at: float = -1.0) -> None:
 
 def run_pair(simulator_overrides: dict, controller_overrides: dict):
     """Start both nodes with the simulator paused; return them once connected."""
-    controller = start("rhothetaphi_control.controller_node", CONTROLLER_YAML,
-                       controller_overrides, "controller")
-    simulator = start("rhothetaphi_sim.simulator_node", SIMULATOR_YAML,
-                      {"hold_at": 0.0, **simulator_overrides}, "simulator")
+    controller = start(
+        "rhothetaphi_control.controller_node", CONTROLLER_YAML, controller_overrides, "controller"
+    )
+    simulator = start(
+        "rhothetaphi_sim.simulator_node",
+        SIMULATOR_YAML,
+        {"hold_at": 0.0, **simulator_overrides},
+        "simulator",
+    )
     time.sleep(2.0)  # discovery and endpoint matching
     return simulator, controller
 
@@ -101,58 +108,89 @@ def stop(process) -> dict:
     return record
 
 
-def realtime_case(rate: float, qos: str, duration: float, priority: int = 0,
-                  divider: int = 1) -> dict:
-    simulator, controller = run_pair({"mode": "realtime", "publish_rate": rate, "loop_qos": qos,
-                                      "realtime_priority": priority},
-                                     {"control_rate": rate, "loop_qos": qos,
-                                      "realtime_priority": priority,
-                                      "state_publish_divider": divider})
+def realtime_case(
+    rate: float, qos: str, duration: float, priority: int = 0, divider: int = 1
+) -> dict:
+    simulator, controller = run_pair(
+        {"mode": "realtime", "publish_rate": rate, "loop_qos": qos, "realtime_priority": priority},
+        {
+            "control_rate": rate,
+            "loop_qos": qos,
+            "realtime_priority": priority,
+            "state_publish_divider": divider,
+        },
+    )
     try:
         release()
         cpu0 = {p.name: cpu_seconds(p.proc.pid) for p in (simulator, controller)}
         t0 = time.monotonic()
         time.sleep(duration)
         wall = time.monotonic() - t0
-        cpu = {p.name: 100.0 * (cpu_seconds(p.proc.pid) - cpu0[p.name]) / wall
-               for p in (simulator, controller)}
+        cpu = {
+            p.name: 100.0 * (cpu_seconds(p.proc.pid) - cpu0[p.name]) / wall
+            for p in (simulator, controller)
+        }
     finally:
         controller_stats = stop(controller)
         simulator_stats = stop(simulator)
     expected = simulator_stats["ticks"] + simulator_stats["missed"]
-    return {"mode": "realtime", "rate": rate, "qos": qos, "duration": wall,
-            "priority": priority, "load_average": os.getloadavg()[0],
-            "latency": simulator_stats["latency"], "ticks": simulator_stats["ticks"],
-            "missed": simulator_stats["missed"], "late": simulator_stats["late"],
-            "slips": simulator_stats["slips"],
-            "missed_percent": 100.0 * simulator_stats["missed"] / max(expected, 1),
-            "cpu_percent": cpu, "controller_rejected": controller_stats["rejected"]}
+    return {
+        "mode": "realtime",
+        "rate": rate,
+        "qos": qos,
+        "duration": wall,
+        "priority": priority,
+        "load_average": os.getloadavg()[0],
+        "latency": simulator_stats["latency"],
+        "ticks": simulator_stats["ticks"],
+        "missed": simulator_stats["missed"],
+        "late": simulator_stats["late"],
+        "slips": simulator_stats["slips"],
+        "missed_percent": 100.0 * simulator_stats["missed"] / max(expected, 1),
+        "cpu_percent": cpu,
+        "controller_rejected": controller_stats["rejected"],
+    }
 
 
 def lockstep_case(sim_duration: float, qos: str, priority: int = 0, divider: int = 1) -> dict:
-    simulator, controller = run_pair({"mode": "lockstep", "duration": sim_duration,
-                                      "loop_qos": qos, "realtime_priority": priority},
-                                     {"loop_qos": qos, "realtime_priority": priority,
-                                      "state_publish_divider": divider})
+    simulator, controller = run_pair(
+        {
+            "mode": "lockstep",
+            "duration": sim_duration,
+            "loop_qos": qos,
+            "realtime_priority": priority,
+        },
+        {"loop_qos": qos, "realtime_priority": priority, "state_publish_divider": divider},
+    )
     try:
         release()
-        stats = simulator.wait_for_json(lambda r: r.get("event") == "stopped",
-                                        timeout=60 + 20 * sim_duration)
+        stats = simulator.wait_for_json(
+            lambda r: r.get("event") == "stopped", timeout=60 + 20 * sim_duration
+        )
         wall = stats["wall_time"]  # first to last published state
     finally:
         stop(controller)
         stop(simulator)
     steps = stats["published"] - 1
-    return {"mode": "lockstep", "qos": qos, "priority": priority,
-            "load_average": os.getloadavg()[0], "sim_time": stats["sim_time"], "wall": wall,
-            "steps_per_second": steps / wall, "latency": stats["latency"],
-            "resends": stats["resends"]}
+    return {
+        "mode": "lockstep",
+        "qos": qos,
+        "priority": priority,
+        "load_average": os.getloadavg()[0],
+        "sim_time": stats["sim_time"],
+        "wall": wall,
+        "steps_per_second": steps / wall,
+        "latency": stats["latency"],
+        "resends": stats["resends"],
+    }
 
 
 def offline_reference(sim_duration: float) -> dict:
     """The same closed loop without ROS: the floor the lockstep loop is compared with."""
-    sys.path[:0] = [str(REPO / "src" / p) for p in ("rhothetaphi_model", "rhothetaphi_control",
-                                                     "rhothetaphi_sim")]
+    sys.path[:0] = [
+        str(REPO / "src" / p)
+        for p in ("rhothetaphi_model", "rhothetaphi_control", "rhothetaphi_sim")
+    ]
     from rhothetaphi_control.controller import Controller
     from rhothetaphi_control.offline import load_setup
     from rhothetaphi_control.parameter_files import read_ros_parameters
@@ -179,72 +217,113 @@ def fmt(value, digits=3) -> str:
 
 
 def print_table(results: dict) -> None:
-    print(f"\nmachine: {results['machine']}\ndate: {results['date']}  "
-          f"(realtime runs of {results['duration']:.0f} s; controller state_publish_divider "
-          f"{results.get('state_publish_divider', 1)}: ~/state every "
-          f"{results.get('state_publish_divider', 1)}. control sample)\n")
-    header = (f"{'mode':9s} {'rate Hz':>7s} {'qos':12s} {'FIFO':>4s} {'load':>4s} "
-              f"{'p50 ms':>7s} {'p99 ms':>7s} "
-              f"{'max ms':>7s} {'ticks':>7s} {'missed':>6s} {'miss %':>7s} {'late':>5s} "
-              f"{'sim CPU%':>8s} {'ctl CPU%':>8s}  target")
+    print(
+        f"\nmachine: {results['machine']}\ndate: {results['date']}  "
+        f"(realtime runs of {results['duration']:.0f} s; controller state_publish_divider "
+        f"{results.get('state_publish_divider', 1)}: ~/state every "
+        f"{results.get('state_publish_divider', 1)}. control sample)\n"
+    )
+    header = (
+        f"{'mode':9s} {'rate Hz':>7s} {'qos':12s} {'FIFO':>4s} {'load':>4s} "
+        f"{'p50 ms':>7s} {'p99 ms':>7s} "
+        f"{'max ms':>7s} {'ticks':>7s} {'missed':>6s} {'miss %':>7s} {'late':>5s} "
+        f"{'sim CPU%':>8s} {'ctl CPU%':>8s}  target"
+    )
     print(header)
     print("-" * len(header))
     for row in results["realtime"]:
         latency = row["latency"]
-        ok = (latency.get("p99_ms", 1e9) < TARGET_P99_MS
-              and row["missed_percent"] < TARGET_MISSED_PERCENT)
-        print(f"{'realtime':9s} {row['rate']:7.0f} {row['qos']:12s} {row['priority']:4d} "
-              f"{row['load_average']:4.1f} "
-              f"{fmt(latency.get('p50_ms'))!s:>7s} {fmt(latency.get('p99_ms'))!s:>7s} "
-              f"{fmt(latency.get('max_ms'))!s:>7s} {row['ticks']:7d} {row['missed']:6d} "
-              f"{row['missed_percent']:7.3f} {row['late']:5d} "
-              f"{row['cpu_percent']['simulator']:8.1f} {row['cpu_percent']['controller']:8.1f}"
-              f"  p99 < {TARGET_P99_MS} ms, < {TARGET_MISSED_PERCENT} % missed: "
-              f"{'met' if ok else 'NOT met'}")
+        ok = (
+            latency.get("p99_ms", 1e9) < TARGET_P99_MS
+            and row["missed_percent"] < TARGET_MISSED_PERCENT
+        )
+        print(
+            f"{'realtime':9s} {row['rate']:7.0f} {row['qos']:12s} {row['priority']:4d} "
+            f"{row['load_average']:4.1f} "
+            f"{fmt(latency.get('p50_ms'))!s:>7s} {fmt(latency.get('p99_ms'))!s:>7s} "
+            f"{fmt(latency.get('max_ms'))!s:>7s} {row['ticks']:7d} {row['missed']:6d} "
+            f"{row['missed_percent']:7.3f} {row['late']:5d} "
+            f"{row['cpu_percent']['simulator']:8.1f} {row['cpu_percent']['controller']:8.1f}"
+            f"  p99 < {TARGET_P99_MS} ms, < {TARGET_MISSED_PERCENT} % missed: "
+            f"{'met' if ok else 'NOT met'}"
+        )
     reference = results["offline"]["steps_per_second"]
     for row in results["lockstep"]:
-        print(f"\nlockstep ({row['qos']}, FIFO {row['priority']}, load "
-              f"{row['load_average']:.1f}): {row['steps_per_second']:.0f} control steps/s "
-              f"({row['sim_time']:.1f} s simulated in {row['wall']:.1f} s wall, "
-              f"{row['sim_time'] / row['wall']:.2f}x real time; round trip p50 "
-              f"{fmt(row['latency'].get('p50_ms'))} ms)   reference, offline loop without ROS: "
-              f"{reference:.0f} steps/s ({results['offline']['plant_model']} plant)")
+        print(
+            f"\nlockstep ({row['qos']}, FIFO {row['priority']}, load "
+            f"{row['load_average']:.1f}): {row['steps_per_second']:.0f} control steps/s "
+            f"({row['sim_time']:.1f} s simulated in {row['wall']:.1f} s wall, "
+            f"{row['sim_time'] / row['wall']:.2f}x real time; round trip p50 "
+            f"{fmt(row['latency'].get('p50_ms'))} ms)   reference, offline loop without ROS: "
+            f"{reference:.0f} steps/s ({results['offline']['plant_model']} plant)"
+        )
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--duration", type=float, default=60.0,
-                        help="wall seconds per realtime case (default 60)")
+    parser.add_argument(
+        "--duration", type=float, default=60.0, help="wall seconds per realtime case (default 60)"
+    )
     parser.add_argument("--rates", type=float, nargs="+", default=[250.0, 500.0, 1000.0])
-    parser.add_argument("--qos", nargs="+", default=["best_effort"],
-                        choices=["best_effort", "reliable"], help="loop subscription QoS")
-    parser.add_argument("--lockstep-duration", type=float, default=10.0,
-                        help="simulated seconds of the lockstep case (default 10)")
-    parser.add_argument("--priority", type=int, nargs="+", default=[0],
-                        help="realtime_priority of both nodes (0 = normal scheduling, "
-                             "e.g. 0 50 to compare with SCHED_FIFO 50)")
-    parser.add_argument("--state-publish-divider", type=int, default=1,
-                        help="controller publishes ~/state every k-th sample (default 1)")
+    parser.add_argument(
+        "--qos",
+        nargs="+",
+        default=["best_effort"],
+        choices=["best_effort", "reliable"],
+        help="loop subscription QoS",
+    )
+    parser.add_argument(
+        "--lockstep-duration",
+        type=float,
+        default=10.0,
+        help="simulated seconds of the lockstep case (default 10)",
+    )
+    parser.add_argument(
+        "--priority",
+        type=int,
+        nargs="+",
+        default=[0],
+        help="realtime_priority of both nodes (0 = normal scheduling, "
+        "e.g. 0 50 to compare with SCHED_FIFO 50)",
+    )
+    parser.add_argument(
+        "--state-publish-divider",
+        type=int,
+        default=1,
+        help="controller publishes ~/state every k-th sample (default 1)",
+    )
     parser.add_argument("--json", default="", help="also write the results here")
     args = parser.parse_args(argv)
 
-    results = {"machine": machine(),
-               "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
-               "duration": args.duration, "realtime": [], "lockstep": [],
-               "state_publish_divider": args.state_publish_divider}
+    results = {
+        "machine": machine(),
+        "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "duration": args.duration,
+        "realtime": [],
+        "lockstep": [],
+        "state_publish_divider": args.state_publish_divider,
+    }
     for priority in args.priority:
         for qos in args.qos:
             for rate in args.rates:
-                print(f"realtime {rate:.0f} Hz, {qos}, priority {priority}: "
-                      f"{args.duration:.0f} s ...", flush=True)
-                results["realtime"].append(realtime_case(rate, qos, args.duration, priority,
-                                                         args.state_publish_divider))
+                print(
+                    f"realtime {rate:.0f} Hz, {qos}, priority {priority}: "
+                    f"{args.duration:.0f} s ...",
+                    flush=True,
+                )
+                results["realtime"].append(
+                    realtime_case(rate, qos, args.duration, priority, args.state_publish_divider)
+                )
     for priority in args.priority:
         for qos in args.qos:
-            print(f"lockstep, {qos}, priority {priority}: {args.lockstep_duration:.0f} s "
-                  f"simulated ...", flush=True)
-            results["lockstep"].append(lockstep_case(args.lockstep_duration, qos, priority,
-                                                     args.state_publish_divider))
+            print(
+                f"lockstep, {qos}, priority {priority}: {args.lockstep_duration:.0f} s "
+                f"simulated ...",
+                flush=True,
+            )
+            results["lockstep"].append(
+                lockstep_case(args.lockstep_duration, qos, priority, args.state_publish_divider)
+            )
     results["offline"] = offline_reference(min(args.lockstep_duration, 4.0))
     print_table(results)
     if args.json:

@@ -24,14 +24,30 @@ REPO = HERE.parent
 
 #: name -> (script, arguments for a full run, arguments for --quick, what it measures)
 BENCHMARKS = {
-    "model": ("bench_model.py", [], ["--quick"],
-              "Dynamics per call (us) against Pinocchio's crba / rnea / aba"),
-    "controller": ("bench_controller.py", [], ["--quick"],
-                   "Controller compute per step (us), each damping mode"),
-    "recorder": ("bench_recorder.py", [], ["--quick"],
-                 "Recorder: rosbags Writer.write per message against a plain file write"),
-    "loop": ("bench_loop.py", [], ["--duration", "10"],
-             "ROS 2 loop between processes: latency, missed ticks, CPU; lockstep rate"),
+    "model": (
+        "bench_model.py",
+        [],
+        ["--quick"],
+        "Dynamics per call (us) against Pinocchio's crba / rnea / aba",
+    ),
+    "controller": (
+        "bench_controller.py",
+        [],
+        ["--quick"],
+        "Controller compute per step (us), each damping mode",
+    ),
+    "recorder": (
+        "bench_recorder.py",
+        [],
+        ["--quick"],
+        "Recorder: rosbags Writer.write per message against a plain file write",
+    ),
+    "loop": (
+        "bench_loop.py",
+        [],
+        ["--duration", "10"],
+        "ROS 2 loop between processes: latency, missed ticks, CPU; lockstep rate",
+    ),
 }
 
 
@@ -55,8 +71,7 @@ def machine_description() -> list[str]:
     return [
         f"- date: {datetime.now(UTC).strftime('%Y-%m-%d %H:%M UTC')}",
         f"- CPU: {cpu}, {os.cpu_count()} cores; {platform.system()} {platform.release()}",
-        f"- Python {platform.python_version()}, numpy {numpy.__version__}, "
-        f"Pinocchio {pin_version}",
+        f"- Python {platform.python_version()}, numpy {numpy.__version__}, Pinocchio {pin_version}",
     ]
 
 
@@ -75,8 +90,11 @@ def run(name: str, quick: bool) -> tuple[str, int, float]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="shorter runs (fewer repeats)")
-    parser.add_argument("--only", default=",".join(BENCHMARKS),
-                        help=f"comma-separated subset of {', '.join(BENCHMARKS)}")
+    parser.add_argument(
+        "--only",
+        default=",".join(BENCHMARKS),
+        help=f"comma-separated subset of {', '.join(BENCHMARKS)}",
+    )
     parser.add_argument("--output", type=Path, default=REPO / "docs" / "PERFORMANCE.md")
     args = parser.parse_args(argv)
     selected = [name.strip() for name in args.only.split(",") if name.strip()]
@@ -84,19 +102,32 @@ def main(argv: list[str] | None = None) -> int:
     if unknown:
         parser.error(f"unknown benchmark {', '.join(unknown)} (known: {', '.join(BENCHMARKS)})")
 
-    sections = ["# Performance", "",
-                "Written by `make bench` (`benchmarks/run_all.py`); every table is measured in "
-                "one run, side by side with its reference.", "", "## Machine", "",
-                *machine_description(), ""]
+    sections = [
+        "# Performance",
+        "",
+        "Written by `make bench` (`benchmarks/run_all.py`); every table is measured in "
+        "one run, side by side with its reference.",
+        "",
+        "## Machine",
+        "",
+        *machine_description(),
+        "",
+    ]
     status = 0
     for name in selected:
         print(f"== {name}: {BENCHMARKS[name][3]}", flush=True)
         output, code, elapsed = run(name, args.quick)
         print(output, flush=True)
         status = status or code
-        sections += [f"## {name.capitalize()}: {BENCHMARKS[name][3]}", "",
-                     f"`python benchmarks/{BENCHMARKS[name][0]}` ({elapsed:.0f} s"
-                     f"{', quick' if args.quick else ''}):", "", output, ""]
+        sections += [
+            f"## {name.capitalize()}: {BENCHMARKS[name][3]}",
+            "",
+            f"`python benchmarks/{BENCHMARKS[name][0]}` ({elapsed:.0f} s"
+            f"{', quick' if args.quick else ''}):",
+            "",
+            output,
+            "",
+        ]
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.write_text("\n".join(sections) + "\n")
     print(f"wrote {args.output}")

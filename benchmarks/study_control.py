@@ -40,8 +40,12 @@ from rhothetaphi_control import Controller, ControllerParameters  # noqa: E402
 from rhothetaphi_model import RhothetaphiClosedForm  # noqa: E402
 
 START = [-math.pi / 2, 0.0, 0.5]
-SIM = {"dt": 0.001, "integrator": "rk4", "initial_positions": START,
-       "initial_velocities": [0.0, 0.0, 0.0]}
+SIM = {
+    "dt": 0.001,
+    "integrator": "rk4",
+    "initial_positions": START,
+    "initial_velocities": [0.0, 0.0, 0.0],
+}
 ALPHA1_MINIMUM = math.acos(0.5 / ((0.634 + 0.29) * math.cos(math.pi / 4)))
 NAIVE_GAINS = [1.0, 1.0, 1.0]
 IMG = REPO / "docs" / "img"
@@ -61,8 +65,11 @@ def paper_run(change: dict, duration: float = 20.0) -> dict:
     trajectory = run_closed_loop(robot(), p, SIM, duration)
     summary = summarize(trajectory, p, robot())
     summary["y_overshoot_percent"] = summary["per_variable"]["y_1"]["overshoot_percent"]
-    summary["trajectory"] = {"t": trajectory.t[::10].tolist(), "y": trajectory.y[::10, 0].tolist(),
-                             "q": trajectory.q[::10].tolist()}
+    summary["trajectory"] = {
+        "t": trajectory.t[::10].tolist(),
+        "y": trajectory.y[::10, 0].tolist(),
+        "q": trajectory.q[::10].tolist(),
+    }
     return summary
 
 
@@ -80,8 +87,12 @@ def grid_search(pool, quick: bool) -> tuple[list, list]:
     scores = list(pool.map(grid_score, candidates))
     best = min(scores)[1]
     factors = (0.7, 1.0, 1.4)
-    refined = list({tuple(round(g * f, 3) for g, f in zip(best, combo, strict=True))
-                    for combo in itertools.product(factors, repeat=3)})
+    refined = list(
+        {
+            tuple(round(g * f, 3) for g, f in zip(best, combo, strict=True))
+            for combo in itertools.product(factors, repeat=3)
+        }
+    )
     scores += list(pool.map(grid_score, refined))
     return list(min(scores)[1]), scores
 
@@ -89,8 +100,9 @@ def grid_search(pool, quick: bool) -> tuple[list, list]:
 def basin_run(args) -> dict:
     """Converge from one start at rest (dt 2 ms, control every step); classify the end."""
     change, start = args
-    p = ControllerParameters.from_dict(robot(), {**change, "control_rate": 500.0,
-                                                  "convergence_tolerance": 1e-4})
+    p = ControllerParameters.from_dict(
+        robot(), {**change, "control_rate": 500.0, "convergence_tolerance": 1e-4}
+    )
     controller = Controller(robot(), p)
     q, qd = np.array(start), np.zeros(3)
     dt, settled_for, steps = 0.002, 0, 0
@@ -103,7 +115,7 @@ def basin_run(args) -> dict:
         steps += 1
     t = steps * dt
     side = math.copysign(1.0, start[0]) if start[0] != 0 else 1.0
-    at_goal_shape = (abs(q[1] - math.pi / 4) < 1e-3 and abs(q[2] - 0.634) < 1e-3)
+    at_goal_shape = abs(q[1] - math.pi / 4) < 1e-3 and abs(q[2] - 0.634) < 1e-3
     if settled_for >= 50 and at_goal_shape and abs(q[0] - side * ALPHA1_MINIMUM) < 1e-3:
         outcome = "goal"
     elif settled_for >= 50 and at_goal_shape and abs(q[0] + side * ALPHA1_MINIMUM) < 1e-3:
@@ -118,8 +130,11 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--starts", type=int, default=200)
     parser.add_argument("--quick", action="store_true", help="small grid, 20 starts")
-    parser.add_argument("--output", default=str(REPO / "docs"),
-                        help="folder for control_study.json and img/ (default docs/)")
+    parser.add_argument(
+        "--output",
+        default=str(REPO / "docs"),
+        help="folder for control_study.json and img/ (default docs/)",
+    )
     args = parser.parse_args(argv)
     global IMG
     output = Path(args.output)
@@ -131,16 +146,22 @@ def main(argv=None) -> int:
         best_gains, scores = grid_search(pool, args.quick)
         results["grid"] = [{"gains": list(g), "settling_time": s} for s, g in scores]
         configs = {
-            f"diagonal naive {NAIVE_GAINS}": {"damping.mode": "diagonal",
-                                              "damping.gains": NAIVE_GAINS},
-            f"diagonal best {best_gains}": {"damping.mode": "diagonal",
-                                            "damping.gains": best_gains},
+            f"diagonal naive {NAIVE_GAINS}": {
+                "damping.mode": "diagonal",
+                "damping.gains": NAIVE_GAINS,
+            },
+            f"diagonal best {best_gains}": {
+                "damping.mode": "diagonal",
+                "damping.gains": best_gains,
+            },
             "critical zeta 0.7": {"damping.mode": "critical", "damping.zeta": 0.7},
             "critical zeta 0.85": {"damping.mode": "critical", "damping.zeta": 0.85},
             "critical zeta 1": {"damping.mode": "critical", "damping.zeta": 1.0},
-            "critical zeta 1, floor_ratio 0.3": {"damping.mode": "critical",
-                                                 "damping.zeta": 1.0,
-                                                 "damping.floor_ratio": 0.3},
+            "critical zeta 1, floor_ratio 0.3": {
+                "damping.mode": "critical",
+                "damping.zeta": 1.0,
+                "damping.floor_ratio": 0.3,
+            },
         }
         table = dict(zip(configs, pool.map(paper_run, configs.values()), strict=True))
         results["damping_table"] = table
@@ -148,17 +169,24 @@ def main(argv=None) -> int:
         rng = np.random.default_rng(2024)
         r = robot()
         starts = rng.uniform(r.lower_limits, r.upper_limits, size=(starts_count, 3)).tolist()
-        basin_modes = {name: configs[name] for name in list(configs)
-                       if not name.startswith("critical zeta 0.7")}
+        basin_modes = {
+            name: configs[name]
+            for name in list(configs)
+            if not name.startswith("critical zeta 0.7")
+        }
         basin = {}
         for name, change in basin_modes.items():
-            basin[name] = list(pool.map(basin_run, [(change, s) for s in starts],
-                                        chunksize=10))
+            basin[name] = list(pool.map(basin_run, [(change, s) for s in starts], chunksize=10))
         results["basin"] = basin
 
         conflict = {"z_goal": [math.pi / 4, 0.2]}
-        prioritized = dict(zip(("weighted_sum", "prioritized"), pool.map(paper_run, [
-            conflict, {**conflict, "task_mode": "prioritized"}]), strict=True))
+        prioritized = dict(
+            zip(
+                ("weighted_sum", "prioritized"),
+                pool.map(paper_run, [conflict, {**conflict, "task_mode": "prioritized"}]),
+                strict=True,
+            )
+        )
         results["prioritized"] = prioritized
 
     print_tables(results)
@@ -179,28 +207,37 @@ def _fmt(value, digits=3):
 
 def print_tables(results):
     print("## Damping on the paper's experiment (20 s, dt 1 ms RK4, control 500 Hz)\n")
-    print("| damping | settling 2 % (s) | overshoot y1 (%) | overshoot max y,z (%) | "
-          "peak effort a1, a2, x3 (N m, N m, N) | int tau^T tau dt | final alpha1 (rad) |")
+    print(
+        "| damping | settling 2 % (s) | overshoot y1 (%) | overshoot max y,z (%) | "
+        "peak effort a1, a2, x3 (N m, N m, N) | int tau^T tau dt | final alpha1 (rad) |"
+    )
     print("|---|---|---|---|---|---|---|")
     for name, s in results["damping_table"].items():
         peaks = ", ".join(f"{v:.2f}" for v in s["peak_effort"].values())
-        print(f"| {name} | {_fmt(s['settling_time'])} | {s['y_overshoot_percent']:.2f} | "
-              f"{s['overshoot_percent']:.2f} | {peaks} | {s['effort_integral']:.1f} | "
-              f"{s['final_q']['alpha1']:.5f} |")
+        print(
+            f"| {name} | {_fmt(s['settling_time'])} | {s['y_overshoot_percent']:.2f} | "
+            f"{s['overshoot_percent']:.2f} | {peaks} | {s['effort_integral']:.1f} | "
+            f"{s['final_q']['alpha1']:.5f} |"
+        )
     print("\n## Basin: random starts at rest, uniform in the joint ranges\n")
     print("| damping | starts | goal (start's side) | other minimum | neither |")
     print("|---|---|---|---|---|")
     for name, runs in results["basin"].items():
         counts = {k: sum(r["outcome"] == k for r in runs) for k in ("goal", "other", "neither")}
         n = len(runs)
-        print(f"| {name} | {n} | " + " | ".join(
-            f"{counts[k] / n:.1%} ({counts[k]})" for k in ("goal", "other", "neither")) + " |")
+        print(
+            f"| {name} | {n} | "
+            + " | ".join(f"{counts[k] / n:.1%} ({counts[k]})" for k in ("goal", "other", "neither"))
+            + " |"
+        )
     print("\n## Conflicting goal: y1^f = 0.5, z1^f = pi/4, z2^f = 0.2\n")
     print("| task mode | final y1 | abs(y1 - y1^f) | final alpha2 | final x3 | converged |")
     print("|---|---|---|---|---|---|")
     for name, s in results["prioritized"].items():
-        print(f"| {name} | {s['final_y'][0]:.9f} | {abs(s['y_error'][0]):.2e} | "
-              f"{s['final_z'][0]:.5f} | {s['final_z'][1]:.5f} | {s['converged']} |")
+        print(
+            f"| {name} | {s['final_y'][0]:.9f} | {abs(s['y_error'][0]):.2e} | "
+            f"{s['final_z'][0]:.5f} | {s['final_z'][1]:.5f} | {s['converged']} |"
+        )
 
 
 def plot(results):
@@ -211,8 +248,12 @@ def plot(results):
 
     IMG.mkdir(parents=True, exist_ok=True)
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
-    goals = [(None, 0.5, "y1 = end point y (m)"), (0, -ALPHA1_MINIMUM, "alpha1 (rad)"),
-             (1, math.pi / 4, "alpha2 (rad)"), (2, 0.634, "x3 (1)")]
+    goals = [
+        (None, 0.5, "y1 = end point y (m)"),
+        (0, -ALPHA1_MINIMUM, "alpha1 (rad)"),
+        (1, math.pi / 4, "alpha2 (rad)"),
+        (2, 0.634, "x3 (1)"),
+    ]
     for ax, (column, goal, label) in zip(axes.flat, goals, strict=True):
         for name, s in results["damping_table"].items():
             tr = s["trajectory"]
@@ -244,13 +285,12 @@ def plot_basin(basin):
     rows = math.ceil(len(basin) / columns)
     fig, axes = plt.subplots(rows, columns, figsize=(13, 4.2 * rows), squeeze=False)
     colors = {"goal": "tab:green", "other": "tab:orange", "neither": "tab:red"}
-    for ax in axes.flat[len(basin):]:
+    for ax in axes.flat[len(basin) :]:
         ax.set_visible(False)
     for ax, (name, runs) in zip(axes.flat, basin.items(), strict=False):
         for outcome, color in colors.items():
             pts = np.array([r["start"] for r in runs if r["outcome"] == outcome]).reshape(-1, 3)
-            ax.scatter(pts[:, 0], pts[:, 1], s=10, c=color,
-                       label=f"{outcome} ({len(pts)})")
+            ax.scatter(pts[:, 0], pts[:, 1], s=10, c=color, label=f"{outcome} ({len(pts)})")
         ax.set_title(name, fontsize=9)
         ax.set_xlabel("alpha1 at start (rad)")
         ax.set_ylabel("alpha2 at start (rad)")

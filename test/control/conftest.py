@@ -7,8 +7,12 @@ import pytest
 from rhothetaphi_model.closed_form import RhothetaphiClosedForm
 
 PAPER_START = np.array([-math.pi / 2, 0.0, 0.5])
-PAPER_SIM = {"dt": 0.001, "integrator": "rk4", "initial_positions": PAPER_START.tolist(),
-             "initial_velocities": [0.0, 0.0, 0.0]}
+PAPER_SIM = {
+    "dt": 0.001,
+    "integrator": "rk4",
+    "initial_positions": PAPER_START.tolist(),
+    "initial_velocities": [0.0, 0.0, 0.0],
+}
 
 
 @pytest.fixture(scope="session")

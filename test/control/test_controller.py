@@ -24,9 +24,9 @@ def test_effort_is_sum_of_parts_and_parts_follow_the_law(robot, paper_parameters
     out = controller.compute(q, qd)
     np.testing.assert_allclose(out.effort_damping, -out.damping_matrix @ qd, atol=1e-14)
     np.testing.assert_allclose(out.effort_gravity, robot.gravity(q), atol=1e-14)
-    np.testing.assert_allclose(out.effort,
-                               out.effort_potential + out.effort_damping + out.effort_gravity,
-                               atol=1e-14)
+    np.testing.assert_allclose(
+        out.effort, out.effort_potential + out.effort_damping + out.effort_gravity, atol=1e-14
+    )
     assert out.kinetic_energy == pytest.approx(robot.kinetic_energy(q, qd), rel=1e-12)
     assert not out.any_saturated
 
@@ -77,8 +77,7 @@ def test_paper_experiment_converges_to_the_starting_side_minimum(robot, paper_pa
 CONFLICT = {"z_goal": [math.pi / 4, 0.2]}
 
 
-def test_prioritized_meets_a_conflicting_goal_exactly_weighted_sum_misses(robot,
-                                                                          paper_parameters):
+def test_prioritized_meets_a_conflicting_goal_exactly_weighted_sum_misses(robot, paper_parameters):
     weighted = paper_parameters.with_updates(robot, CONFLICT)
     prioritized = weighted.with_updates(robot, {"task_mode": "prioritized"})
     missed = run_closed_loop(robot, weighted, PAPER_SIM, 20.0)
@@ -105,5 +104,6 @@ def test_generic_robot_description_gives_the_same_control(robot, paper_parameter
             for _ in range(10):
                 q = rng.uniform(robot.lower_limits, robot.upper_limits)
                 qd = rng.normal(size=3)
-                np.testing.assert_allclose(tree.compute(q, qd).effort,
-                                           closed.compute(q, qd).effort, rtol=1e-9, atol=1e-9)
+                np.testing.assert_allclose(
+                    tree.compute(q, qd).effort, closed.compute(q, qd).effort, rtol=1e-9, atol=1e-9
+                )

@@ -27,11 +27,13 @@ def test_critical_damping_equals_the_issue_formula_for_full_rank_k():
         A, K = _random_spd(rng, n), _random_spd(rng, n)
         half = np.real(scipy.linalg.sqrtm(A))
         inverse_half = np.linalg.inv(half)
-        expected = 2 * 0.8 * half @ np.real(scipy.linalg.sqrtm(inverse_half @ K @ inverse_half)) \
-            @ half
+        expected = (
+            2 * 0.8 * half @ np.real(scipy.linalg.sqrtm(inverse_half @ K @ inverse_half)) @ half
+        )
         floor_small = 1e-9  # far below every mode: no floor active
-        np.testing.assert_allclose(critical_damping(A, K, 0.8, floor_small, 1.0), expected,
-                                   rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(
+            critical_damping(A, K, 0.8, floor_small, 1.0), expected, rtol=1e-9, atol=1e-9
+        )
 
 
 def test_every_mode_gets_ratio_zeta_when_k_is_full_rank(robot, paper_parameters):
@@ -54,7 +56,7 @@ def test_null_space_modes_are_damped_and_d_is_positive_definite(robot):
     zeta, ratio = 1.0, 0.1
     D = critical_damping(A, K, zeta, ratio, 0.1)
     frequencies, ratios = modal_damping_ratios(A, K, D)
-    assert ratios[-1] == pytest.approx(zeta, rel=1e-9)          # the stiff mode
+    assert ratios[-1] == pytest.approx(zeta, rel=1e-9)  # the stiff mode
     omega_floor = ratio * frequencies[-1]
     eigenvalues = np.linalg.eigvalsh(D)
     assert eigenvalues.min() >= 2 * zeta * omega_floor * np.linalg.eigvalsh(A).min() * (1 - 1e-9)
@@ -86,15 +88,26 @@ RANDOM_STARTS = 4
 def test_w_equals_t_plus_u_never_increases(unlimited_robot, mode):
     """dW/dt = -qd^T D qd <= 0 with exact gravity compensation (control at every plant step)."""
     robot = unlimited_robot
-    p = ControllerParameters.from_dict(robot, {"damping.mode": mode, "control_rate": 1000.0,
-                                               "damping.zeta": 0.7,
-                                               "damping.gains": [0.5, 0.5, 1.0]})
+    p = ControllerParameters.from_dict(
+        robot,
+        {
+            "damping.mode": mode,
+            "control_rate": 1000.0,
+            "damping.zeta": 0.7,
+            "damping.gains": [0.5, 0.5, 1.0],
+        },
+    )
     rng = np.random.default_rng(6)
     for _ in range(RANDOM_STARTS):
-        start = rng.uniform(robot.lower_limits + [0.5, 0.5, 0.2],
-                            robot.upper_limits - [0.5, 0.5, 0.2])
-        sim = {"dt": 0.001, "integrator": "rk4", "initial_positions": start.tolist(),
-               "initial_velocities": rng.normal(scale=0.5, size=3).tolist()}
+        start = rng.uniform(
+            robot.lower_limits + [0.5, 0.5, 0.2], robot.upper_limits - [0.5, 0.5, 0.2]
+        )
+        sim = {
+            "dt": 0.001,
+            "integrator": "rk4",
+            "initial_positions": start.tolist(),
+            "initial_velocities": rng.normal(scale=0.5, size=3).tolist(),
+        }
         trajectory = run_closed_loop(robot, p, sim, 1.5)
         W = trajectory.potential + trajectory.kinetic_energy
         increase = np.diff(W)
@@ -105,11 +118,14 @@ def test_w_equals_t_plus_u_never_increases(unlimited_robot, mode):
 def test_w_increases_with_a_negative_damping_gain(unlimited_robot):
     """The invariant can fail: an indefinite D (forced past validation) pumps energy in."""
     robot = unlimited_robot
-    p = ControllerParameters.from_dict(robot, {"damping.mode": "diagonal",
-                                               "control_rate": 1000.0})
+    p = ControllerParameters.from_dict(robot, {"damping.mode": "diagonal", "control_rate": 1000.0})
     object.__setattr__(p, "damping_gains", np.array([-0.5, 0.5, 0.5]))
-    sim = {"dt": 0.001, "integrator": "rk4", "initial_positions": [-math.pi / 2, 0.0, 0.5],
-           "initial_velocities": [0.0, 0.0, 0.0]}
+    sim = {
+        "dt": 0.001,
+        "integrator": "rk4",
+        "initial_positions": [-math.pi / 2, 0.0, 0.5],
+        "initial_velocities": [0.0, 0.0, 0.0],
+    }
     trajectory = run_closed_loop(robot, p, sim, 1.5)
     W = trajectory.potential + trajectory.kinetic_energy
     assert np.diff(W).max() > 1e-6

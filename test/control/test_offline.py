@@ -52,13 +52,16 @@ def test_control_rate_must_divide_the_simulator_rate(robot, paper_parameters):
         run_closed_loop(robot, p, PAPER_SIM, 1.0)
 
 
-@pytest.mark.parametrize(("change", "name", "message"), [
-    ({"initial_positions": [0.0, 0.0]}, "initial_positions", "wrong length"),
-    ({"initial_positions": [0.0, 0.0, 2.0]}, "initial_positions", "outside the joint range"),
-    ({"initial_velocities": [0.0, math.nan, 0.0]}, "initial_velocities", "finite"),
-    ({"dt": 0.0}, "dt", "> 0"),
-    ({"integrator": "euler"}, "integrator", "unknown integrator"),
-])
+@pytest.mark.parametrize(
+    ("change", "name", "message"),
+    [
+        ({"initial_positions": [0.0, 0.0]}, "initial_positions", "wrong length"),
+        ({"initial_positions": [0.0, 0.0, 2.0]}, "initial_positions", "outside the joint range"),
+        ({"initial_velocities": [0.0, math.nan, 0.0]}, "initial_velocities", "finite"),
+        ({"dt": 0.0}, "dt", "> 0"),
+        ({"integrator": "euler"}, "integrator", "unknown integrator"),
+    ],
+)
 def test_bad_simulator_settings_name_the_parameter(robot, change, name, message):
     with pytest.raises(ParameterFileError, match=message) as raised:
         SimulationSettings.from_dict(robot, {**PAPER_SIM, **change, "publish_rate": 500.0})
@@ -86,17 +89,50 @@ def _write(path, node, params):
 
 def test_cli_writes_csv_and_json_summary(tmp_path, capsys):
     out = tmp_path / "run.csv"
-    code = main(["--params", str(REPO / "config" / "controller.yaml"), "--sim-params",
-                 str(REPO / "config" / "simulator.yaml"), "--duration", "1", "--out", str(out)])
+    code = main(
+        [
+            "--params",
+            str(REPO / "config" / "controller.yaml"),
+            "--sim-params",
+            str(REPO / "config" / "simulator.yaml"),
+            "--duration",
+            "1",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert set(summary) >= {"final_y", "final_z", "y_error", "z_error", "settling_time",
-                            "overshoot_percent", "peak_effort", "effort_integral", "converged"}
+    assert set(summary) >= {
+        "final_y",
+        "final_z",
+        "y_error",
+        "z_error",
+        "settling_time",
+        "overshoot_percent",
+        "peak_effort",
+        "effort_integral",
+        "converged",
+    }
     with open(out) as handle:
         rows = list(csv.reader(handle))
-    assert rows[0] == ["t", "q_alpha1", "q_alpha2", "q_x3", "qd_alpha1", "qd_alpha2", "qd_x3",
-                       "effort_alpha1", "effort_alpha2", "effort_x3", "y_1", "z_1", "z_2",
-                       "V", "T"]
+    assert rows[0] == [
+        "t",
+        "q_alpha1",
+        "q_alpha2",
+        "q_x3",
+        "qd_alpha1",
+        "qd_alpha2",
+        "qd_x3",
+        "effort_alpha1",
+        "effort_alpha2",
+        "effort_x3",
+        "y_1",
+        "z_1",
+        "z_2",
+        "V",
+        "T",
+    ]
     assert len(rows) == 1 + 501
     assert float(rows[-1][0]) == pytest.approx(1.0)
     assert float(rows[-1][10]) == pytest.approx(summary["final_y"][0], abs=1e-15)
@@ -106,8 +142,16 @@ def test_cli_bad_parameter_fails_before_the_run(tmp_path, capsys):
     params = read_ros_parameters(REPO / "config" / "controller.yaml", "controller")
     params["y_goal"] = [3.0]
     path = _write(tmp_path / "bad.yaml", "controller", params)
-    code = main(["--params", path, "--sim-params", str(REPO / "config" / "simulator.yaml"),
-                 "--out", str(tmp_path / "never.csv")])
+    code = main(
+        [
+            "--params",
+            path,
+            "--sim-params",
+            str(REPO / "config" / "simulator.yaml"),
+            "--out",
+            str(tmp_path / "never.csv"),
+        ]
+    )
     error = capsys.readouterr().err
     assert code == 2
     assert "'y_goal'" in error and "bad.yaml" in error and "outside the reach" in error
@@ -124,8 +168,9 @@ def test_settling_and_overshoot_of_a_known_response():
     zeta, omega = 0.5, 2.0
     wd = omega * math.sqrt(1 - zeta**2)
     # unit step response error of a second-order system, e(0) = -1
-    error = -np.exp(-zeta * omega * t) * (np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2)
-                                          * np.sin(wd * t))
+    error = -np.exp(-zeta * omega * t) * (
+        np.cos(wd * t) + zeta / math.sqrt(1 - zeta**2) * np.sin(wd * t)
+    )
     expected_overshoot = 100 * math.exp(-math.pi * zeta / math.sqrt(1 - zeta**2))
     assert overshoot_percent(error) == pytest.approx(expected_overshoot, rel=1e-4)
     settle = settling_time(t, error)

@@ -10,7 +10,10 @@ def test_offline_defaults_work_outside_the_repository(tmp_path):
     source_paths = [p for p in sys.path if p.endswith(("rhothetaphi_model", "rhothetaphi_control"))]
     result = subprocess.run(
         [sys.executable, "-m", "rhothetaphi_control.offline", "--duration", "0.5"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=120,
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
         env={**os.environ, "PYTHONPATH": os.pathsep.join(source_paths)},
     )
     assert result.returncode == 0, result.stderr

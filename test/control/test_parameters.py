@@ -30,8 +30,9 @@ def test_descriptions_cover_every_parameter_and_round_trip(robot):
         assert description.type in ("bool", "double", "string", "double_array", "string_array")
     again = ControllerParameters.from_dict(robot, p.as_dict(), strict=True)
     assert again.as_dict() == p.as_dict()
-    assert default_parameters() == {k: (list(v) if isinstance(v, tuple) else v)
-                                     for k, v in p.as_dict().items()}
+    assert default_parameters() == {
+        k: (list(v) if isinstance(v, tuple) else v) for k, v in p.as_dict().items()
+    }
 
 
 def test_arrays_are_read_only(paper_parameters):
@@ -93,8 +94,9 @@ def test_limit_margin_goal_reach_and_unlimited_joint(robot):
     from rhothetaphi_model.closed_form import RhothetaphiClosedForm
 
     with pytest.raises(ParameterError, match="outside the reach of task 'limit_margin x3'"):
-        ControllerParameters.from_dict(robot, {"z_tasks": ["joint alpha2", "limit_margin x3"],
-                                               "z_goal": [0.7, 0.5]})
+        ControllerParameters.from_dict(
+            robot, {"z_tasks": ["joint alpha2", "limit_margin x3"], "z_goal": [0.7, 0.5]}
+        )
     free = RhothetaphiClosedForm(lower_limits=(-math.inf, -math.pi, 0.0))
     with pytest.raises(ParameterError, match="needs finite limits") as raised:
         ControllerParameters.from_dict(free, {"z_tasks": ["limit_margin alpha1", "joint x3"]})
@@ -120,8 +122,9 @@ def test_with_updates_is_atomic(robot, paper_parameters):
 
 
 def test_with_updates_can_change_tasks_and_goals_together(robot, paper_parameters):
-    updated = paper_parameters.with_updates(robot, {"z_tasks": ["joint x3"], "z_goal": [0.6],
-                                                    "z_weights": [50.0]})
+    updated = paper_parameters.with_updates(
+        robot, {"z_tasks": ["joint x3"], "z_goal": [0.6], "z_weights": [50.0]}
+    )
     assert len(updated.z_tasks) == 1
     with pytest.raises(ParameterError, match="wrong length") as raised:
         paper_parameters.with_updates(robot, {"z_tasks": ["joint x3"]})
@@ -129,6 +132,7 @@ def test_with_updates_can_change_tasks_and_goals_together(robot, paper_parameter
 
 
 def test_numpy_and_integer_values_are_accepted(robot):
-    p = ControllerParameters.from_dict(robot, {"y_goal": np.array([0.4]), "control_rate": 250,
-                                               "z_weights": (10, 50)})
+    p = ControllerParameters.from_dict(
+        robot, {"y_goal": np.array([0.4]), "control_rate": 250, "z_weights": (10, 50)}
+    )
     assert p.control_rate == 250.0 and p.z_weights.dtype == float

@@ -29,8 +29,9 @@ def test_paper_goal_variable_is_eq_11(robot):
     for _ in range(10):
         q = rng.uniform(robot.lower_limits, robot.upper_limits)
         values, _ = tasks.evaluate(robot, q)
-        assert values[0] == pytest.approx((q[2] + 0.29) * math.cos(q[0]) * math.cos(q[1]),
-                                          abs=1e-12)
+        assert values[0] == pytest.approx(
+            (q[2] + 0.29) * math.cos(q[0]) * math.cos(q[1]), abs=1e-12
+        )
 
 
 def test_potential_force_is_minus_gradient_of_u(robot):
@@ -40,10 +41,16 @@ def test_potential_force_is_minus_gradient_of_u(robot):
     for _ in range(20):
         q = rng.uniform(robot.lower_limits + 0.1, robot.upper_limits - 0.1)
         terms = _potential(robot, p, q)
-        gradient = np.array([
-            (_potential(robot, p, q + h * e).potential
-             - _potential(robot, p, q - h * e).potential) / (2 * h)
-            for e in np.eye(3)])
+        gradient = np.array(
+            [
+                (
+                    _potential(robot, p, q + h * e).potential
+                    - _potential(robot, p, q - h * e).potential
+                )
+                / (2 * h)
+                for e in np.eye(3)
+            ]
+        )
         np.testing.assert_allclose(terms.force, -gradient, rtol=1e-7, atol=1e-7)
 
 
@@ -53,9 +60,12 @@ def test_task_jacobians_match_finite_differences(robot):
     q = np.array([0.3, -0.4, 0.7])
     _, jacobian = tasks.evaluate(robot, q)
     h = 1e-6
-    numeric = np.column_stack([
-        (tasks.evaluate(robot, q + h * e)[0] - tasks.evaluate(robot, q - h * e)[0]) / (2 * h)
-        for e in np.eye(3)])
+    numeric = np.column_stack(
+        [
+            (tasks.evaluate(robot, q + h * e)[0] - tasks.evaluate(robot, q - h * e)[0]) / (2 * h)
+            for e in np.eye(3)
+        ]
+    )
     np.testing.assert_allclose(jacobian, numeric, atol=1e-8)
 
 
@@ -67,11 +77,14 @@ def test_gauss_newton_hessian_is_exact_hessian_at_a_met_goal(robot, paper_parame
     terms = _potential(robot, p, q)
     assert terms.potential < 1e-20
     h = 1e-6
-    hessian = np.column_stack([
-        -(_potential(robot, p, q + h * e).force - _potential(robot, p, q - h * e).force) / (2 * h)
-        for e in np.eye(3)])
-    np.testing.assert_allclose(terms.gauss_newton_hessian(), hessian,
-                               atol=1e-6)
+    hessian = np.column_stack(
+        [
+            -(_potential(robot, p, q + h * e).force - _potential(robot, p, q - h * e).force)
+            / (2 * h)
+            for e in np.eye(3)
+        ]
+    )
+    np.testing.assert_allclose(terms.gauss_newton_hessian(), hessian, atol=1e-6)
 
 
 def test_gauss_newton_hessian_is_positive_semidefinite(robot):

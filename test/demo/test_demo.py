@@ -16,8 +16,9 @@ TOPICS = {"/joint_states", "/controller/state", "/effort_controller/commands", "
 
 
 def run_demo(tmp_path, *args, timeout=240.0):
-    process = python_process(["-m", "rhothetaphi_sim.demo", "--out", str(tmp_path), *args],
-                             name="demo")
+    process = python_process(
+        ["-m", "rhothetaphi_sim.demo", "--out", str(tmp_path), *args], name="demo"
+    )
     try:
         process.proc.wait(timeout=timeout)
     finally:
@@ -79,8 +80,9 @@ def test_realtime_demo_runs_and_retargets(tmp_path):
 
 
 def test_sigterm_mid_run_leaves_a_readable_bag(tmp_path):
-    process = python_process(["-m", "rhothetaphi_sim.demo", "--out", str(tmp_path),
-                              "--duration", "30"], name="demo")
+    process = python_process(
+        ["-m", "rhothetaphi_sim.demo", "--out", str(tmp_path), "--duration", "30"], name="demo"
+    )
     try:
         process.wait_for_line(lambda line: line.startswith("t =   1."), timeout=90)
         process.stop(signal.SIGTERM, timeout=60)
@@ -94,8 +96,19 @@ def test_sigterm_mid_run_leaves_a_readable_bag(tmp_path):
 
 
 def test_bad_arguments_fail_before_anything_starts(tmp_path):
-    process = python_process(["-m", "rhothetaphi_sim.demo", "--out", str(tmp_path),
-                              "--duration", "5", "--retarget-time", "7"], name="demo")
+    process = python_process(
+        [
+            "-m",
+            "rhothetaphi_sim.demo",
+            "--out",
+            str(tmp_path),
+            "--duration",
+            "5",
+            "--retarget-time",
+            "7",
+        ],
+        name="demo",
+    )
     process.proc.wait(timeout=60)
     process.stop()
     assert process.proc.returncode == 2

@@ -27,17 +27,33 @@ def ros_overrides(overrides: dict) -> list[str]:
 
 
 def start_simulator(name="simulator", **overrides):
-    process = python_process(["-m", "rhothetaphi_sim.simulator_node", "--ros-args",
-                              "--params-file", SIMULATOR_YAML, *ros_overrides(overrides)],
-                             name=name)
+    process = python_process(
+        [
+            "-m",
+            "rhothetaphi_sim.simulator_node",
+            "--ros-args",
+            "--params-file",
+            SIMULATOR_YAML,
+            *ros_overrides(overrides),
+        ],
+        name=name,
+    )
     process.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
     return process
 
 
 def start_controller(name="controller", **overrides):
-    process = python_process(["-m", "rhothetaphi_control.controller_node", "--ros-args",
-                              "--params-file", CONTROLLER_YAML, *ros_overrides(overrides)],
-                             name=name)
+    process = python_process(
+        [
+            "-m",
+            "rhothetaphi_control.controller_node",
+            "--ros-args",
+            "--params-file",
+            CONTROLLER_YAML,
+            *ros_overrides(overrides),
+        ],
+        name=name,
+    )
     process.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
     return process
 
@@ -75,22 +91,26 @@ class Observer:
         self._rclpy = rclpy
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
-        self.node = rclpy.create_node("test_observer", context=self.context,
-                                      start_parameter_services=False)
+        self.node = rclpy.create_node(
+            "test_observer", context=self.context, start_parameter_services=False
+        )
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
-        deep = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=5000,
-                          reliability=ReliabilityPolicy.RELIABLE)
+        deep = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE
+        )
         self.lock = threading.Lock()
         self.joint_states: list = []  # (stamp_ns, position, velocity, effort)
         self.controller_states: list = []  # (stamp_ns, message)
         self.node.create_subscription(JointState, "/joint_states", self._on_joint_state, deep)
-        self.node.create_subscription(ControllerState, "/controller/state",
-                                      self._on_controller_state, deep)
+        self.node.create_subscription(
+            ControllerState, "/controller/state", self._on_controller_state, deep
+        )
         self.rogue_sent = 0
         if rogue_period:
-            self._rogue = self.node.create_publisher(Float64MultiArray,
-                                                     "/effort_controller/commands", 10)
+            self._rogue = self.node.create_publisher(
+                Float64MultiArray, "/effort_controller/commands", 10
+            )
             self._rogue_msg = Float64MultiArray()
             self.node.create_timer(rogue_period, self._send_rogue)
         self._running = True
@@ -102,8 +122,7 @@ class Observer:
             self.executor.spin_once(timeout_sec=0.05)
 
     def _on_joint_state(self, msg):
-        record = (stamp_ns(msg.header), tuple(msg.position), tuple(msg.velocity),
-                  tuple(msg.effort))
+        record = (stamp_ns(msg.header), tuple(msg.position), tuple(msg.velocity), tuple(msg.effort))
         with self.lock:
             self.joint_states.append(record)
 
@@ -122,13 +141,16 @@ class Observer:
         deadline = time.monotonic() + timeout
         while True:
             ok = all(self.node.count_publishers(t) >= n for t, n in publishers.items()) and all(
-                self.node.count_subscribers(t) >= n for t, n in subscribers.items())
+                self.node.count_subscribers(t) >= n for t, n in subscribers.items()
+            )
             if ok:
                 time.sleep(0.3)  # endpoint matching completes shortly after discovery
                 return
             if time.monotonic() > deadline:
-                raise TimeoutError(f"not connected within {timeout} s: publishers {publishers}, "
-                                   f"subscribers {subscribers}")
+                raise TimeoutError(
+                    f"not connected within {timeout} s: publishers {publishers}, "
+                    f"subscribers {subscribers}"
+                )
             time.sleep(0.05)
 
     def wait_for(self, predicate, timeout: float, what: str):
@@ -185,5 +207,6 @@ def set_parameters(node_name: str, **values):
     """(exit code, message) of param_set for name=value texts, the `ros2 param set` way."""
     from rhothetaphi_control.param_set import set_parameters as param_set
 
-    return param_set(node_name, [(name, str(value)) for name, value in values.items()],
-                     timeout=10.0)
+    return param_set(
+        node_name, [(name, str(value)) for name, value in values.items()], timeout=10.0
+    )

@@ -6,8 +6,13 @@ from pathlib import Path
 
 import pytest
 
-LAUNCH_FILE = (Path(__file__).resolve().parents[2] / "src" / "rhothetaphi_control" / "launch"
-               / "paper_experiment.launch.py")
+LAUNCH_FILE = (
+    Path(__file__).resolve().parents[2]
+    / "src"
+    / "rhothetaphi_control"
+    / "launch"
+    / "paper_experiment.launch.py"
+)
 
 
 def test_launch_file_compiles():

@@ -28,8 +28,13 @@ RUN_DURATION = 3.0  # s of simulation time of the determinism runs
 
 def settled_at(goal_y):
     def predicate(stamp, msg):
-        return (msg.converged and abs(msg.y[0] - goal_y) < TOLERANCE
-                and abs(msg.z[0] - math.pi / 4) < TOLERANCE and abs(msg.z[1] - 0.634) < TOLERANCE)
+        return (
+            msg.converged
+            and abs(msg.y[0] - goal_y) < TOLERANCE
+            and abs(msg.z[0] - math.pi / 4) < TOLERANCE
+            and abs(msg.z[1] - 0.634) < TOLERANCE
+        )
+
     return predicate
 
 
@@ -38,8 +43,9 @@ def test_converges_retargets_live_and_rejects_bad_values():
     simulator = start_simulator(mode="lockstep", lockstep_resend_period=0.05)
     controller = start_controller()
     try:
-        stamp, msg = observer.wait_for(settled_at(0.5), timeout=90,
-                                       what="convergence on the paper's experiment")
+        stamp, msg = observer.wait_for(
+            settled_at(0.5), timeout=90, what="convergence on the paper's experiment"
+        )
         assert stamp <= 20e9, f"converged only at t = {stamp * 1e-9} s"
         alpha1 = observer.joint_states[-1][1][0]
         assert alpha1 == pytest.approx(-0.699, abs=5e-3)  # the minimum on the starting side
@@ -64,10 +70,12 @@ def test_converges_retargets_live_and_rejects_bad_values():
 
         code, message = set_parameters("/controller", y_goal="[0.6]")
         assert (code, message) == (0, "Set parameter successful")
-        changed, _ = observer.wait_for(lambda s, m: list(m.y_goal) == [0.6], timeout=10,
-                                       what="the new goal in force")
-        settled, _ = observer.wait_for(settled_at(0.6), timeout=90,
-                                       what="re-convergence on y1 = 0.6")
+        changed, _ = observer.wait_for(
+            lambda s, m: list(m.y_goal) == [0.6], timeout=10, what="the new goal in force"
+        )
+        settled, _ = observer.wait_for(
+            settled_at(0.6), timeout=90, what="re-convergence on y1 = 0.6"
+        )
         assert settled - changed <= 20e9
     finally:
         observer.close()
@@ -77,18 +85,21 @@ def test_converges_retargets_live_and_rejects_bad_values():
 
 def lockstep_run(rogue: bool):
     observer = Observer(rogue_period=0.0005 if rogue else None)
-    simulator = start_simulator(mode="lockstep", hold_at=0.0, duration=RUN_DURATION,
-                                lockstep_resend_period=0.05)
+    simulator = start_simulator(
+        mode="lockstep", hold_at=0.0, duration=RUN_DURATION, lockstep_resend_period=0.05
+    )
     controller = start_controller()
     try:
-        observer.wait_connected(publishers={"/joint_states": 1, "/controller/state": 1},
-                                subscribers={"/joint_states": 2,
-                                             "/effort_controller/commands": 1})
+        observer.wait_connected(
+            publishers={"/joint_states": 1, "/controller/state": 1},
+            subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
+        )
         assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
         statistics = final_statistics(simulator, timeout=90)
         last = round(RUN_DURATION * 1e9)
-        observer.wait_for_joint_state(lambda record: record[0] == last, timeout=5,
-                                      what="the final state", from_start=True)
+        observer.wait_for_joint_state(
+            lambda record: record[0] == last, timeout=5, what="the final state", from_start=True
+        )
     finally:
         observer.close()
         stop_cleanly(controller)

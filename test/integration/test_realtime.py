@@ -25,8 +25,9 @@ def test_killed_controller_gives_zero_effort_and_a_new_one_takes_over():
     first = start_controller(name="controller-1")
     second = None
     try:
-        observer.wait_for_joint_state(lambda r: not effort_is_zero(r), timeout=20,
-                                      what="effort from the first controller")
+        observer.wait_for_joint_state(
+            lambda r: not effort_is_zero(r), timeout=20, what="effort from the first controller"
+        )
         time.sleep(1.0)
         first.proc.kill()  # a crash: no goodbye
         killed_at = time.monotonic()
@@ -42,18 +43,23 @@ def test_killed_controller_gives_zero_effort_and_a_new_one_takes_over():
 
         second = start_controller(name="controller-2")
         simulator.wait_for_line(lambda line: "commands resumed" in line, timeout=20)
-        start_stamp, start_state = observer.wait_for(lambda s, m: True, timeout=10,
-                                                     what="the second controller's state")
-        _, later = observer.wait_for(lambda s, m: s > start_stamp + 2e9, timeout=20,
-                                     what="two seconds of control")
+        start_stamp, start_state = observer.wait_for(
+            lambda s, m: True, timeout=10, what="the second controller's state"
+        )
+        _, later = observer.wait_for(
+            lambda s, m: s > start_stamp + 2e9, timeout=20, what="two seconds of control"
+        )
         assert later.potential < 0.5 * start_state.potential  # driving toward the goal
 
         before = np.array(observer.joint_states[-1][1])
         assert np.abs(before - START).max() > 0.1  # far from the start before the reset
         response = observer.call_trigger("/simulator/reset")
         assert response.success and "reset to the initial state" in response.message
-        observer.wait_for_joint_state(lambda r: np.allclose(r[1], START, atol=1e-3),
-                                      timeout=2, what="the initial state again after the reset")
+        observer.wait_for_joint_state(
+            lambda r: np.allclose(r[1], START, atol=1e-3),
+            timeout=2,
+            what="the initial state again after the reset",
+        )
     finally:
         observer.close()
         if second is not None:

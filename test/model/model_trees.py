@@ -19,8 +19,9 @@ def random_inertia(rng):
     return [[float(v) for v in row] for row in matrix]
 
 
-def random_tree_data(n, rng, prismatic_share=0.4, gravity=(0.0, 0.0, -9.81), serial=False,
-                     shuffled=True):
+def random_tree_data(
+    n, rng, prismatic_share=0.4, gravity=(0.0, 0.0, -9.81), serial=False, shuffled=True
+):
     """A random tree description dict: branching, mixed joints, non-unit prismatic lengths l.
 
     Bodies are listed in a shuffled order (the parent may come later in the list), or parents

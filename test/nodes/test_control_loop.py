@@ -16,20 +16,24 @@ JOINTS = ("alpha1", "alpha2", "x3")
 
 def test_any_order_and_extra_joints():
     reader = JointStateReader(JOINTS)
-    q, qd = reader.read(["x3", "gripper", "alpha1", "alpha2"], [3.0, 9.0, 1.0, 2.0],
-                        [30.0, 90.0, 10.0, 20.0])
+    q, qd = reader.read(
+        ["x3", "gripper", "alpha1", "alpha2"], [3.0, 9.0, 1.0, 2.0], [30.0, 90.0, 10.0, 20.0]
+    )
     np.testing.assert_array_equal(q, [1.0, 2.0, 3.0])
     np.testing.assert_array_equal(qd, [10.0, 20.0, 30.0])
     q, _ = reader.read(list(JOINTS), [4.0, 5.0, 6.0], [0.0, 0.0, 0.0])  # order changes
     np.testing.assert_array_equal(q, [4.0, 5.0, 6.0])
 
 
-@pytest.mark.parametrize(("names", "position", "velocity", "words"), [
-    (["alpha1", "x3"], [0.0, 0.0], [0.0, 0.0], "no joint alpha2"),
-    (list(JOINTS), [0.0, 0.0], [0.0, 0.0, 0.0], "3 names but 2 positions"),
-    (list(JOINTS), [0.0, 0.0, 0.0], [], "0 velocities"),
-    (list(JOINTS), [0.0, float("nan"), 0.0], [0.0, 0.0, 0.0], "not finite"),
-])
+@pytest.mark.parametrize(
+    ("names", "position", "velocity", "words"),
+    [
+        (["alpha1", "x3"], [0.0, 0.0], [0.0, 0.0], "no joint alpha2"),
+        (list(JOINTS), [0.0, 0.0], [0.0, 0.0, 0.0], "3 names but 2 positions"),
+        (list(JOINTS), [0.0, 0.0, 0.0], [], "0 velocities"),
+        (list(JOINTS), [0.0, float("nan"), 0.0], [0.0, 0.0, 0.0], "not finite"),
+    ],
+)
 def test_unusable_states_are_rejected_with_the_reason(names, position, velocity, words):
     with pytest.raises(StateRejectedError, match=words):
         JointStateReader(JOINTS).read(names, position, velocity)

@@ -31,22 +31,25 @@ def settings(**changes):
     return SimulatorSettings.from_dict(ROBOT, {"initial_positions": START, **changes})
 
 
-@pytest.mark.parametrize(("name", "value", "words"), [
-    ("dt", 0.0, "must be > 0"),
-    ("dt", float("nan"), "finite"),
-    ("publish_rate", 300.0, "whole fraction"),
-    ("mode", "fast", "expected one of realtime, lockstep"),
-    ("integrator", "euler", "expected one of"),
-    ("initial_positions", [0.0, 0.0], "wrong length: expected 3"),
-    ("initial_positions", [0.0, 0.0, 2.0], "outside the joint range"),
-    ("initial_velocities", [0.0, "a", 0.0], "expected a number"),
-    ("command_timeout", -1.0, "must be > 0"),
-    ("loop_qos", "fastest", "expected one of best_effort, reliable"),
-    ("plant_model", "pinocchio", "expected one of description, closed_form"),
-    ("duration", -1.0, "must be >= 0"),
-    ("realtime_priority", 100, "integer 0-99"),
-    ("realtime_priority", 1.5, "integer 0-99"),
-])
+@pytest.mark.parametrize(
+    ("name", "value", "words"),
+    [
+        ("dt", 0.0, "must be > 0"),
+        ("dt", float("nan"), "finite"),
+        ("publish_rate", 300.0, "whole fraction"),
+        ("mode", "fast", "expected one of realtime, lockstep"),
+        ("integrator", "euler", "expected one of"),
+        ("initial_positions", [0.0, 0.0], "wrong length: expected 3"),
+        ("initial_positions", [0.0, 0.0, 2.0], "outside the joint range"),
+        ("initial_velocities", [0.0, "a", 0.0], "expected a number"),
+        ("command_timeout", -1.0, "must be > 0"),
+        ("loop_qos", "fastest", "expected one of best_effort, reliable"),
+        ("plant_model", "pinocchio", "expected one of description, closed_form"),
+        ("duration", -1.0, "must be >= 0"),
+        ("realtime_priority", 100, "integer 0-99"),
+        ("realtime_priority", 1.5, "integer 0-99"),
+    ],
+)
 def test_bad_settings_name_the_parameter(name, value, words):
     with pytest.raises(SimulatorParameterError) as error:
         settings(**{name: value})
@@ -60,8 +63,9 @@ def test_defaults_and_steps_per_publish():
     assert s.mode == "realtime" and s.command_timeout == 0.05
     assert steps_per_period(1000.0, 0.001) == 1
     empty = SimulatorSettings.from_dict(ROBOT, {})
-    np.testing.assert_array_equal(empty.initial_positions,
-                                  np.clip(np.zeros(3), ROBOT.lower_limits, ROBOT.upper_limits))
+    np.testing.assert_array_equal(
+        empty.initial_positions, np.clip(np.zeros(3), ROBOT.lower_limits, ROBOT.upper_limits)
+    )
 
 
 def test_plant_holds_the_command_and_matches_integrate_step():
@@ -83,8 +87,9 @@ def test_applied_effort_is_clamped_to_the_limits():
     plant = Plant(ROBOT, settings())
     plant.hold(np.array([1e6, -1e6, 0.0]))
     plant.advance(1)
-    np.testing.assert_array_equal(plant.applied_effort,
-                                  [ROBOT.effort_limits[0], -ROBOT.effort_limits[1], 0.0])
+    np.testing.assert_array_equal(
+        plant.applied_effort, [ROBOT.effort_limits[0], -ROBOT.effort_limits[1], 0.0]
+    )
 
 
 def test_reset_returns_to_the_initial_state_keeping_time():
@@ -98,13 +103,16 @@ def test_reset_returns_to_the_initial_state_keeping_time():
     assert plant.steps == 10
 
 
-@pytest.mark.parametrize(("data", "kind"), [
-    ([1.0, 2.0], "wrong_length"),
-    ([1.0, 2.0, 3.0, 4.0], "wrong_length"),
-    ([], "wrong_length"),
-    ([1.0, float("nan"), 0.0], "non_finite"),
-    ([float("inf"), 0.0, 0.0], "non_finite"),
-])
+@pytest.mark.parametrize(
+    ("data", "kind"),
+    [
+        ([1.0, 2.0], "wrong_length"),
+        ([1.0, 2.0, 3.0, 4.0], "wrong_length"),
+        ([], "wrong_length"),
+        ([1.0, float("nan"), 0.0], "non_finite"),
+        ([float("inf"), 0.0, 0.0], "non_finite"),
+    ],
+)
 def test_bad_commands_are_rejected_with_their_kind(data, kind):
     with pytest.raises(CommandRejectedError) as error:
         validate_command(data, 3)

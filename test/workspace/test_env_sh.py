@@ -7,13 +7,19 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 def bash(command: str) -> subprocess.CompletedProcess:
-    return subprocess.run(["bash", "-c", f"source {REPO}/env.sh >/dev/null && {command}"],
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        ["bash", "-c", f"source {REPO}/env.sh >/dev/null && {command}"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def test_env_sh_gives_rclpy_our_messages_and_localhost_discovery():
-    result = bash('python -c "import rclpy, rhothetaphi_msgs.msg as m; '
-                  'print(m.ControllerState.__name__)"; echo "$ROS_AUTOMATIC_DISCOVERY_RANGE"')
+    result = bash(
+        'python -c "import rclpy, rhothetaphi_msgs.msg as m; '
+        'print(m.ControllerState.__name__)"; echo "$ROS_AUTOMATIC_DISCOVERY_RANGE"'
+    )
     assert result.returncode == 0, result.stderr
     assert result.stdout.split() == ["ControllerState", "LOCALHOST"]
 

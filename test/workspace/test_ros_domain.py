@@ -17,8 +17,14 @@ def test_this_run_holds_its_domain():
 def test_another_process_gets_another_domain():
     env = {k: v for k, v in os.environ.items() if k != "ROS_DOMAIN_ID"}
     code = "from rhothetaphi_sim.ros_domain import ensure_domain; print(ensure_domain())"
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                            env=env, timeout=60, check=True)
+    result = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=60,
+        check=True,
+    )
     assert int(result.stdout.split()[-1]) != int(os.environ["ROS_DOMAIN_ID"])
 
 

@@ -81,9 +81,20 @@ def test_wrongly_typed_value_is_rejected_with_reason(talker_and_listener):
 
 def test_unknown_node_is_reported():
     result = subprocess.run(
-        [sys.executable, "-m", "rhothetaphi_control.param_set", "/no_such_node", "x", "1",
-         "--timeout", "1"],
-        capture_output=True, text=True, timeout=60, env=dict(os.environ),
+        [
+            sys.executable,
+            "-m",
+            "rhothetaphi_control.param_set",
+            "/no_such_node",
+            "x",
+            "1",
+            "--timeout",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=dict(os.environ),
     )
     assert result.returncode == 2
     assert "/no_such_node/set_parameters" in result.stderr

@@ -15,19 +15,37 @@ from launch_ros.substitutions import FindPackageShare
 
 def generate_launch_description() -> LaunchDescription:
     config = PathJoinSubstitution([FindPackageShare("rhothetaphi_control"), "config"])
-    return LaunchDescription([
-        DeclareLaunchArgument("mode", default_value="realtime",
-                              description="simulator mode: realtime or lockstep"),
-        DeclareLaunchArgument("simulator_params",
-                              default_value=PathJoinSubstitution([config, "simulator.yaml"]),
-                              description="simulator parameter file"),
-        DeclareLaunchArgument("controller_params",
-                              default_value=PathJoinSubstitution([config, "controller.yaml"]),
-                              description="controller parameter file"),
-        Node(package="rhothetaphi_sim", executable="simulator", name="simulator",
-             output="screen",
-             parameters=[LaunchConfiguration("simulator_params"),
-                         {"mode": LaunchConfiguration("mode")}]),
-        Node(package="rhothetaphi_control", executable="controller", name="controller",
-             output="screen", parameters=[LaunchConfiguration("controller_params")]),
-    ])
+    return LaunchDescription(
+        [
+            DeclareLaunchArgument(
+                "mode", default_value="realtime", description="simulator mode: realtime or lockstep"
+            ),
+            DeclareLaunchArgument(
+                "simulator_params",
+                default_value=PathJoinSubstitution([config, "simulator.yaml"]),
+                description="simulator parameter file",
+            ),
+            DeclareLaunchArgument(
+                "controller_params",
+                default_value=PathJoinSubstitution([config, "controller.yaml"]),
+                description="controller parameter file",
+            ),
+            Node(
+                package="rhothetaphi_sim",
+                executable="simulator",
+                name="simulator",
+                output="screen",
+                parameters=[
+                    LaunchConfiguration("simulator_params"),
+                    {"mode": LaunchConfiguration("mode")},
+                ],
+            ),
+            Node(
+                package="rhothetaphi_control",
+                executable="controller",
+                name="controller",
+                output="screen",
+                parameters=[LaunchConfiguration("controller_params")],
+            ),
+        ]
+    )

@@ -33,8 +33,10 @@ class JointStateReader:
             position = {name: i for i, name in enumerate(names)}
             missing = [name for name in self.joint_names if name not in position]
             if missing:
-                raise StateRejectedError(f"joint state has no joint {', '.join(missing)} "
-                                    f"(got {list(names)}, need {list(self.joint_names)})")
+                raise StateRejectedError(
+                    f"joint state has no joint {', '.join(missing)} "
+                    f"(got {list(names)}, need {list(self.joint_names)})"
+                )
             self._index = np.array([position[name] for name in self.joint_names])
             self._cached_names = names
         return self._index
@@ -45,15 +47,17 @@ class JointStateReader:
         position = np.asarray(position, dtype=float)
         velocity = np.asarray(velocity, dtype=float)
         if position.size != count or velocity.size != count:
-            raise StateRejectedError(f"joint state has {count} names but {position.size} positions "
-                                f"and {velocity.size} velocities")
+            raise StateRejectedError(
+                f"joint state has {count} names but {position.size} positions "
+                f"and {velocity.size} velocities"
+            )
         q, qd = position[index], velocity[index]
         # q @ q + qd @ qd is finite for every finite state below ~1e153: one cheap test, the
         # elementwise one only when it is not.
-        if not (math.isfinite(q @ q + qd @ qd)
-                or (np.isfinite(q).all() and np.isfinite(qd).all())):
-            raise StateRejectedError(f"joint state is not finite: q = {q.tolist()}, "
-                                f"qd = {qd.tolist()}")
+        if not (math.isfinite(q @ q + qd @ qd) or (np.isfinite(q).all() and np.isfinite(qd).all())):
+            raise StateRejectedError(
+                f"joint state is not finite: q = {q.tolist()}, qd = {qd.tolist()}"
+            )
         return q, qd
 
 
@@ -68,8 +72,11 @@ class SampleHold:
 
     def due(self, stamp_ns: int) -> bool:
         """True (and the sample is taken) if stamp_ns starts a new control period."""
-        if (self.last_ns is None or stamp_ns < self.last_ns
-                or stamp_ns - self.last_ns >= self.period_ns - self.TOLERANCE_NS):
+        if (
+            self.last_ns is None
+            or stamp_ns < self.last_ns
+            or stamp_ns - self.last_ns >= self.period_ns - self.TOLERANCE_NS
+        ):
             self.last_ns = stamp_ns
             return True
         return False

@@ -27,19 +27,19 @@ from .prioritized import prioritized_force
 class ControlOutput:
     """One control step.  Forces in joint units (N m revolute, N prismatic per unit of x)."""
 
-    effort: np.ndarray            # Q after effort-limit clamping: what is applied
+    effort: np.ndarray  # Q after effort-limit clamping: what is applied
     effort_potential: np.ndarray  # Q_p
-    effort_damping: np.ndarray    # Q_d = -D qd
-    effort_gravity: np.ndarray    # dU_g/dq (zeros without gravity compensation)
-    y: np.ndarray                 # Y = f(q)
-    z: np.ndarray                 # Z = h(q)
-    y_goal: np.ndarray            # Y^f
-    z_goal: np.ndarray            # Z^f
-    potential: float              # V (eq. 8)
-    kinetic_energy: float         # T = 1/2 qd^T A qd
-    converged: bool               # see Controller.compute
-    saturated: np.ndarray         # per joint: the unclamped effort exceeded its limit
-    damping_matrix: np.ndarray    # D(q)
+    effort_damping: np.ndarray  # Q_d = -D qd
+    effort_gravity: np.ndarray  # dU_g/dq (zeros without gravity compensation)
+    y: np.ndarray  # Y = f(q)
+    z: np.ndarray  # Z = h(q)
+    y_goal: np.ndarray  # Y^f
+    z_goal: np.ndarray  # Z^f
+    potential: float  # V (eq. 8)
+    kinetic_energy: float  # T = 1/2 qd^T A qd
+    converged: bool  # see Controller.compute
+    saturated: np.ndarray  # per joint: the unclamped effort exceeded its limit
+    damping_matrix: np.ndarray  # D(q)
 
     @property
     def any_saturated(self) -> bool:
@@ -63,9 +63,11 @@ class Controller:
         if not isinstance(parameters, ControllerParameters):
             raise TypeError(f"expected ControllerParameters, got {type(parameters).__name__}")
         if parameters.damping_gains.size != self.robot.n:
-            raise ValueError(f"parameters were validated for a robot with "
-                             f"{parameters.damping_gains.size} joints, this one has "
-                             f"{self.robot.n}")
+            raise ValueError(
+                f"parameters were validated for a robot with "
+                f"{parameters.damping_gains.size} joints, this one has "
+                f"{self.robot.n}"
+            )
         self._parameters = parameters
         self._potential = Potential.from_parameters(parameters)
         self._diagonal_damping = diagonal_damping(parameters.damping_gains)
@@ -105,14 +107,20 @@ class Controller:
         terms = self._potential.evaluate(robot, q)
         inertia = robot.inertia(q)
         if p.task_mode == "prioritized":
-            effort_potential = prioritized_force(terms.force_y, terms.force_z,
-                                                 terms.jacobian_y, inertia)
+            effort_potential = prioritized_force(
+                terms.force_y, terms.force_z, terms.jacobian_y, inertia
+            )
         else:
             effort_potential = terms.force
 
         if p.damping_mode == "critical":
-            damping = critical_damping(inertia, terms.gauss_newton_hessian(), p.damping_zeta,
-                                       p.damping_floor_ratio, p.damping_floor_frequency)
+            damping = critical_damping(
+                inertia,
+                terms.gauss_newton_hessian(),
+                p.damping_zeta,
+                p.damping_floor_ratio,
+                p.damping_floor_frequency,
+            )
         else:
             damping = self._diagonal_damping
         effort_damping = -(damping @ qd)

@@ -65,17 +65,20 @@ PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 
 #: Publishers are reliable with a deep history, so a reliable subscriber that lags (a recorder
 #: while lockstep runs flat out) still gets every message; see docs/NODES.md.
-PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=PUBLISHER_DEPTH,
-                           reliability=ReliabilityPolicy.RELIABLE)
+PUBLISHER_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=PUBLISHER_DEPTH, reliability=ReliabilityPolicy.RELIABLE
+)
 
 
 def loop_qos(choice: str) -> QoSProfile:
     """The control-loop subscription QoS: best effort keep last 1, or reliable keep last 10."""
     if choice == "reliable":
-        return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                          reliability=ReliabilityPolicy.RELIABLE)
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
-                      reliability=ReliabilityPolicy.BEST_EFFORT)
+        return QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
+        )
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT
+    )
 
 
 class ControllerNode(Node):
@@ -86,8 +89,11 @@ class ControllerNode(Node):
         core = declare(self, PARAMETER_DESCRIPTIONS.values())
         own = declare(self, NODE_PARAMETERS)
         if own["loop_qos"] not in LOOP_QOS_CHOICES:
-            raise ParameterError("loop_qos", f"unknown value {own['loop_qos']!r} (expected "
-                                             f"one of {', '.join(LOOP_QOS_CHOICES)})")
+            raise ParameterError(
+                "loop_qos",
+                f"unknown value {own['loop_qos']!r} (expected "
+                f"one of {', '.join(LOOP_QOS_CHOICES)})",
+            )
         self.robot = robot = robot_from_parameters(core)
         self.controller = Controller(robot, ControllerParameters.from_dict(robot, core))
         self.reader = JointStateReader(robot.joint_names)
@@ -107,21 +113,23 @@ class ControllerNode(Node):
         # One ControllerState reused for every sample (publish serialises it at once).
         self.state_msg = ControllerState()
         self.state_msg.joint_names = list(robot.joint_names)
-        self.command_pub = self.create_publisher(Float64MultiArray, COMMAND_TOPIC,
-                                                 PUBLISHER_QOS)
-        self.state_pub = self.create_publisher(ControllerState, CONTROLLER_STATE_TOPIC,
-                                               PUBLISHER_QOS)
-        self.create_subscription(JointState, STATE_TOPIC, self._on_joint_state,
-                                 loop_qos(own["loop_qos"]))
+        self.command_pub = self.create_publisher(Float64MultiArray, COMMAND_TOPIC, PUBLISHER_QOS)
+        self.state_pub = self.create_publisher(
+            ControllerState, CONTROLLER_STATE_TOPIC, PUBLISHER_QOS
+        )
+        self.create_subscription(
+            JointState, STATE_TOPIC, self._on_joint_state, loop_qos(own["loop_qos"])
+        )
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
     # ---- control -------------------------------------------------------------------------
 
     def _reject(self, reason: str) -> None:
         self.counts["rejected"] += 1
-        self.get_logger().error(f"rejected joint state on {STATE_TOPIC}: {reason} "
-                                f"({self.counts['rejected']} so far)",
-                                throttle_duration_sec=LOG_THROTTLE)
+        self.get_logger().error(
+            f"rejected joint state on {STATE_TOPIC}: {reason} ({self.counts['rejected']} so far)",
+            throttle_duration_sec=LOG_THROTTLE,
+        )
 
     def _on_joint_state(self, msg: JointState) -> None:
         try:
@@ -174,16 +182,19 @@ class ControllerNode(Node):
             self._publish_command(self.held_effort, self.last_tag)
             self.get_logger().warning(
                 f"no joint state on {STATE_TOPIC} for {self.watchdog.timeout * 1e3:.0f} ms: "
-                f"published zero effort; waiting for data")
+                f"published zero effort; waiting for data"
+            )
 
     # ---- parameters ----------------------------------------------------------------------
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
-        changes = {p.name: plain_value(p.value) for p in parameters
-                   if p.name in PARAMETER_DESCRIPTIONS}
+        changes = {
+            p.name: plain_value(p.value) for p in parameters if p.name in PARAMETER_DESCRIPTIONS
+        }
         try:
-            updated = (self.controller.parameters.with_updates(self.robot, changes)
-                       if changes else None)
+            updated = (
+                self.controller.parameters.with_updates(self.robot, changes) if changes else None
+            )
         except ParameterError as error:
             self.get_logger().warning(f"parameter change rejected: {error}")
             return SetParametersResult(successful=False, reason=str(error))
@@ -195,8 +206,8 @@ class ControllerNode(Node):
         if updated is not None:
             self.controller.set_parameters(updated)
             self.get_logger().info(
-                "parameters in force: " + ", ".join(f"{name} = {changes[name]}"
-                                                    for name in changes))
+                "parameters in force: " + ", ".join(f"{name} = {changes[name]}" for name in changes)
+            )
         return SetParametersResult(successful=True)
 
     # ---- loop ----------------------------------------------------------------------------
@@ -208,7 +219,8 @@ class ControllerNode(Node):
         self.next_hint = now + NO_DATA_HINT
         self.get_logger().warning(
             f"no joint state received yet on {STATE_TOPIC} "
-            f"({self.count_publishers(STATE_TOPIC)} publishers seen)")
+            f"({self.count_publishers(STATE_TOPIC)} publishers seen)"
+        )
 
     def run(self, executor) -> None:
         self.next_hint = time.monotonic() + NO_DATA_HINT
@@ -228,8 +240,9 @@ class ControllerNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args if args is not None else sys.argv,
-               signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
+    )
     try:
         node = ControllerNode()
     except (ParameterError, ValueError, FileNotFoundError) as error:
@@ -238,9 +251,11 @@ def main(args=None) -> int:
         return 2
 
     p = node.controller.parameters
-    return run_node(node, node.realtime_priority,
-                    {"y_goal": p.y_goal.tolist(), "z_goal": p.z_goal.tolist(),
-                     "control_rate": p.control_rate})
+    return run_node(
+        node,
+        node.realtime_priority,
+        {"y_goal": p.y_goal.tolist(), "z_goal": p.z_goal.tolist(), "control_rate": p.control_rate},
+    )
 
 
 if __name__ == "__main__":

@@ -46,8 +46,13 @@ def diagonal_damping(gains: np.ndarray) -> np.ndarray:
     return np.diag(gains)
 
 
-def critical_damping(inertia: np.ndarray, stiffness: np.ndarray, zeta: float,
-                     floor_ratio: float, floor_frequency: float) -> np.ndarray:
+def critical_damping(
+    inertia: np.ndarray,
+    stiffness: np.ndarray,
+    zeta: float,
+    floor_ratio: float,
+    floor_frequency: float,
+) -> np.ndarray:
     """D = 2 zeta A^1/2 (A^-1/2 K A^-1/2)^1/2 A^1/2 with the null-space floor (module docstring).
 
     Computed from the generalised symmetric eigenproblem K phi = omega^2 A phi (LAPACK dsygv,
@@ -57,8 +62,10 @@ def critical_damping(inertia: np.ndarray, stiffness: np.ndarray, zeta: float,
     """
     eigenvalues, modes, info = dsygv(stiffness, inertia)
     if info != 0:
-        raise np.linalg.LinAlgError(f"critical damping: generalised eigenproblem failed "
-                                    f"(dsygv info {info}); is A(q) positive definite?")
+        raise np.linalg.LinAlgError(
+            f"critical damping: generalised eigenproblem failed "
+            f"(dsygv info {info}); is A(q) positive definite?"
+        )
     frequencies = np.sqrt(np.maximum(eigenvalues, 0.0))
     highest = frequencies[-1]
     floor = floor_ratio * highest if highest > 0.0 else floor_frequency
@@ -67,8 +74,9 @@ def critical_damping(inertia: np.ndarray, stiffness: np.ndarray, zeta: float,
     return (shape * (2.0 * zeta * frequencies)) @ shape.T
 
 
-def modal_damping_ratios(inertia: np.ndarray, stiffness: np.ndarray,
-                         damping: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def modal_damping_ratios(
+    inertia: np.ndarray, stiffness: np.ndarray, damping: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """(omega_i, zeta_i) of the modes of (A, K) and the ratio D gives each: a diagnostic.
 
     zeta_i = (phi_i^T D phi_i) / (2 omega_i) for A-orthonormal mode shapes phi_i; inf where
@@ -81,6 +89,7 @@ def modal_damping_ratios(inertia: np.ndarray, stiffness: np.ndarray,
     frequencies = np.sqrt(np.maximum(eigenvalues, 0.0))
     modal = np.einsum("ji,jk,ki->i", shapes, damping, shapes)
     with np.errstate(divide="ignore"):
-        ratios = np.where(frequencies > 0.0, modal / (2.0 * np.maximum(frequencies, 1e-300)),
-                          np.inf)
+        ratios = np.where(
+            frequencies > 0.0, modal / (2.0 * np.maximum(frequencies, 1e-300)), np.inf
+        )
     return frequencies, ratios

@@ -35,8 +35,9 @@ def overshoot_percent(error: np.ndarray) -> float:
     return float(max(0.0, np.max(-sign * error)) / abs(error[0]) * 100.0)
 
 
-def transient_metrics(t, values: np.ndarray, goals: np.ndarray, effort: np.ndarray,
-                      period: float, names) -> dict:
+def transient_metrics(
+    t, values: np.ndarray, goals: np.ndarray, effort: np.ndarray, period: float, names
+) -> dict:
     """Per-variable and overall settling time / overshoot, peak effort, integral of tau^T tau.
 
     values: (samples, variables) task values; goals: (variables,); effort: (samples, n).
@@ -47,14 +48,17 @@ def transient_metrics(t, values: np.ndarray, goals: np.ndarray, effort: np.ndarr
         error = values[:, column] - goals[column]
         if abs(error[0]) <= 1e-12:
             continue
-        per_variable[name] = {"settling_time": settling_time(t, error),
-                              "overshoot_percent": overshoot_percent(error)}
+        per_variable[name] = {
+            "settling_time": settling_time(t, error),
+            "overshoot_percent": overshoot_percent(error),
+        }
     settling = [v["settling_time"] for v in per_variable.values()]
     overall_settling = None if any(s is None for s in settling) else max(settling, default=0.0)
     return {
         "settling_time": overall_settling,
-        "overshoot_percent": max((v["overshoot_percent"] for v in per_variable.values()),
-                                 default=0.0),
+        "overshoot_percent": max(
+            (v["overshoot_percent"] for v in per_variable.values()), default=0.0
+        ),
         "per_variable": per_variable,
         "peak_effort": np.max(np.abs(effort), axis=0).tolist(),
         "effort_integral": float(np.sum(effort[:-1] ** 2) * period),

@@ -66,8 +66,17 @@ def run_node(node, realtime_priority: int, ready: dict) -> int:
     executor = make_executor()
     executor.add_node(node)
     scheduling = set_realtime_priority(realtime_priority)
-    print(json.dumps({"event": "ready", "node": node.get_fully_qualified_name(),
-                      "scheduling": scheduling, **ready}), flush=True)
+    print(
+        json.dumps(
+            {
+                "event": "ready",
+                "node": node.get_fully_qualified_name(),
+                "scheduling": scheduling,
+                **ready,
+            }
+        ),
+        flush=True,
+    )
     gc.collect()
     gc.freeze()
     try:

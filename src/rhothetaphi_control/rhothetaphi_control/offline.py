@@ -45,12 +45,12 @@ STEP_RATIO_TOLERANCE = 1e-9
 class Trajectory:
     """Closed-loop samples at the control instants (row k at t = k h)."""
 
-    t: np.ndarray          # (N+1,)
-    q: np.ndarray          # (N+1, n)
-    qd: np.ndarray         # (N+1, n)
-    effort: np.ndarray     # (N+1, n) clamped effort computed at row k, held over [t_k, t_k+1)
-    y: np.ndarray          # (N+1, m)
-    z: np.ndarray          # (N+1, p)
+    t: np.ndarray  # (N+1,)
+    q: np.ndarray  # (N+1, n)
+    qd: np.ndarray  # (N+1, n)
+    effort: np.ndarray  # (N+1, n) clamped effort computed at row k, held over [t_k, t_k+1)
+    y: np.ndarray  # (N+1, m)
+    z: np.ndarray  # (N+1, p)
     potential: np.ndarray  # V (N+1,)
     kinetic_energy: np.ndarray  # T (N+1,)
     converged: np.ndarray  # (N+1,) bool
@@ -64,9 +64,12 @@ def steps_per_control(control_rate: float, dt: float) -> int:
     ratio = 1.0 / (control_rate * dt)
     k = round(ratio)
     if k < 1 or abs(ratio - k) > STEP_RATIO_TOLERANCE * max(k, 1):
-        raise ParameterError("control_rate", f"{control_rate} Hz is not a whole fraction of "
-                                             f"the simulator rate 1/dt = {1.0 / dt} Hz "
-                                             f"(1/(control_rate dt) = {ratio:.9g})")
+        raise ParameterError(
+            "control_rate",
+            f"{control_rate} Hz is not a whole fraction of "
+            f"the simulator rate 1/dt = {1.0 / dt} Hz "
+            f"(1/(control_rate dt) = {ratio:.9g})",
+        )
     return k
 
 
@@ -111,8 +114,20 @@ def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Tr
         for _ in range(k):
             q, qd = integrate_step(robot, q, qd, out.effort, dt, method)
     t = np.arange(samples + 1) * k * dt
-    return Trajectory(t, q_log, qd_log, effort_log, y_log, z_log, potential_log, kinetic_log,
-                      converged_log, saturated_log, period, k)
+    return Trajectory(
+        t,
+        q_log,
+        qd_log,
+        effort_log,
+        y_log,
+        z_log,
+        potential_log,
+        kinetic_log,
+        converged_log,
+        saturated_log,
+        period,
+        k,
+    )
 
 
 def summarize(trajectory: Trajectory, parameters: ControllerParameters, robot) -> dict:
@@ -120,9 +135,11 @@ def summarize(trajectory: Trajectory, parameters: ControllerParameters, robot) -
     values = np.hstack([trajectory.y, trajectory.z])
     goals = np.concatenate([parameters.y_goal, parameters.z_goal])
     names = [f"y_{i + 1}" for i in range(trajectory.y.shape[1])] + [
-        f"z_{k + 1}" for k in range(trajectory.z.shape[1])]
-    metrics = transient_metrics(trajectory.t, values, goals, trajectory.effort,
-                                trajectory.control_period, names)
+        f"z_{k + 1}" for k in range(trajectory.z.shape[1])
+    ]
+    metrics = transient_metrics(
+        trajectory.t, values, goals, trajectory.effort, trajectory.control_period, names
+    )
     not_converged = np.flatnonzero(~trajectory.converged)
     if trajectory.converged[-1]:
         first = 0 if not_converged.size == 0 else not_converged[-1] + 1
@@ -149,13 +166,27 @@ def summarize(trajectory: Trajectory, parameters: ControllerParameters, robot) -
 
 def write_csv(path, trajectory: Trajectory, robot) -> None:
     joints = robot.joint_names
-    header = (["t"] + [f"q_{j}" for j in joints] + [f"qd_{j}" for j in joints]
-              + [f"effort_{j}" for j in joints]
-              + [f"y_{i + 1}" for i in range(trajectory.y.shape[1])]
-              + [f"z_{k + 1}" for k in range(trajectory.z.shape[1])] + ["V", "T"])
-    table = np.hstack([trajectory.t[:, None], trajectory.q, trajectory.qd, trajectory.effort,
-                       trajectory.y, trajectory.z, trajectory.potential[:, None],
-                       trajectory.kinetic_energy[:, None]])
+    header = (
+        ["t"]
+        + [f"q_{j}" for j in joints]
+        + [f"qd_{j}" for j in joints]
+        + [f"effort_{j}" for j in joints]
+        + [f"y_{i + 1}" for i in range(trajectory.y.shape[1])]
+        + [f"z_{k + 1}" for k in range(trajectory.z.shape[1])]
+        + ["V", "T"]
+    )
+    table = np.hstack(
+        [
+            trajectory.t[:, None],
+            trajectory.q,
+            trajectory.qd,
+            trajectory.effort,
+            trajectory.y,
+            trajectory.z,
+            trajectory.potential[:, None],
+            trajectory.kinetic_energy[:, None],
+        ]
+    )
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(header)
@@ -165,8 +196,11 @@ def write_csv(path, trajectory: Trajectory, robot) -> None:
 def unknown_keys_note(controller_dict) -> str:
     """A note listing parameters of the file that the control core does not use ('' if none)."""
     unknown = unknown_parameters(controller_dict)
-    return f"note: not controller-core parameters (ignored here): {', '.join(unknown)}" \
-        if unknown else ""
+    return (
+        f"note: not controller-core parameters (ignored here): {', '.join(unknown)}"
+        if unknown
+        else ""
+    )
 
 
 def load_setup(robot_file: str, params_file, sim_params_file):
@@ -175,8 +209,11 @@ def load_setup(robot_file: str, params_file, sim_params_file):
 
     controller_dict = read_ros_parameters(params_file, "controller")
     sim_dict = read_ros_parameters(sim_params_file, "simulator")
-    chosen = robot_file or controller_dict.get("robot_description_file", "") or sim_dict.get(
-        "robot_description_file", "")
+    chosen = (
+        robot_file
+        or controller_dict.get("robot_description_file", "")
+        or sim_dict.get("robot_description_file", "")
+    )
     if not isinstance(chosen, str):
         raise ParameterError("robot_description_file", f"expected a string, got {chosen!r}")
     robot = load_robot(chosen or default_robot_file())
@@ -193,24 +230,32 @@ def load_setup(robot_file: str, params_file, sim_params_file):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m rhothetaphi_control.offline",
-                                     description=__doc__.split("\n\n")[0])
-    parser.add_argument("--robot", default="", help="robot description YAML (default: the "
-                        "controller file's robot_description_file, else RHOTHETAPHI)")
-    parser.add_argument("--params", default=None,
-                        help="controller ROS parameter file (default: the workspace's "
-                             "config/controller.yaml)")
-    parser.add_argument("--sim-params", default=None,
-                        help="simulator ROS parameter file (default: the workspace's "
-                             "config/simulator.yaml)")
+    parser = argparse.ArgumentParser(
+        prog="python -m rhothetaphi_control.offline", description=__doc__.split("\n\n")[0]
+    )
+    parser.add_argument(
+        "--robot",
+        default="",
+        help="robot description YAML (default: the "
+        "controller file's robot_description_file, else RHOTHETAPHI)",
+    )
+    parser.add_argument(
+        "--params",
+        default=None,
+        help="controller ROS parameter file (default: the workspace's config/controller.yaml)",
+    )
+    parser.add_argument(
+        "--sim-params",
+        default=None,
+        help="simulator ROS parameter file (default: the workspace's config/simulator.yaml)",
+    )
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds")
     parser.add_argument("--out", default="", help="CSV output (none if omitted)")
     args = parser.parse_args(argv)
     args.params = args.params or str(packaged_config_file("controller.yaml"))
     args.sim_params = args.sim_params or str(packaged_config_file("simulator.yaml"))
     try:
-        robot, parameters, settings, note = load_setup(args.robot, args.params,
-                                                       args.sim_params)
+        robot, parameters, settings, note = load_setup(args.robot, args.params, args.sim_params)
         if note:
             print(note, file=sys.stderr)
         trajectory = run_closed_loop(robot, parameters, settings, args.duration)

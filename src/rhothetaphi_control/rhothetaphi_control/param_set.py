@@ -55,8 +55,9 @@ def parameter_value_from_text(text: str):
     elif value is None and text.strip() == "":
         result.type, result.string_value = ParameterType.PARAMETER_STRING, text
     else:
-        result.type, result.string_value = ParameterType.PARAMETER_STRING, str(
-            value if isinstance(value, str) else text
+        result.type, result.string_value = (
+            ParameterType.PARAMETER_STRING,
+            str(value if isinstance(value, str) else text),
         )
     return result
 
@@ -79,9 +80,7 @@ def set_parameters(node_name: str, assignments: list[tuple[str, str]], timeout: 
     # A private context, so this can be called from a process that already runs rclpy.
     context = rclpy.Context()
     rclpy.init(context=context)
-    node = rclpy.create_node(
-        "param_set_client", context=context, start_parameter_services=False
-    )
+    node = rclpy.create_node("param_set_client", context=context, start_parameter_services=False)
     executor = rclpy.executors.SingleThreadedExecutor(context=context)
     executor.add_node(node)
     try:

@@ -74,12 +74,12 @@ def read_ros_parameters(path, node_name: str) -> dict:
     key = next((k for k in candidates if k in document), None)
     if key is None:
         if len(document) != 1:
-            raise ParameterFileError(path, f"no section for node {node_name!r} "
-                                           f"(found {', '.join(map(str, document))})")
+            raise ParameterFileError(
+                path, f"no section for node {node_name!r} (found {', '.join(map(str, document))})"
+            )
         key = next(iter(document))
     section = document[key]
-    if not isinstance(section, Mapping) or not isinstance(section.get("ros__parameters"),
-                                                          Mapping):
+    if not isinstance(section, Mapping) or not isinstance(section.get("ros__parameters"), Mapping):
         raise ParameterFileError(path, f"section {key!r} has no 'ros__parameters' mapping")
     return flatten(section["ros__parameters"])
 
@@ -102,13 +102,19 @@ class SimulationSettings:
             raise ParameterFileError(source, message, parameter=name)
 
         dt = params.get("dt", 0.001)
-        if isinstance(dt, bool) or not isinstance(dt, int | float) or not math.isfinite(dt) \
-                or dt <= 0:
+        if (
+            isinstance(dt, bool)
+            or not isinstance(dt, int | float)
+            or not math.isfinite(dt)
+            or dt <= 0
+        ):
             fail("dt", f"must be a finite number > 0, got {dt!r}")
         integrator = params.get("integrator", "rk4")
         if integrator not in INTEGRATORS:
-            fail("integrator", f"unknown integrator {integrator!r} (expected one of "
-                               f"{', '.join(INTEGRATORS)})")
+            fail(
+                "integrator",
+                f"unknown integrator {integrator!r} (expected one of {', '.join(INTEGRATORS)})",
+            )
         arrays = {}
         for name, default in (("initial_positions", None), ("initial_velocities", [0.0] * robot.n)):
             value = params.get(name, default)
@@ -127,15 +133,24 @@ class SimulationSettings:
             arrays[name] = array
         lower = np.asarray(robot.lower_limits, dtype=float)
         upper = np.asarray(robot.upper_limits, dtype=float)
-        outside = np.flatnonzero((arrays["initial_positions"] < lower)
-                                 | (arrays["initial_positions"] > upper))
+        outside = np.flatnonzero(
+            (arrays["initial_positions"] < lower) | (arrays["initial_positions"] > upper)
+        )
         if outside.size:
             i = int(outside[0])
-            fail("initial_positions", f"entry {i} ({robot.joint_names[i]}) = "
-                                      f"{arrays['initial_positions'][i]} is outside the joint "
-                                      f"range [{lower[i]}, {upper[i]}]")
+            fail(
+                "initial_positions",
+                f"entry {i} ({robot.joint_names[i]}) = "
+                f"{arrays['initial_positions'][i]} is outside the joint "
+                f"range [{lower[i]}, {upper[i]}]",
+            )
         robot_file = params.get("robot_description_file", "")
         if not isinstance(robot_file, str):
             fail("robot_description_file", f"expected a string, got {robot_file!r}")
-        return cls(float(dt), integrator, arrays["initial_positions"],
-                   arrays["initial_velocities"], robot_file)
+        return cls(
+            float(dt),
+            integrator,
+            arrays["initial_positions"],
+            arrays["initial_velocities"],
+            robot_file,
+        )

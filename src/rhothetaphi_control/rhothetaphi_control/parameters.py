@@ -42,10 +42,10 @@ class ParameterDescription:
 
     name: str
     default: object
-    type: str          # "bool" | "double" | "string" | "double_array" | "string_array"
+    type: str  # "bool" | "double" | "string" | "double_array" | "string_array"
     description: str
     read_only: bool = False
-    minimum: float | None = None   # inclusive bounds for a "double" (None = unbounded)
+    minimum: float | None = None  # inclusive bounds for a "double" (None = unbounded)
     maximum: float | None = None
 
 
@@ -53,58 +53,139 @@ def _description(name, default, kind, text, read_only=False, minimum=None, maxim
     return name, ParameterDescription(name, default, kind, text, read_only, minimum, maximum)
 
 
-PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(dict([
-    _description("robot_description_file", "", "string",
-                 "Robot description YAML; empty = the packaged RHOTHETAPHI description.",
-                 read_only=True),
-    _description("y_tasks", ("point telescope y 0.0 0.29 0.0",), "string_array",
-                 "Goal variables Y, one task per entry: 'joint <joint>', 'point <body> <x|y|z> "
-                 "[ox oy oz]' (base-frame coordinate of a point on a body, offset in the body "
-                 "frame, m) or 'limit_margin <joint>'.", read_only=True),
-    _description("z_tasks", ("joint alpha2", "joint x3"), "string_array",
-                 "Secondary variables Z, same grammar as y_tasks.", read_only=True),
-    _description("y_goal", (0.5,), "double_array",
-                 "Goal values Y^f, one per y task, inside the task's reach (unit of the task)."),
-    _description("z_goal", (math.pi / 4.0, 0.634), "double_array",
-                 "Constraint values Z^f, one per z task, inside the task's reach."),
-    _description("y_weights", (10.0,), "double_array",
-                 "Weights alpha_j of eq. (8), J per unit^2 of the task, >= 0."),
-    _description("z_weights", (10.0, 50.0), "double_array",
-                 "Weights beta_k of eq. (8), J per unit^2 of the task, >= 0."),
-    _description("task_mode", "weighted_sum", "string",
-                 "'weighted_sum' (eq. 8, the paper) or 'prioritized' (Z acts only in the "
-                 "dynamically consistent null space of Y, Y reaches Y^f exactly)."),
-    _description("damping.mode", "critical", "string",
-                 "'critical' (D = 2 zeta A^1/2 (A^-1/2 K A^-1/2)^1/2 A^1/2 each step) or "
-                 "'diagonal' (D = diag(damping.gains))."),
-    _description("damping.zeta", 1.0, "double",
-                 "Damping ratio of every linearised mode in critical mode (> 0).",
-                 minimum=1e-6, maximum=100.0),
-    _description("damping.gains", (4.0, 5.6, 4.0), "double_array",
-                 "Per-joint damping gains of diagonal mode, >= 0 (N m s/rad for revolute, "
-                 "N s per unit of x for prismatic joints); the default is the best of the grid "
-                 "search on the paper's experiment (docs/CONTROL.md)."),
-    _description("damping.floor_ratio", 0.1, "double",
-                 "Critical mode: null-space modes are damped as if their frequency were this "
-                 "fraction of the fastest mode's (0 < ratio <= 1).", minimum=1e-6, maximum=1.0),
-    _description("damping.floor_frequency", 0.1, "double",
-                 "Critical mode: frequency (rad/s) damping every mode when the potential has no "
-                 "stiffness at all (K = 0), > 0.", minimum=1e-9, maximum=1e6),
-    _description("gravity_compensation", True, "bool",
-                 "Add the gravity forces dU_g/dq (the paper's -U_p compensation)."),
-    _description("control_rate", 500.0, "double",
-                 "Control rate in Hz (sample-and-hold period 1/control_rate), > 0.",
-                 read_only=True, minimum=1e-3, maximum=1e6),
-    _description("convergence_tolerance", 1e-4, "double",
-                 "Converged when every |y - Y^f| and |qd| is below this and the potential "
-                 "force is stationary (see Controller).", minimum=1e-15, maximum=1e3),
-]))
+PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
+    dict(
+        [
+            _description(
+                "robot_description_file",
+                "",
+                "string",
+                "Robot description YAML; empty = the packaged RHOTHETAPHI description.",
+                read_only=True,
+            ),
+            _description(
+                "y_tasks",
+                ("point telescope y 0.0 0.29 0.0",),
+                "string_array",
+                "Goal variables Y, one task per entry: 'joint <joint>', 'point <body> <x|y|z> "
+                "[ox oy oz]' (base-frame coordinate of a point on a body, offset in the body "
+                "frame, m) or 'limit_margin <joint>'.",
+                read_only=True,
+            ),
+            _description(
+                "z_tasks",
+                ("joint alpha2", "joint x3"),
+                "string_array",
+                "Secondary variables Z, same grammar as y_tasks.",
+                read_only=True,
+            ),
+            _description(
+                "y_goal",
+                (0.5,),
+                "double_array",
+                "Goal values Y^f, one per y task, inside the task's reach (unit of the task).",
+            ),
+            _description(
+                "z_goal",
+                (math.pi / 4.0, 0.634),
+                "double_array",
+                "Constraint values Z^f, one per z task, inside the task's reach.",
+            ),
+            _description(
+                "y_weights",
+                (10.0,),
+                "double_array",
+                "Weights alpha_j of eq. (8), J per unit^2 of the task, >= 0.",
+            ),
+            _description(
+                "z_weights",
+                (10.0, 50.0),
+                "double_array",
+                "Weights beta_k of eq. (8), J per unit^2 of the task, >= 0.",
+            ),
+            _description(
+                "task_mode",
+                "weighted_sum",
+                "string",
+                "'weighted_sum' (eq. 8, the paper) or 'prioritized' (Z acts only in the "
+                "dynamically consistent null space of Y, Y reaches Y^f exactly).",
+            ),
+            _description(
+                "damping.mode",
+                "critical",
+                "string",
+                "'critical' (D = 2 zeta A^1/2 (A^-1/2 K A^-1/2)^1/2 A^1/2 each step) or "
+                "'diagonal' (D = diag(damping.gains)).",
+            ),
+            _description(
+                "damping.zeta",
+                1.0,
+                "double",
+                "Damping ratio of every linearised mode in critical mode (> 0).",
+                minimum=1e-6,
+                maximum=100.0,
+            ),
+            _description(
+                "damping.gains",
+                (4.0, 5.6, 4.0),
+                "double_array",
+                "Per-joint damping gains of diagonal mode, >= 0 (N m s/rad for revolute, "
+                "N s per unit of x for prismatic joints); the default is the best of the grid "
+                "search on the paper's experiment (docs/CONTROL.md).",
+            ),
+            _description(
+                "damping.floor_ratio",
+                0.1,
+                "double",
+                "Critical mode: null-space modes are damped as if their frequency were this "
+                "fraction of the fastest mode's (0 < ratio <= 1).",
+                minimum=1e-6,
+                maximum=1.0,
+            ),
+            _description(
+                "damping.floor_frequency",
+                0.1,
+                "double",
+                "Critical mode: frequency (rad/s) damping every mode when the potential has no "
+                "stiffness at all (K = 0), > 0.",
+                minimum=1e-9,
+                maximum=1e6,
+            ),
+            _description(
+                "gravity_compensation",
+                True,
+                "bool",
+                "Add the gravity forces dU_g/dq (the paper's -U_p compensation).",
+            ),
+            _description(
+                "control_rate",
+                500.0,
+                "double",
+                "Control rate in Hz (sample-and-hold period 1/control_rate), > 0.",
+                read_only=True,
+                minimum=1e-3,
+                maximum=1e6,
+            ),
+            _description(
+                "convergence_tolerance",
+                1e-4,
+                "double",
+                "Converged when every |y - Y^f| and |qd| is below this and the potential "
+                "force is stationary (see Controller).",
+                minimum=1e-15,
+                maximum=1e3,
+            ),
+        ]
+    )
+)
 
 
 def default_parameters() -> dict:
     """The defaults as a flat dict (lists for arrays)."""
-    return {name: (list(d.default) if isinstance(d.default, tuple) else d.default)
-            for name, d in PARAMETER_DESCRIPTIONS.items()}
+    return {
+        name: (list(d.default) if isinstance(d.default, tuple) else d.default)
+        for name, d in PARAMETER_DESCRIPTIONS.items()
+    }
 
 
 def unknown_parameters(params: Mapping) -> list[str]:
@@ -114,9 +195,11 @@ def unknown_parameters(params: Mapping) -> list[str]:
 
 # ---- typed readers: each raises ParameterError naming the parameter -------------------------
 
+
 def _is_number(value) -> bool:
     return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
-        value, bool | np.bool_)
+        value, bool | np.bool_
+    )
 
 
 def _read_double(name, value) -> float:
@@ -158,8 +241,9 @@ def _read_string(name, value, choices=None) -> str:
     if not isinstance(value, str):
         raise ParameterError(name, f"expected a string, got {value!r}")
     if choices is not None and value not in choices:
-        raise ParameterError(name, f"unknown value {value!r} (expected one of "
-                                   f"{', '.join(choices)})")
+        raise ParameterError(
+            name, f"unknown value {value!r} (expected one of {', '.join(choices)})"
+        )
     return value
 
 
@@ -194,15 +278,19 @@ def _check_goal_reach(name, goal: np.ndarray, tasks: TaskSet):
         lower, upper = task.reach
         if not lower - REACH_TOLERANCE <= value <= upper + REACH_TOLERANCE:
             raise ParameterError(
-                name, f"entry {i} = {value} is outside the reach of task "
-                      f"'{task.describe()}': [{lower:.6g}, {upper:.6g}]")
+                name,
+                f"entry {i} = {value} is outside the reach of task "
+                f"'{task.describe()}': [{lower:.6g}, {upper:.6g}]",
+            )
 
 
 def _check_weights(name, weights: np.ndarray):
     negative = np.flatnonzero(weights < 0.0)
     if negative.size:
-        raise ParameterError(name, f"entry {int(negative[0])} is negative "
-                                   f"({weights[negative[0]]}); weights must be >= 0")
+        raise ParameterError(
+            name,
+            f"entry {int(negative[0])} is negative ({weights[negative[0]]}); weights must be >= 0",
+        )
 
 
 @dataclass(frozen=True, eq=False)
@@ -287,10 +375,16 @@ class ControllerParameters:
         if not y_defs:
             raise ParameterError("y_tasks", "needs at least one goal task")
         same_robot = previous is not None and previous.robot_id == id(robot)
-        y_tasks = (previous.y_tasks if same_robot and previous.y_task_definitions == y_defs
-                   else _parse_tasks(robot, "y_tasks", y_defs))
-        z_tasks = (previous.z_tasks if same_robot and previous.z_task_definitions == z_defs
-                   else _parse_tasks(robot, "z_tasks", z_defs))
+        y_tasks = (
+            previous.y_tasks
+            if same_robot and previous.y_task_definitions == y_defs
+            else _parse_tasks(robot, "y_tasks", y_defs)
+        )
+        z_tasks = (
+            previous.z_tasks
+            if same_robot and previous.z_task_definitions == z_defs
+            else _parse_tasks(robot, "z_tasks", z_defs)
+        )
 
         y_goal = _read_array("y_goal", read("y_goal"), len(y_tasks), "one per y task")
         z_goal = _read_array("z_goal", read("z_goal"), len(z_tasks), "one per z task")
@@ -307,15 +401,32 @@ class ControllerParameters:
         gains = _read_array("damping.gains", read("damping.gains"), robot.n, "one per joint")
         _check_weights("damping.gains", gains)
         floor_ratio = _read_positive("damping.floor_ratio", read("damping.floor_ratio"), 1.0)
-        floor_frequency = _read_positive("damping.floor_frequency",
-                                         read("damping.floor_frequency"))
+        floor_frequency = _read_positive("damping.floor_frequency", read("damping.floor_frequency"))
         gravity = _read_bool("gravity_compensation", read("gravity_compensation"))
         control_rate = _read_positive("control_rate", read("control_rate"))
         tolerance = _read_positive("convergence_tolerance", read("convergence_tolerance"))
 
-        return cls(robot_file, y_defs, z_defs, y_tasks, z_tasks, y_goal, z_goal, y_weights,
-                   z_weights, task_mode, damping_mode, zeta, gains, floor_ratio, floor_frequency,
-                   gravity, control_rate, tolerance, robot_id=id(robot))
+        return cls(
+            robot_file,
+            y_defs,
+            z_defs,
+            y_tasks,
+            z_tasks,
+            y_goal,
+            z_goal,
+            y_weights,
+            z_weights,
+            task_mode,
+            damping_mode,
+            zeta,
+            gains,
+            floor_ratio,
+            floor_frequency,
+            gravity,
+            control_rate,
+            tolerance,
+            robot_id=id(robot),
+        )
 
 
 def robot_from_parameters(params: Mapping):

@@ -26,48 +26,48 @@ from .tasks import TaskSet
 class PotentialTerms:
     """Everything the controller needs from the potential at one configuration q (read only)."""
 
-    values: np.ndarray     # (Y, Z) stacked
-    jacobian: np.ndarray   # J = [J_y; J_z], (m + p, n)
-    error: np.ndarray      # (Y - Y^f, Z - Z^f)
-    weights2: np.ndarray   # W's diagonal 2 (alpha, beta)
-    m: int                 # number of goal variables
-    potential: float       # V
-    force: np.ndarray      # Q_p = -dU/dq = -J^T W e of the weighted-sum potential (eq. 10)
-    weighted: np.ndarray   # W e
+    values: np.ndarray  # (Y, Z) stacked
+    jacobian: np.ndarray  # J = [J_y; J_z], (m + p, n)
+    error: np.ndarray  # (Y - Y^f, Z - Z^f)
+    weights2: np.ndarray  # W's diagonal 2 (alpha, beta)
+    m: int  # number of goal variables
+    potential: float  # V
+    force: np.ndarray  # Q_p = -dU/dq = -J^T W e of the weighted-sum potential (eq. 10)
+    weighted: np.ndarray  # W e
 
     @property
     def y(self):
-        return self.values[:self.m]
+        return self.values[: self.m]
 
     @property
     def z(self):
-        return self.values[self.m:]
+        return self.values[self.m :]
 
     @property
     def jacobian_y(self):
-        return self.jacobian[:self.m]
+        return self.jacobian[: self.m]
 
     @property
     def jacobian_z(self):
-        return self.jacobian[self.m:]
+        return self.jacobian[self.m :]
 
     @property
     def error_y(self):
-        return self.error[:self.m]
+        return self.error[: self.m]
 
     @property
     def error_z(self):
-        return self.error[self.m:]
+        return self.error[self.m :]
 
     @property
     def force_y(self) -> np.ndarray:
         """-J_y^T 2 alpha (Y - Y^f): the goal part of Q_p."""
-        return -(self.jacobian[:self.m].T @ self.weighted[:self.m])
+        return -(self.jacobian[: self.m].T @ self.weighted[: self.m])
 
     @property
     def force_z(self) -> np.ndarray:
         """-J_z^T 2 beta (Z - Z^f): the secondary part of Q_p."""
-        return -(self.jacobian[self.m:].T @ self.weighted[self.m:])
+        return -(self.jacobian[self.m :].T @ self.weighted[self.m :])
 
     def gauss_newton_hessian(self) -> np.ndarray:
         """K = J^T W J with W = 2 diag(alpha, beta): the Gauss-Newton Hessian of U (PSD)."""
@@ -77,8 +77,7 @@ class PotentialTerms:
 class Potential:
     """U(q) = V(f(q), h(q)) for fixed tasks, goals and weights (eq. 8, 10)."""
 
-    def __init__(self, y_tasks: TaskSet, z_tasks: TaskSet, y_goal, z_goal, y_weights,
-                 z_weights):
+    def __init__(self, y_tasks: TaskSet, z_tasks: TaskSet, y_goal, z_goal, y_weights, z_weights):
         self.m = len(y_tasks)
         self.tasks = TaskSet(y_tasks.tasks + z_tasks.tasks)
         self.goal = np.concatenate([y_goal, z_goal])
@@ -95,5 +94,13 @@ class Potential:
         error = values - self.goal
         weighted = self.weights2 * error
         potential = 0.5 * float(weighted @ error)
-        return PotentialTerms(values, jacobian, error, self.weights2, self.m, potential,
-                              -(jacobian.T @ weighted), weighted)
+        return PotentialTerms(
+            values,
+            jacobian,
+            error,
+            self.weights2,
+            self.m,
+            potential,
+            -(jacobian.T @ weighted),
+            weighted,
+        )

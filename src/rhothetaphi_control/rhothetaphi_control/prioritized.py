@@ -30,16 +30,17 @@ def null_space_projector(jacobian_y: np.ndarray, inertia: np.ndarray) -> np.ndar
     n = inertia.shape[0]
     if jacobian_y.shape[0] == 0:
         return np.eye(n)
-    inverse_inertia_jt = np.linalg.solve(inertia, jacobian_y.T)   # A^-1 J_y^T
-    operational = jacobian_y @ inverse_inertia_jt                 # J_y A^-1 J_y^T
+    inverse_inertia_jt = np.linalg.solve(inertia, jacobian_y.T)  # A^-1 J_y^T
+    operational = jacobian_y @ inverse_inertia_jt  # J_y A^-1 J_y^T
     scale = max(float(np.max(np.abs(operational))), 1e-300)
     regularized = operational + SINGULARITY_DAMPING * scale * np.eye(operational.shape[0])
-    lambda_y = np.linalg.inv(regularized)                        # Lambda
-    jbar = inverse_inertia_jt @ lambda_y                         # Jbar (n, m)
+    lambda_y = np.linalg.inv(regularized)  # Lambda
+    jbar = inverse_inertia_jt @ lambda_y  # Jbar (n, m)
     return np.eye(n) - jacobian_y.T @ jbar.T
 
 
-def prioritized_force(force_y: np.ndarray, force_z: np.ndarray, jacobian_y: np.ndarray,
-                      inertia: np.ndarray) -> np.ndarray:
+def prioritized_force(
+    force_y: np.ndarray, force_z: np.ndarray, jacobian_y: np.ndarray, inertia: np.ndarray
+) -> np.ndarray:
     """Q_p = Q_p,y + N^T Q_p,z (module docstring)."""
     return force_y + null_space_projector(jacobian_y, inertia) @ force_z

@@ -33,22 +33,42 @@ _TYPES = {
 
 NODE_PARAMETERS = (
     ParameterDescription(
-        "state_timeout", 0.1, "double",
+        "state_timeout",
+        0.1,
+        "double",
         "Wall-clock seconds without a joint state before zero effort is published once "
-        "(with a warning); control resumes with the next state.", minimum=1e-4, maximum=1e6),
+        "(with a warning); control resumes with the next state.",
+        minimum=1e-4,
+        maximum=1e6,
+    ),
     ParameterDescription(
-        "loop_qos", "best_effort", "string",
+        "loop_qos",
+        "best_effort",
+        "string",
         "Reliability of the /joint_states subscription: 'best_effort' (keep last 1, the "
-        "freshest state) or 'reliable' (keep last 10).", read_only=True),
+        "freshest state) or 'reliable' (keep last 10).",
+        read_only=True,
+    ),
     ParameterDescription(
-        "realtime_priority", 0, "integer",
+        "realtime_priority",
+        0,
+        "integer",
         "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal scheduling; "
-        "needs the privilege (root or CAP_SYS_NICE).", read_only=True, minimum=0, maximum=99),
+        "needs the privilege (root or CAP_SYS_NICE).",
+        read_only=True,
+        minimum=0,
+        maximum=99,
+    ),
     ParameterDescription(
-        "state_publish_divider", 1, "integer",
+        "state_publish_divider",
+        1,
+        "integer",
         "Publish ControllerState on ~/state for every k-th control sample only (1 = every "
         "sample, what the recorder and the demo need); the command goes out for every "
-        "state regardless.", minimum=1, maximum=1_000_000),
+        "state regardless.",
+        minimum=1,
+        maximum=1_000_000,
+    ),
 )
 LOOP_QOS_CHOICES = ("best_effort", "reliable")
 
@@ -56,18 +76,26 @@ LOOP_QOS_CHOICES = ("best_effort", "reliable")
 def descriptor_for(description: ParameterDescription) -> ParameterDescriptor:
     """The ROS descriptor of one parameter."""
     ros_type, _ = _TYPES[description.type]
-    descriptor = ParameterDescriptor(name=description.name, type=ros_type,
-                                     description=description.description,
-                                     read_only=description.read_only)
-    if description.type == "double" and (description.minimum is not None
-                                         or description.maximum is not None):
+    descriptor = ParameterDescriptor(
+        name=description.name,
+        type=ros_type,
+        description=description.description,
+        read_only=description.read_only,
+    )
+    if description.type == "double" and (
+        description.minimum is not None or description.maximum is not None
+    ):
         lower = -1e308 if description.minimum is None else float(description.minimum)
         upper = 1e308 if description.maximum is None else float(description.maximum)
-        descriptor.floating_point_range = [FloatingPointRange(from_value=lower, to_value=upper,
-                                                              step=0.0)]
+        descriptor.floating_point_range = [
+            FloatingPointRange(from_value=lower, to_value=upper, step=0.0)
+        ]
     elif description.type == "integer" and description.minimum is not None:
-        descriptor.integer_range = [IntegerRange(from_value=int(description.minimum),
-                                                 to_value=int(description.maximum), step=1)]
+        descriptor.integer_range = [
+            IntegerRange(
+                from_value=int(description.minimum), to_value=int(description.maximum), step=1
+            )
+        ]
     return descriptor
 
 
@@ -89,11 +117,13 @@ def declare(node, descriptions) -> dict:
         if isinstance(default, tuple):
             default = list(default) if default else _TYPES[description.type][1]
         try:
-            parameter = node.declare_parameter(description.name, default,
-                                               descriptor_for(description))
+            parameter = node.declare_parameter(
+                description.name, default, descriptor_for(description)
+            )
         except InvalidParameterTypeException as error:
-            raise ParameterError(description.name, f"wrong type, expected "
-                                                   f"{description.type}: {error}") from error
+            raise ParameterError(
+                description.name, f"wrong type, expected {description.type}: {error}"
+            ) from error
         except InvalidParameterValueException as error:
             raise ParameterError(description.name, str(error)) from error
         value = parameter.value

@@ -151,8 +151,9 @@ def point_coordinate_reach(robot, body, axis: int, offset) -> tuple[float, float
         return (-math.inf, math.inf)
     offset = np.asarray(offset, dtype=float)
     rng = np.random.default_rng(12345)
-    corners = np.array(np.meshgrid(*[[lo, (lo + hi) / 2, hi] for lo, hi in zip(lower, upper,
-                                                                              strict=True)]))
+    corners = np.array(
+        np.meshgrid(*[[lo, (lo + hi) / 2, hi] for lo, hi in zip(lower, upper, strict=True)])
+    )
     corners = corners.reshape(robot.n, -1).T if robot.n <= 8 else np.empty((0, robot.n))
     samples = np.vstack([corners, lower + (upper - lower) * rng.random((REACH_SAMPLES, robot.n))])
     values = np.array([robot.point(q, body, offset)[axis] for q in samples])
@@ -251,8 +252,10 @@ class TaskSet:
                 key = (task.body, task.offset)
                 if key not in cache:
                     offset = np.asarray(task.offset)
-                    cache[key] = (robot.point(q, task.body, offset),
-                                  robot.point_jacobian(q, task.body, offset))
+                    cache[key] = (
+                        robot.point(q, task.body, offset),
+                        robot.point_jacobian(q, task.body, offset),
+                    )
                 point, point_jacobian = cache[key]
                 values[i] = point[task.axis]
                 jacobian[i] = point_jacobian[task.axis]

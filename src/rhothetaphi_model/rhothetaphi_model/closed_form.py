@@ -244,9 +244,11 @@ class RhothetaphiClosedForm:
         u = (-s1 * c2, c1 * c2, s2)  # R e_y
         w = (s1 * s2, -c1 * s2, c2)  # R e_z
         along = oy + self.l * x3 if index == 2 else oy
-        p = (c1 * ox + u[0] * along + w[0] * oz,
-             s1 * ox + u[1] * along + w[1] * oz,
-             u[2] * along + w[2] * oz)
+        p = (
+            c1 * ox + u[0] * along + w[0] * oz,
+            s1 * ox + u[1] * along + w[1] * oz,
+            u[2] * along + w[2] * oz,
+        )
         return p, u, c1, s1, index
 
     def point(self, q, body, offset) -> np.ndarray:

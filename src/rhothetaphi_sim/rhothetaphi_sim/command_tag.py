@@ -17,7 +17,7 @@ def parse_answer_tag(label: str) -> int | None:
     """Stamp in nanoseconds named by `label`, or None if it is not an answer tag."""
     if not label.startswith(TAG_PREFIX):
         return None
-    seconds, _, nanoseconds = label[len(TAG_PREFIX):].partition(".")
+    seconds, _, nanoseconds = label[len(TAG_PREFIX) :].partition(".")
     if not (seconds.isdigit() and nanoseconds.isdigit() and len(nanoseconds) == 9):
         return None
     return int(seconds) * 1_000_000_000 + int(nanoseconds)

@@ -52,8 +52,9 @@ def executable(package: str, name: str) -> str:
     try:
         prefix = Path(get_package_prefix(package))
     except PackageNotFoundError as error:
-        raise DemoError(f"package {package} is not installed: run `make build` and "
-                        f"`source env.sh`") from error
+        raise DemoError(
+            f"package {package} is not installed: run `make build` and `source env.sh`"
+        ) from error
     path = prefix / "lib" / package / name
     if not path.exists():
         raise DemoError(f"{path} does not exist: rebuild the workspace (`make build`)")
@@ -72,30 +73,51 @@ def config_file(name: str) -> str:
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="demo", description=__doc__.split("\n\n")[0])
-    parser.add_argument("--lockstep", action="store_true",
-                        help="lockstep simulation: numbers independent of the machine's load")
-    parser.add_argument("--duration", type=float, default=20.0,
-                        help="simulation time to run, s (default 20)")
-    parser.add_argument("--retarget-time", type=float, default=10.0,
-                        help="simulation time of the live goal change, s (default 10; "
-                             "negative = no change)")
-    parser.add_argument("--retarget-goal", type=float, nargs="+", default=[0.6],
-                        help="the new Y^f (default 0.6)")
-    parser.add_argument("--out", type=Path, default=Path("runs"),
-                        help="folder for runs/<timestamp>/ (default runs)")
-    parser.add_argument("--controller-params", default=None,
-                        help="controller parameter file (default config/controller.yaml)")
-    parser.add_argument("--simulator-params", default=None,
-                        help="simulator parameter file (default config/simulator.yaml)")
+    parser.add_argument(
+        "--lockstep",
+        action="store_true",
+        help="lockstep simulation: numbers independent of the machine's load",
+    )
+    parser.add_argument(
+        "--duration", type=float, default=20.0, help="simulation time to run, s (default 20)"
+    )
+    parser.add_argument(
+        "--retarget-time",
+        type=float,
+        default=10.0,
+        help="simulation time of the live goal change, s (default 10; negative = no change)",
+    )
+    parser.add_argument(
+        "--retarget-goal", type=float, nargs="+", default=[0.6], help="the new Y^f (default 0.6)"
+    )
+    parser.add_argument(
+        "--out", type=Path, default=Path("runs"), help="folder for runs/<timestamp>/ (default runs)"
+    )
+    parser.add_argument(
+        "--controller-params",
+        default=None,
+        help="controller parameter file (default config/controller.yaml)",
+    )
+    parser.add_argument(
+        "--simulator-params",
+        default=None,
+        help="simulator parameter file (default config/simulator.yaml)",
+    )
     parser.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
-    parser.add_argument("--timeout", type=float, default=None,
-                        help="wall-clock limit, s (default: 10 x duration + 60)")
+    parser.add_argument(
+        "--timeout",
+        type=float,
+        default=None,
+        help="wall-clock limit, s (default: 10 x duration + 60)",
+    )
     args = parser.parse_args(argv)
     if not (math.isfinite(args.duration) and args.duration > 0):
         parser.error(f"--duration must be a positive number of seconds, got {args.duration}")
     if args.retarget_time >= args.duration:
-        parser.error(f"--retarget-time {args.retarget_time} s is not before the end of the "
-                     f"run ({args.duration} s)")
+        parser.error(
+            f"--retarget-time {args.retarget_time} s is not before the end of the "
+            f"run ({args.duration} s)"
+        )
     if not all(math.isfinite(v) for v in args.retarget_goal):
         parser.error("--retarget-goal values must be finite")
     return args
@@ -114,10 +136,12 @@ class Observer:
 
         self._rclpy = rclpy
         self.context = rclpy.Context()
-        rclpy.init(context=self.context,
-                   signal_handler_options=rclpy.signals.SignalHandlerOptions.NO)
-        self.node = rclpy.create_node("demo_observer", context=self.context,
-                                      start_parameter_services=False)
+        rclpy.init(
+            context=self.context, signal_handler_options=rclpy.signals.SignalHandlerOptions.NO
+        )
+        self.node = rclpy.create_node(
+            "demo_observer", context=self.context, start_parameter_services=False
+        )
         self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.latest = None
@@ -151,14 +175,18 @@ class Observer:
         from rcl_interfaces.srv import SetParametersAtomically
         from rclpy.parameter import Parameter
 
-        client = self.node.create_client(SetParametersAtomically,
-                                         f"{node_name}/set_parameters_atomically")
+        client = self.node.create_client(
+            SetParametersAtomically, f"{node_name}/set_parameters_atomically"
+        )
         try:
             if not client.wait_for_service(timeout_sec=timeout):
                 raise DemoError(f"{node_name} offers no parameter service after {timeout} s")
-            request = SetParametersAtomically.Request(parameters=[
-                Parameter(name, value=value).to_parameter_msg() for name, value in values.items()
-            ])
+            request = SetParametersAtomically.Request(
+                parameters=[
+                    Parameter(name, value=value).to_parameter_msg()
+                    for name, value in values.items()
+                ]
+            )
             future = client.call_async(request)
             self.executor.spin_until_future_complete(future, timeout_sec=timeout)
             if not future.done() or future.result() is None:
@@ -181,15 +209,38 @@ def start_processes(args: argparse.Namespace, bag: Path) -> dict[str, ManagedPro
     mode = "lockstep" if args.lockstep else "realtime"
     processes = {
         "recorder": ManagedProcess(
-            [executable("rhothetaphi_sim", "recorder"), *RECORDED_TOPICS, "-o", str(bag),
-             "--storage", args.storage], name="recorder"),
+            [
+                executable("rhothetaphi_sim", "recorder"),
+                *RECORDED_TOPICS,
+                "-o",
+                str(bag),
+                "--storage",
+                args.storage,
+            ],
+            name="recorder",
+        ),
         "controller": ManagedProcess(
-            [executable("rhothetaphi_control", "controller"), "--ros-args",
-             "--params-file", controller_params], name="controller"),
+            [
+                executable("rhothetaphi_control", "controller"),
+                "--ros-args",
+                "--params-file",
+                controller_params,
+            ],
+            name="controller",
+        ),
         "simulator": ManagedProcess(
-            [executable("rhothetaphi_sim", "simulator"), "--ros-args",
-             "--params-file", simulator_params, "-p", f"mode:={mode}", "-p", "hold_at:=0.0"],
-            name="simulator"),
+            [
+                executable("rhothetaphi_sim", "simulator"),
+                "--ros-args",
+                "--params-file",
+                simulator_params,
+                "-p",
+                f"mode:={mode}",
+                "-p",
+                "hold_at:=0.0",
+            ],
+            name="simulator",
+        ),
     }
     return processes
 
@@ -206,11 +257,15 @@ def wait_until_connected(observer: Observer, processes: dict, timeout: float) ->
             return
         for name, process in processes.items():
             if process.proc.poll() is not None:
-                raise DemoError(f"{name} exited ({process.proc.returncode}) during start-up:\n"
-                                f"{process.output()}")
+                raise DemoError(
+                    f"{name} exited ({process.proc.returncode}) during start-up:\n"
+                    f"{process.output()}"
+                )
         if time.monotonic() > deadline:
-            raise DemoError(f"not connected after {timeout} s: subscribers missing on "
-                            f"{', '.join(missing) or CLOCK_TOPIC}")
+            raise DemoError(
+                f"not connected after {timeout} s: subscribers missing on "
+                f"{', '.join(missing) or CLOCK_TOPIC}"
+            )
         observer.spin(0.1)
 
 
@@ -218,9 +273,11 @@ def progress_line(observer: Observer) -> str:
     state = observer.latest
     y_error = max((abs(a - b) for a, b in zip(state.y, state.y_goal, strict=True)), default=0.0)
     z_error = max((abs(a - b) for a, b in zip(state.z, state.z_goal, strict=True)), default=0.0)
-    return (f"t = {observer.state_time():6.2f} s   V = {state.potential:10.4e} J   "
-            f"|y - Y^f| = {y_error:9.3e}   |z - Z^f| = {z_error:9.3e}   "
-            f"T = {state.kinetic_energy:9.3e} J")
+    return (
+        f"t = {observer.state_time():6.2f} s   V = {state.potential:10.4e} J   "
+        f"|y - Y^f| = {y_error:9.3e}   |z - Z^f| = {z_error:9.3e}   "
+        f"T = {state.kinetic_energy:9.3e} J"
+    )
 
 
 def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict) -> None:
@@ -229,8 +286,11 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
     retarget = args.retarget_time if args.retarget_time >= 0 else None
     first_hold = retarget if (args.lockstep and retarget is not None) else args.duration
     observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(first_hold)})
-    print(f"demo: running {'lockstep' if args.lockstep else 'realtime'} for {args.duration} s "
-          f"of simulation time", flush=True)
+    print(
+        f"demo: running {'lockstep' if args.lockstep else 'realtime'} for {args.duration} s "
+        f"of simulation time",
+        flush=True,
+    )
 
     wall_limit = args.timeout or (10.0 * args.duration + 60.0)
     deadline = time.monotonic() + wall_limit
@@ -246,8 +306,10 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
         if not retargeted and now >= retarget - (period_guess * 1.5 if args.lockstep else 0.0):
             # lockstep: the simulator holds at `retarget`; its last state before is here
             observer.set_parameters(CONTROLLER_NODE, {"y_goal": list(args.retarget_goal)})
-            print(f"demo: t = {now:.3f} s: y_goal -> {args.retarget_goal} "
-                  f"(SetParameters accepted)", flush=True)
+            print(
+                f"demo: t = {now:.3f} s: y_goal -> {args.retarget_goal} (SetParameters accepted)",
+                flush=True,
+            )
             retargeted = True
             if args.lockstep:
                 observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(args.duration)})
@@ -258,11 +320,15 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
                 return
         for name in ("simulator", "controller", "recorder"):
             if processes[name].proc.poll() is not None:
-                raise DemoError(f"{name} exited ({processes[name].proc.returncode}) during the "
-                                f"run:\n{processes[name].output()}")
+                raise DemoError(
+                    f"{name} exited ({processes[name].proc.returncode}) during the "
+                    f"run:\n{processes[name].output()}"
+                )
         if time.monotonic() > deadline:
-            raise DemoError(f"the run did not reach t = {args.duration} s within {wall_limit} s "
-                            f"of wall time (last state at t = {now:.3f} s)")
+            raise DemoError(
+                f"the run did not reach t = {args.duration} s within {wall_limit} s "
+                f"of wall time (last state at t = {now:.3f} s)"
+            )
 
 
 def stop_processes(processes: dict) -> dict[str, int]:
@@ -305,16 +371,19 @@ def print_table(summary: dict) -> None:
     final = summary["final"]
     print("\n  variable      final        goal       error")
     for symbol in ("y", "z"):
-        for i, (value, goal) in enumerate(zip(final[symbol], final[f"{symbol}_goal"],
-                                              strict=True)):
+        for i, (value, goal) in enumerate(zip(final[symbol], final[f"{symbol}_goal"], strict=True)):
             print(f"  {symbol}{i + 1:<10d} {value:10.6f}  {goal:10.6f}  {value - goal:10.2e}")
     for segment in summary["segments"]:
-        print(f"\n  from t = {segment['start_time']:.2f} s (Y^f = {segment['y_goal']}): "
-              f"settling (2 %) {fmt(segment['settling_time'])} s after the step, "
-              f"overshoot {fmt(segment['overshoot_percent'])} % (worst variable)")
+        print(
+            f"\n  from t = {segment['start_time']:.2f} s (Y^f = {segment['y_goal']}): "
+            f"settling (2 %) {fmt(segment['settling_time'])} s after the step, "
+            f"overshoot {fmt(segment['overshoot_percent'])} % (worst variable)"
+        )
         for name, metrics in segment.get("per_variable", {}).items():
-            print(f"    {name:<4} settles in {fmt(metrics['settling_time'])} s, "
-                  f"overshoot {fmt(metrics['overshoot_percent'])} %")
+            print(
+                f"    {name:<4} settles in {fmt(metrics['settling_time'])} s, "
+                f"overshoot {fmt(metrics['overshoot_percent'])} %"
+            )
     peaks = ", ".join(f"{name} {value:.3f}" for name, value in summary["peak_effort"].items())
     print(f"  peak effort: {peaks}")
 
@@ -337,8 +406,11 @@ def main(argv: list[str] | None = None) -> int:
     run_dir.mkdir(parents=True, exist_ok=False)
     bag = run_dir / "bag"
     domain = ensure_domain()
-    print(f"demo: writing {run_dir} (ROS_DOMAIN_ID={domain}, discovery "
-          f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']})", flush=True)
+    print(
+        f"demo: writing {run_dir} (ROS_DOMAIN_ID={domain}, discovery "
+        f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']})",
+        flush=True,
+    )
 
     processes: dict[str, ManagedProcess] = {}
     observer = None
@@ -373,21 +445,31 @@ def main(argv: list[str] | None = None) -> int:
     summary["retarget"] = {"time": args.retarget_time, "y_goal": list(args.retarget_goal)}
     summary["recorded_messages"] = recorded_counts(processes["recorder"])
     summary["published_messages"] = published_counts(processes)
-    lost = {topic: count - summary["recorded_messages"].get(topic, 0)
-            for topic, count in summary["published_messages"].items()
-            if summary["recorded_messages"].get(topic, 0) != count}
+    lost = {
+        topic: count - summary["recorded_messages"].get(topic, 0)
+        for topic, count in summary["published_messages"].items()
+        if summary["recorded_messages"].get(topic, 0) != count
+    }
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    draw_transient(transient, run_dir / "transient.png", y_units=["m"], z_units=["rad", "m"],
-                   title=f"RHOTHETAPHI, paper section 5 ({summary['mode']})")
+    draw_transient(
+        transient,
+        run_dir / "transient.png",
+        y_units=["m"],
+        z_units=["rad", "m"],
+        title=f"RHOTHETAPHI, paper section 5 ({summary['mode']})",
+    )
 
     print_table(summary)
-    recorded = ", ".join(f"{topic} {count}" for topic, count in
-                         sorted(summary["recorded_messages"].items()))
+    recorded = ", ".join(
+        f"{topic} {count}" for topic, count in sorted(summary["recorded_messages"].items())
+    )
     print(f"  recorded: {recorded}")
     if lost:
         print(f"  WARNING: published but not recorded: {lost}", file=sys.stderr)
-    print(f"\n  bag:      {bag}\n  plot:     {run_dir / 'transient.png'}\n"
-          f"  summary:  {run_dir / 'summary.json'}")
+    print(
+        f"\n  bag:      {bag}\n  plot:     {run_dir / 'transient.png'}\n"
+        f"  summary:  {run_dir / 'summary.json'}"
+    )
     return 0 if not failed else 1
 
 

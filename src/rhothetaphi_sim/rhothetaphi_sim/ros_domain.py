@@ -37,8 +37,10 @@ def reserve_domain_id() -> int:
         handle.flush()
         _held_locks.append(handle)
         return domain
-    raise RuntimeError(f"every ROS domain in {DOMAIN_RANGE.start}..{DOMAIN_RANGE.stop - 1} is "
-                       f"held by another run (locks in {LOCK_FOLDER})")
+    raise RuntimeError(
+        f"every ROS domain in {DOMAIN_RANGE.start}..{DOMAIN_RANGE.stop - 1} is "
+        f"held by another run (locks in {LOCK_FOLDER})"
+    )
 
 
 def ensure_domain() -> int:

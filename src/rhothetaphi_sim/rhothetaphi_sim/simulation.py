@@ -52,50 +52,110 @@ class SimulatorParameter:
 
 
 SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
-    SimulatorParameter("robot_description_file", "", "string",
-                       "Robot description YAML; empty = the packaged RHOTHETAPHI description."),
-    SimulatorParameter("plant_model", "description", "string",
-                       "'description': the generic model of robot_description_file (load_robot); "
-                       "'closed_form': the paper's eqs. (12)-(13) (RhothetaphiClosedForm, "
-                       "RHOTHETAPHI only, same equations, several times faster)."),
-    SimulatorParameter("dt", 0.001, "double", "Fixed integration step, s.",
-                       minimum=1e-6, maximum=1.0),
-    SimulatorParameter("integrator", "rk4", "string",
-                       "Integrator of integrate_step: 'rk4' or 'semi_implicit_euler'."),
-    SimulatorParameter("publish_rate", 500.0, "double",
-                       "Rate of /joint_states and /clock, Hz; 1/(publish_rate dt) must be a "
-                       "whole number of steps.  In lockstep one publish period is one control "
-                       "period.", minimum=1e-3, maximum=1e6),
-    SimulatorParameter("mode", "realtime", "string",
-                       "'realtime' (paced by the wall clock) or 'lockstep' (advance one publish "
-                       "period only when the command answering the latest state arrived)."),
-    SimulatorParameter("command_timeout", 0.05, "double",
-                       "Wall-clock seconds without a valid command before the effort drops to "
-                       "zero (realtime mode).", read_only=False, minimum=1e-4, maximum=1e6),
-    SimulatorParameter("initial_positions", (), "double_array",
-                       "Initial joint positions in the description's joint order (empty = zero, "
-                       "clamped into the joint range); ~/reset returns here."),
-    SimulatorParameter("initial_velocities", (), "double_array",
-                       "Initial joint velocities (empty = zero)."),
-    SimulatorParameter("duration", 0.0, "double",
-                       "Stop (exit 0) after this much simulation time, s; 0 = run until "
-                       "stopped.", minimum=0.0, maximum=1e9),
-    SimulatorParameter("hold_at", -1.0, "double",
-                       "Pause at this simulation time, s: nothing is integrated past it and the "
-                       "state at that time is published only once hold_at is raised (or set "
-                       "negative = no hold).  hold_at:=0.0 starts paused, e.g. until a recorder "
-                       "is connected.", read_only=False, minimum=-1.0, maximum=1e9),
-    SimulatorParameter("lockstep_resend_period", 0.5, "double",
-                       "Lockstep: wall-clock seconds without an answer before the latest state "
-                       "is published again (a restarted controller picks it up).",
-                       minimum=1e-3, maximum=1e6),
-    SimulatorParameter("realtime_priority", 0, "integer",
-                       "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal "
-                       "scheduling; needs the privilege (root or CAP_SYS_NICE).",
-                       minimum=0, maximum=99),
-    SimulatorParameter("loop_qos", "best_effort", "string",
-                       "Reliability of the command subscription (keep last 10): "
-                       "'best_effort' or 'reliable'."),
+    SimulatorParameter(
+        "robot_description_file",
+        "",
+        "string",
+        "Robot description YAML; empty = the packaged RHOTHETAPHI description.",
+    ),
+    SimulatorParameter(
+        "plant_model",
+        "description",
+        "string",
+        "'description': the generic model of robot_description_file (load_robot); "
+        "'closed_form': the paper's eqs. (12)-(13) (RhothetaphiClosedForm, "
+        "RHOTHETAPHI only, same equations, several times faster).",
+    ),
+    SimulatorParameter(
+        "dt", 0.001, "double", "Fixed integration step, s.", minimum=1e-6, maximum=1.0
+    ),
+    SimulatorParameter(
+        "integrator",
+        "rk4",
+        "string",
+        "Integrator of integrate_step: 'rk4' or 'semi_implicit_euler'.",
+    ),
+    SimulatorParameter(
+        "publish_rate",
+        500.0,
+        "double",
+        "Rate of /joint_states and /clock, Hz; 1/(publish_rate dt) must be a "
+        "whole number of steps.  In lockstep one publish period is one control "
+        "period.",
+        minimum=1e-3,
+        maximum=1e6,
+    ),
+    SimulatorParameter(
+        "mode",
+        "realtime",
+        "string",
+        "'realtime' (paced by the wall clock) or 'lockstep' (advance one publish "
+        "period only when the command answering the latest state arrived).",
+    ),
+    SimulatorParameter(
+        "command_timeout",
+        0.05,
+        "double",
+        "Wall-clock seconds without a valid command before the effort drops to "
+        "zero (realtime mode).",
+        read_only=False,
+        minimum=1e-4,
+        maximum=1e6,
+    ),
+    SimulatorParameter(
+        "initial_positions",
+        (),
+        "double_array",
+        "Initial joint positions in the description's joint order (empty = zero, "
+        "clamped into the joint range); ~/reset returns here.",
+    ),
+    SimulatorParameter(
+        "initial_velocities", (), "double_array", "Initial joint velocities (empty = zero)."
+    ),
+    SimulatorParameter(
+        "duration",
+        0.0,
+        "double",
+        "Stop (exit 0) after this much simulation time, s; 0 = run until stopped.",
+        minimum=0.0,
+        maximum=1e9,
+    ),
+    SimulatorParameter(
+        "hold_at",
+        -1.0,
+        "double",
+        "Pause at this simulation time, s: nothing is integrated past it and the "
+        "state at that time is published only once hold_at is raised (or set "
+        "negative = no hold).  hold_at:=0.0 starts paused, e.g. until a recorder "
+        "is connected.",
+        read_only=False,
+        minimum=-1.0,
+        maximum=1e9,
+    ),
+    SimulatorParameter(
+        "lockstep_resend_period",
+        0.5,
+        "double",
+        "Lockstep: wall-clock seconds without an answer before the latest state "
+        "is published again (a restarted controller picks it up).",
+        minimum=1e-3,
+        maximum=1e6,
+    ),
+    SimulatorParameter(
+        "realtime_priority",
+        0,
+        "integer",
+        "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal "
+        "scheduling; needs the privilege (root or CAP_SYS_NICE).",
+        minimum=0,
+        maximum=99,
+    ),
+    SimulatorParameter(
+        "loop_qos",
+        "best_effort",
+        "string",
+        "Reliability of the command subscription (keep last 10): 'best_effort' or 'reliable'.",
+    ),
 )
 PARAMETER_NAMES = tuple(p.name for p in SIMULATOR_PARAMETERS)
 LOOP_QOS_CHOICES = ("best_effort", "reliable")
@@ -120,21 +180,26 @@ def _positive(name, value) -> float:
 
 def _choice(name, value, choices) -> str:
     if not isinstance(value, str) or value not in choices:
-        raise SimulatorParameterError(name, f"unknown value {value!r} (expected one of "
-                                            f"{', '.join(choices)})")
+        raise SimulatorParameterError(
+            name, f"unknown value {value!r} (expected one of {', '.join(choices)})"
+        )
     return value
 
 
 def _joint_vector(name, value, robot, default) -> np.ndarray:
     if isinstance(value, str) or not hasattr(value, "__iter__"):
-        raise SimulatorParameterError(name, f"expected an array of {robot.n} numbers, "
-                                            f"got {value!r}")
+        raise SimulatorParameterError(
+            name, f"expected an array of {robot.n} numbers, got {value!r}"
+        )
     items = list(value)
     if not items:
         return default.copy()
     if len(items) != robot.n:
-        raise SimulatorParameterError(name, f"wrong length: expected {robot.n} (one per joint "
-                                            f"{', '.join(robot.joint_names)}), got {len(items)}")
+        raise SimulatorParameterError(
+            name,
+            f"wrong length: expected {robot.n} (one per joint "
+            f"{', '.join(robot.joint_names)}), got {len(items)}",
+        )
     return np.array([_number(f"{name}[{i}]", v) for i, v in enumerate(items)], dtype=float)
 
 
@@ -143,8 +208,11 @@ def steps_per_period(rate: float, dt: float, name: str = "publish_rate") -> int:
     ratio = 1.0 / (rate * dt)
     k = round(ratio)
     if k < 1 or abs(ratio - k) > STEP_RATIO_TOLERANCE * max(k, 1):
-        raise SimulatorParameterError(name, f"{rate} Hz is not a whole fraction of 1/dt = "
-                                            f"{1.0 / dt} Hz (1/({name} dt) = {ratio:.9g})")
+        raise SimulatorParameterError(
+            name,
+            f"{rate} Hz is not a whole fraction of 1/dt = "
+            f"{1.0 / dt} Hz (1/({name} dt) = {ratio:.9g})",
+        )
     return k
 
 
@@ -177,8 +245,9 @@ class SimulatorSettings:
         values.update(params)
         robot_file = values["robot_description_file"]
         if not isinstance(robot_file, str):
-            raise SimulatorParameterError("robot_description_file",
-                                          f"expected a string, got {robot_file!r}")
+            raise SimulatorParameterError(
+                "robot_description_file", f"expected a string, got {robot_file!r}"
+            )
         plant_model = _choice("plant_model", values["plant_model"], PLANT_MODELS)
         dt = _positive("dt", values["dt"])
         integrator = _choice("integrator", values["integrator"], INTEGRATORS)
@@ -188,16 +257,23 @@ class SimulatorSettings:
         command_timeout = _positive("command_timeout", values["command_timeout"])
         lower = np.asarray(robot.lower_limits, dtype=float)
         upper = np.asarray(robot.upper_limits, dtype=float)
-        q0 = _joint_vector("initial_positions", values["initial_positions"], robot,
-                           np.clip(np.zeros(robot.n), lower, upper))
+        q0 = _joint_vector(
+            "initial_positions",
+            values["initial_positions"],
+            robot,
+            np.clip(np.zeros(robot.n), lower, upper),
+        )
         outside = np.flatnonzero((q0 < lower) | (q0 > upper))
         if outside.size:
             i = int(outside[0])
             raise SimulatorParameterError(
-                "initial_positions", f"entry {i} ({robot.joint_names[i]}) = {q0[i]} is outside "
-                                     f"the joint range [{lower[i]}, {upper[i]}]")
-        qd0 = _joint_vector("initial_velocities", values["initial_velocities"], robot,
-                            np.zeros(robot.n))
+                "initial_positions",
+                f"entry {i} ({robot.joint_names[i]}) = {q0[i]} is outside "
+                f"the joint range [{lower[i]}, {upper[i]}]",
+            )
+        qd0 = _joint_vector(
+            "initial_velocities", values["initial_velocities"], robot, np.zeros(robot.n)
+        )
         duration = _number("duration", values["duration"])
         if duration < 0.0:
             raise SimulatorParameterError("duration", f"must be >= 0, got {duration}")
@@ -205,15 +281,33 @@ class SimulatorSettings:
         resend = _positive("lockstep_resend_period", values["lockstep_resend_period"])
         loop_qos = _choice("loop_qos", values["loop_qos"], LOOP_QOS_CHOICES)
         priority = values["realtime_priority"]
-        if isinstance(priority, bool) or not isinstance(priority, int | np.integer) \
-                or not 0 <= priority <= 99:
-            raise SimulatorParameterError("realtime_priority",
-                                          f"expected an integer 0-99, got {priority!r}")
+        if (
+            isinstance(priority, bool)
+            or not isinstance(priority, int | np.integer)
+            or not 0 <= priority <= 99
+        ):
+            raise SimulatorParameterError(
+                "realtime_priority", f"expected an integer 0-99, got {priority!r}"
+            )
         for array in (q0, qd0):
             array.setflags(write=False)
-        return cls(robot_file, plant_model, dt, integrator, publish_rate, mode,
-                   command_timeout, q0, qd0, duration, hold_at, resend, loop_qos,
-                   int(priority), k)
+        return cls(
+            robot_file,
+            plant_model,
+            dt,
+            integrator,
+            publish_rate,
+            mode,
+            command_timeout,
+            q0,
+            qd0,
+            duration,
+            hold_at,
+            resend,
+            loop_qos,
+            int(priority),
+            k,
+        )
 
     @property
     def publish_period(self) -> float:
@@ -229,9 +323,11 @@ def load_plant_model(robot_description_file: str, plant_model: str):
         closed_form = RhothetaphiClosedForm()
         if tuple(robot.joint_names) != tuple(closed_form.joint_names):
             raise SimulatorParameterError(
-                "plant_model", f"'closed_form' is the RHOTHETAPHI model (joints "
-                               f"{', '.join(closed_form.joint_names)}); this description has "
-                               f"{', '.join(robot.joint_names)}")
+                "plant_model",
+                f"'closed_form' is the RHOTHETAPHI model (joints "
+                f"{', '.join(closed_form.joint_names)}); this description has "
+                f"{', '.join(robot.joint_names)}",
+            )
         return closed_form
     return robot
 
@@ -248,14 +344,17 @@ def validate_command(data, n: int) -> np.ndarray:
     """The command as a fresh (n,) float array, or CommandRejectedError saying what is wrong."""
     command = np.array(data, dtype=float).reshape(-1)
     if command.size != n:
-        raise CommandRejectedError("wrong_length", f"command has {command.size} values, expected "
-                                              f"{n} (one per joint, description order)")
+        raise CommandRejectedError(
+            "wrong_length",
+            f"command has {command.size} values, expected {n} (one per joint, description order)",
+        )
     if math.isfinite(command @ command):  # every finite command below ~1e154: one cheap test
         return command
     bad = np.flatnonzero(~np.isfinite(command))
     if bad.size:
-        raise CommandRejectedError("non_finite", f"command entry {int(bad[0])} is not finite "
-                                            f"({command[bad[0]]})")
+        raise CommandRejectedError(
+            "non_finite", f"command entry {int(bad[0])} is not finite ({command[bad[0]]})"
+        )
     return command
 
 
@@ -468,5 +567,9 @@ class LatencyLog:
         if not values.size:
             return {"count": 0}
         p50, p99 = np.percentile(values, [50.0, 99.0])
-        return {"count": int(values.size), "p50_ms": 1e3 * float(p50),
-                "p99_ms": 1e3 * float(p99), "max_ms": 1e3 * float(values.max())}
+        return {
+            "count": int(values.size),
+            "p50_ms": 1e3 * float(p50),
+            "p99_ms": 1e3 * float(p99),
+            "max_ms": 1e3 * float(values.max()),
+        }

@@ -81,8 +81,9 @@ _TYPES = {
 
 #: Publishers are reliable with a deep history, so a reliable subscriber that lags (a recorder
 #: while lockstep runs flat out) still gets every message; see docs/NODES.md.
-PUBLISHER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=PUBLISHER_DEPTH,
-                           reliability=ReliabilityPolicy.RELIABLE)
+PUBLISHER_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=PUBLISHER_DEPTH, reliability=ReliabilityPolicy.RELIABLE
+)
 
 
 def loop_qos(choice: str) -> QoSProfile:
@@ -92,8 +93,9 @@ def loop_qos(choice: str) -> QoSProfile:
     with depth 1 a burst from a second (e.g. rogue) publisher could displace the controller's
     answer.  Stale commands in the queue are applied and superseded at once.
     """
-    reliability = (ReliabilityPolicy.RELIABLE if choice == "reliable"
-                   else ReliabilityPolicy.BEST_EFFORT)
+    reliability = (
+        ReliabilityPolicy.RELIABLE if choice == "reliable" else ReliabilityPolicy.BEST_EFFORT
+    )
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=reliability)
 
 
@@ -102,24 +104,31 @@ def declare_parameters(node: Node, specs) -> dict:
     values = {}
     for spec in specs:
         ros_type, declared_type = _TYPES[spec.type]
-        descriptor = ParameterDescriptor(name=spec.name, type=ros_type,
-                                         description=spec.description,
-                                         read_only=spec.read_only)
+        descriptor = ParameterDescriptor(
+            name=spec.name, type=ros_type, description=spec.description, read_only=spec.read_only
+        )
         if spec.type == "double" and (spec.minimum is not None or spec.maximum is not None):
-            descriptor.floating_point_range = [FloatingPointRange(
-                from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0)]
+            descriptor.floating_point_range = [
+                FloatingPointRange(
+                    from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0
+                )
+            ]
         elif spec.type == "integer" and spec.minimum is not None:
-            descriptor.integer_range = [IntegerRange(from_value=int(spec.minimum),
-                                                     to_value=int(spec.maximum), step=1)]
+            descriptor.integer_range = [
+                IntegerRange(from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)
+            ]
         has_default = not (isinstance(spec.default, tuple) and not spec.default)
         default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
         try:
-            value = node.declare_parameter(spec.name, default if has_default else declared_type,
-                                           descriptor).value
+            value = node.declare_parameter(
+                spec.name, default if has_default else declared_type, descriptor
+            ).value
         except rclpy.exceptions.InvalidParameterTypeException as error:
             raise SimulatorParameterError(
-                spec.name, f"wrong type ({error}); expected {spec.type}, e.g. write 500.0 "
-                           f"rather than 500 for a double") from error
+                spec.name,
+                f"wrong type ({error}); expected {spec.type}, e.g. write 500.0 "
+                f"rather than 500 for a double",
+            ) from error
         except rclpy.exceptions.InvalidParameterValueException as error:
             raise SimulatorParameterError(spec.name, str(error)) from error
         values[spec.name] = spec.default if value is None else value
@@ -134,9 +143,10 @@ class SimulatorNode(Node):
         values = declare_parameters(self, SIMULATOR_PARAMETERS)
         plant_model = values["plant_model"]
         if plant_model not in PLANT_MODELS:
-            raise SimulatorParameterError("plant_model", f"unknown value {plant_model!r} "
-                                                         f"(expected one of "
-                                                         f"{', '.join(PLANT_MODELS)})")
+            raise SimulatorParameterError(
+                "plant_model",
+                f"unknown value {plant_model!r} (expected one of {', '.join(PLANT_MODELS)})",
+            )
         robot = load_plant_model(values["robot_description_file"], plant_model)
         self.settings = settings = SimulatorSettings.from_dict(robot, values)
         self.robot = robot
@@ -159,8 +169,9 @@ class SimulatorNode(Node):
         self.clock_msg = Clock()
         self.state_pub = self.create_publisher(JointState, STATE_TOPIC, PUBLISHER_QOS)
         self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, PUBLISHER_QOS)
-        self.create_subscription(Float64MultiArray, COMMAND_TOPIC, self._on_command,
-                                 loop_qos(settings.loop_qos))
+        self.create_subscription(
+            Float64MultiArray, COMMAND_TOPIC, self._on_command, loop_qos(settings.loop_qos)
+        )
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
@@ -199,7 +210,9 @@ class SimulatorNode(Node):
             self.get_logger().warning(
                 f"rejected command on {COMMAND_TOPIC}: {rejected} "
                 f"({self.counts['wrong_length']} wrong length, {self.counts['non_finite']} "
-                f"non-finite so far); not integrated", throttle_duration_sec=LOG_THROTTLE)
+                f"non-finite so far); not integrated",
+                throttle_duration_sec=LOG_THROTTLE,
+            )
             return
         self.counts["accepted"] += 1
         tag = command_answer_tag(msg.layout)
@@ -216,8 +229,7 @@ class SimulatorNode(Node):
         # Realtime: the old command holds up to the step in which this one arrived (none
         # while paused).
         if not self.pending:
-            self.plant.advance(
-                self.schedule.step_target(now, self.plant.steps) - self.plant.steps)
+            self.plant.advance(self.schedule.step_target(now, self.plant.steps) - self.plant.steps)
         self.plant.hold(command)
 
     def _on_reset(self, request, response):
@@ -230,8 +242,9 @@ class SimulatorNode(Node):
         elif self.schedule is not None:
             self.schedule.rebase(self.plant.steps)
         response.success = True
-        response.message = (f"reset to the initial state {self.plant.q.tolist()} at "
-                            f"t = {self.plant.time:.6f} s")
+        response.message = (
+            f"reset to the initial state {self.plant.q.tolist()} at t = {self.plant.time:.6f} s"
+        )
         self.get_logger().info(response.message)
         return response
 
@@ -264,16 +277,17 @@ class SimulatorNode(Node):
         self.get_logger().warning(
             f"no valid command received yet on {COMMAND_TOPIC} "
             f"({self.count_publishers(COMMAND_TOPIC)} publishers, "
-            f"{self.count_subscribers(STATE_TOPIC)} subscribers of {STATE_TOPIC} seen)")
+            f"{self.count_subscribers(STATE_TOPIC)} subscribers of {STATE_TOPIC} seen)"
+        )
 
     def check_watchdog(self, now: float) -> None:
         if self.watchdog.check(now):
-            self.plant.advance(self.schedule.step_target(now, self.plant.steps)
-                               - self.plant.steps)
+            self.plant.advance(self.schedule.step_target(now, self.plant.steps) - self.plant.steps)
             self.plant.hold(np.zeros(self.robot.n))
             self.get_logger().warning(
                 f"no valid command on {COMMAND_TOPIC} for {self.watchdog.timeout * 1e3:.0f} ms: "
-                f"applying zero effort until commands resume")
+                f"applying zero effort until commands resume"
+            )
 
     def run(self, executor) -> None:
         if self.lockstep:
@@ -282,9 +296,9 @@ class SimulatorNode(Node):
             self._run_realtime(executor)
 
     def _run_realtime(self, executor) -> None:
-        self.schedule = schedule = RealtimeSchedule(self.settings.dt,
-                                                    self.settings.steps_per_publish,
-                                                    time.monotonic())
+        self.schedule = schedule = RealtimeSchedule(
+            self.settings.dt, self.settings.steps_per_publish, time.monotonic()
+        )
         while not self.stop_requested:
             now = time.monotonic()
             if self.pending:
@@ -312,14 +326,18 @@ class SimulatorNode(Node):
         while not self.stop_requested:
             self.publish_unless_held()
             executor.spin_once(timeout_sec=MAX_WAIT)
-            if (not self.stop_requested and not self.pending
-                    and self.gate.resend_due(time.monotonic())):
+            if (
+                not self.stop_requested
+                and not self.pending
+                and self.gate.resend_due(time.monotonic())
+            ):
                 self.get_logger().warning(
                     f"lockstep: no command answering t = {self.plant.time:.6f} s within "
                     f"{self.gate.resend_period} s; publishing that state again "
                     f"({self.count_subscribers(STATE_TOPIC)} subscribers of {STATE_TOPIC}, "
                     f"{self.count_publishers(COMMAND_TOPIC)} publishers of {COMMAND_TOPIC})",
-                    throttle_duration_sec=5.0)
+                    throttle_duration_sec=5.0,
+                )
                 self.counts["published"] -= 1  # a repeat, not a new state
                 self.publish_state()
 
@@ -329,21 +347,35 @@ class SimulatorNode(Node):
             publisher.wait_for_all_acked(Duration(seconds=timeout))
 
     def statistics(self) -> dict:
-        stats = {"event": "stopped", "mode": self.settings.mode, "sim_time": self.plant.time,
-                 **self.counts, "stale": self.gate.stale, "resends": self.gate.resends,
-                 "timeouts": self.watchdog.timeouts, "latency": self.latency.summary(),
-                 "wall_time": (self.last_publish - self.first_publish
-                               if self.first_publish is not None else 0.0),
-                 "q": self.plant.q.tolist(), "qd": self.plant.qd.tolist()}
+        stats = {
+            "event": "stopped",
+            "mode": self.settings.mode,
+            "sim_time": self.plant.time,
+            **self.counts,
+            "stale": self.gate.stale,
+            "resends": self.gate.resends,
+            "timeouts": self.watchdog.timeouts,
+            "latency": self.latency.summary(),
+            "wall_time": (
+                self.last_publish - self.first_publish if self.first_publish is not None else 0.0
+            ),
+            "q": self.plant.q.tolist(),
+            "qd": self.plant.qd.tolist(),
+        }
         if self.schedule is not None:
-            stats.update(ticks=self.schedule.ticks, missed=self.schedule.missed,
-                         late=self.schedule.late, slips=self.schedule.slips)
+            stats.update(
+                ticks=self.schedule.ticks,
+                missed=self.schedule.missed,
+                late=self.schedule.late,
+                slips=self.schedule.slips,
+            )
         return stats
 
 
 def main(args=None) -> int:
-    rclpy.init(args=args if args is not None else sys.argv,
-               signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(
+        args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
+    )
     node = None
     try:
         node = SimulatorNode()
@@ -353,9 +385,16 @@ def main(args=None) -> int:
         return 2
 
     settings = node.settings
-    return run_node(node, settings.realtime_priority,
-                    {"mode": settings.mode, "publish_rate": settings.publish_rate,
-                     "dt": settings.dt, "joint_names": list(node.robot.joint_names)})
+    return run_node(
+        node,
+        settings.realtime_priority,
+        {
+            "mode": settings.mode,
+            "publish_rate": settings.publish_rate,
+            "dt": settings.dt,
+            "joint_names": list(node.robot.joint_names),
+        },
+    )
 
 
 if __name__ == "__main__":
