@@ -77,6 +77,9 @@ def test_realtime_demo_runs_and_retargets(tmp_path):
     assert summary["final"]["y_goal"] == [0.6]
     assert summary["duration"] == pytest.approx(2.0, abs=0.05)
     assert summary["recorded_messages"]["/joint_states"] >= 0.9 * 2.0 * PUBLISH_RATE
+    assert summary["published_messages"]  # the nodes reported their counts
+    for topic, published in summary["published_messages"].items():
+        assert summary["recorded_messages"][topic] == published, topic  # nothing lost
 
 
 def test_sigterm_mid_run_leaves_a_readable_bag(tmp_path):

@@ -460,8 +460,10 @@ def main(argv: list[str] | None = None) -> int:
     )
 
     print_table(summary)
+    published = summary["published_messages"]
     recorded = ", ".join(
-        f"{topic} {count}" for topic, count in sorted(summary["recorded_messages"].items())
+        f"{topic} {count}" + (f" of {published[topic]} published" if topic in published else "")
+        for topic, count in sorted(summary["recorded_messages"].items())
     )
     print(f"  recorded: {recorded}")
     if lost:
