@@ -70,5 +70,21 @@ lint: setup
 	@$(WITH_BUILD_ENV) ruff check src test benchmarks
 	@$(WITH_BUILD_ENV) ruff format --check src test benchmarks
 
+BENCH_ARGS ?=
+bench: build
+	@$(WITH_ENV) python benchmarks/run_all.py $(BENCH_ARGS)
+
+bench-model: build
+	@$(WITH_ENV) python benchmarks/bench_model.py $(BENCH_ARGS)
+
+bench-controller: build
+	@$(WITH_ENV) python benchmarks/bench_controller.py $(BENCH_ARGS)
+
+bench-loop: build
+	@$(WITH_ENV) python benchmarks/bench_loop.py $(BENCH_ARGS)
+
+study-control: build
+	@$(WITH_ENV) python benchmarks/study_control.py $(BENCH_ARGS)
+
 clean:
 	rm -rf build install log

@@ -44,8 +44,8 @@ BENCHMARKS = {
     ),
     "loop": (
         "bench_loop.py",
-        [],
-        ["--duration", "10"],
+        ["--priority", "0", "50"],
+        ["--duration", "10", "--priority", "0", "50"],
         "ROS 2 loop between processes: latency, missed ticks, CPU; lockstep rate",
     ),
 }
@@ -87,6 +87,13 @@ def run(name: str, quick: bool) -> tuple[str, int, float]:
     return output, result.returncode, elapsed
 
 
+def as_markdown(output: str) -> str:
+    """A benchmark's printout for the report: markdown tables as they are, the rest fenced."""
+    if "| ---" in output:
+        return output
+    return f"```text\n{output}\n```"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="shorter runs (fewer repeats)")
@@ -125,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
             f"`python benchmarks/{BENCHMARKS[name][0]}` ({elapsed:.0f} s"
             f"{', quick' if args.quick else ''}):",
             "",
-            output,
+            as_markdown(output),
             "",
         ]
     args.output.parent.mkdir(parents=True, exist_ok=True)
