@@ -210,3 +210,19 @@ def set_parameters(node_name: str, **values):
     return param_set(
         node_name, [(name, str(value)) for name, value in values.items()], timeout=10.0
     )
+
+
+def release_lockstep_and_wait_for_end(observer, simulator, duration: float) -> dict:
+    """Release a simulator started with hold_at:=0 and duration:=`duration`, once the loop is
+    connected; wait for its last state and its statistics (returned)."""
+    observer.wait_connected(
+        publishers={"/joint_states": 1, "/controller/state": 1},
+        subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
+    )
+    assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
+    statistics = final_statistics(simulator, timeout=90)
+    last = round(duration * 1e9)
+    observer.wait_for_joint_state(
+        lambda record: record[0] == last, timeout=5, what="the final state", from_start=True
+    )
+    return statistics

@@ -14,7 +14,7 @@ from rosutil import (  # noqa: E402
     CONTROLLER_YAML,
     SIMULATOR_YAML,
     Observer,
-    final_statistics,
+    release_lockstep_and_wait_for_end,
     set_parameters,
     start_controller,
     start_simulator,
@@ -90,16 +90,7 @@ def lockstep_run(rogue: bool):
     )
     controller = start_controller()
     try:
-        observer.wait_connected(
-            publishers={"/joint_states": 1, "/controller/state": 1},
-            subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
-        )
-        assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
-        statistics = final_statistics(simulator, timeout=90)
-        last = round(RUN_DURATION * 1e9)
-        observer.wait_for_joint_state(
-            lambda record: record[0] == last, timeout=5, what="the final state", from_start=True
-        )
+        statistics = release_lockstep_and_wait_for_end(observer, simulator, RUN_DURATION)
     finally:
         observer.close()
         stop_cleanly(controller)

@@ -8,6 +8,7 @@ pytest.importorskip("rhothetaphi_msgs")
 from rosutil import (  # noqa: E402
     Observer,
     final_statistics,
+    release_lockstep_and_wait_for_end,
     set_parameters,
     start_controller,
     start_simulator,
@@ -24,16 +25,7 @@ def test_every_kth_sample_is_published_and_the_loop_keeps_every_state():
     simulator = start_simulator(mode="lockstep", hold_at=0.0, duration=DURATION)
     controller = start_controller(state_publish_divider=5)
     try:
-        observer.wait_connected(
-            publishers={"/joint_states": 1, "/controller/state": 1},
-            subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
-        )
-        assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
-        simulator_stats = final_statistics(simulator, timeout=90)
-        last = round(DURATION * 1e9)
-        observer.wait_for_joint_state(
-            lambda record: record[0] == last, timeout=5, what="the final state", from_start=True
-        )
+        simulator_stats = release_lockstep_and_wait_for_end(observer, simulator, DURATION)
         assert set_parameters("/controller", state_publish_divider="0")[0] != 0  # range 1..
     finally:
         observer.close()
