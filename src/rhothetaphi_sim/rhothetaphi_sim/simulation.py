@@ -13,7 +13,7 @@ decides what is integrated lives here and is unit-tested without ROS.
 - CommandWatchdog: no accepted command for ``command_timeout`` -> zero effort until commands
   resume.
 - LockstepGate: which published state a command answers (by its answer tag, see
-  command_tag.py, or by arrival after the publish when it carries none).
+  rhothetaphi_control/command_tag.py, or by arrival after the publish when it carries none).
 - RealtimeSchedule: how many steps the wall clock asks for, missed and late publish ticks.
 """
 

@@ -12,9 +12,10 @@ every publish period; applies std_msgs/Float64MultiArray commands from
   which it arrives (whole dt steps); no valid command for command_timeout -> zero effort and
   a warning until commands resume.
 - lockstep: after publishing a state the simulator waits for the command answering it
-  (command_tag.py), then integrates one publish period and publishes the next state, so a run
-  does not depend on the machine's load.  With publish_rate == control_rate it reproduces the
-  offline closed loop (rhothetaphi_control.offline) bit for bit.
+  (rhothetaphi_control/command_tag.py), then integrates one publish period and publishes
+  the next state, so a run does not depend on the machine's load.  With publish_rate ==
+  control_rate it reproduces the offline closed loop (rhothetaphi_control.offline) bit for
+  bit.
 
 Commands with the wrong length or a non-finite value are rejected, counted, logged (throttled)
 and never integrated.  stdout gets one JSON line when ready and one with the run's statistics
@@ -40,13 +41,13 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rhothetaphi_control.command_tag import command_answer_tag
 from rhothetaphi_control.node_runtime import run_node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
-from rhothetaphi_sim.command_tag import command_answer_tag
 from rhothetaphi_sim.simulation import (
     PLANT_MODELS,
     SIMULATOR_PARAMETERS,
