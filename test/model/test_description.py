@@ -216,3 +216,18 @@ def test_model_arrays_cannot_be_mutated_by_callers():
     A = robot.inertia(q)
     A[:] = 0.0  # a returned array is the caller's own: the cached kinematics is untouched
     assert robot.inertia(q)[2, 2] == pytest.approx(0.772)
+
+
+def test_singular_inertia_gives_a_clear_error_for_any_sequence_type(tmp_path):
+    """A massless, inertia-free telescope makes A singular: forward_dynamics names the problem
+    (LinAlgError) whether q is an array or a plain list."""
+
+    def massless_telescope(data):
+        body(data, "telescope").update(
+            mass=0.0, inertia={"ixx": 0.0, "iyy": 0.0, "izz": 0.0}, com=[0.0, 0.0, 0.0]
+        )
+
+    _, robot = load_modified(tmp_path, massless_telescope)
+    for q in ([0.1, 0.2, 0.3], np.array([0.1, 0.2, 0.3])):
+        with pytest.raises(np.linalg.LinAlgError, match="not positive definite at q"):
+            robot.forward_dynamics(q, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])

@@ -45,14 +45,12 @@ at small n their ~0.5-1 us overhead each dominates, so the code keeps that numbe
 The per-q kinematics of the last q is cached (keyed by its bytes); every returned array is new.
 """
 
-import math
-
 import numpy as np
 from scipy.linalg.lapack import dposv
 
 from . import _homogeneous_forms as forms
 from .description import RobotDescription, read_robot_description
-from .validation import as_vector, body_index, read_only
+from .validation import body_index, fast_vector, read_only
 
 _EPS = forms.EPSILON
 # Spatial cross product as a bilinear tensor: (m1 x m2)_i = CROSS_MOTION[i, j, k] m1_j m2_k,
@@ -65,18 +63,7 @@ CROSS_MOTION[3:, 3:, :3] = _EPS
 _rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i", a, b))
 _S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
 _H = forms.HAT_START
-_FLOAT64 = np.dtype(np.float64)  # native float64 (other byte orders take the as_vector path)
 _BLOCK_BASIS_MAX_N = 8  # up to this n the transform basis is applied as one block-diagonal dot
-
-
-def _finite_vector(value, n: int, name: str) -> np.ndarray:
-    """A finite float64 (n,) ndarray is returned as it is (never mutated), else as_vector."""
-    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (n,):
-        # value . value is finite for every finite value below 1e154 (ndarray.dot: ~0.3 us)
-        if math.isfinite(value.dot(value)) or np.isfinite(value).all():
-            return value
-        raise ValueError(f"{name} must be finite, got {value.tolist()}")
-    return as_vector(value, n, name)
 
 
 class _Kinematics:
@@ -247,20 +234,20 @@ class TreeRobot:
         return kinematics
 
     def _q(self, q):
-        return _finite_vector(q, self.n, "q")
+        return fast_vector(q, self.n, "q")
 
     def point(self, q, body, offset) -> np.ndarray:
         """Base-frame position of the point at ``offset`` (body frame) on ``body``, (3,)."""
         kinematics = self._kinematics(self._q(q))
         i = body_index(body, self.body_names)
-        offset = _finite_vector(offset, 3, "offset")
+        offset = fast_vector(offset, 3, "offset")
         return kinematics.origin[i] + kinematics.rotation[i] @ offset
 
     def point_jacobian(self, q, body, offset) -> np.ndarray:
         """d point / dq, (3, n): column j = E_ji (omega_j x point + v_j) from s_j."""
         kinematics = self._kinematics(self._q(q))
         i = body_index(body, self.body_names)
-        offset = _finite_vector(offset, 3, "offset")
+        offset = fast_vector(offset, 3, "offset")
         point = kinematics.origin[i] + kinematics.rotation[i] @ offset
         motion = kinematics.motion
         columns = np.cross(motion[:, :3], point) + motion[:, 3:]
@@ -311,7 +298,7 @@ class TreeRobot:
     def coriolis(self, q, qd) -> np.ndarray:
         """sum_jk b^{l,jk} qd_j qd_k = -S, (n,)."""
         kinematics = self._kinematics(self._q(q))
-        return self._joint_forces(kinematics, _finite_vector(qd, self.n, "qd"), None)
+        return self._joint_forces(kinematics, fast_vector(qd, self.n, "qd"), None)
 
     def gravity(self, q) -> np.ndarray:
         """dU_g/dq = -sum_i m_i g . d c_i / dq = s_j . I^c_j (0, -g), (n,)."""
@@ -324,9 +311,10 @@ class TreeRobot:
         dposv reads one triangle of A only: with parents before children the upper triangle
         of A is ``_ancestor_products``, and the symmetrisation of ``_inertia`` is skipped.
         """
-        kinematics = self._kinematics(self._q(q))
-        qd = _finite_vector(qd, self.n, "qd")
-        tau = _finite_vector(tau, self.n, "tau")
+        q = self._q(q)
+        kinematics = self._kinematics(q)
+        qd = fast_vector(qd, self.n, "qd")
+        tau = fast_vector(tau, self.n, "tau")
         rhs = tau - self._bias(kinematics, qd)
         if self._topological:
             upper = self._ancestor_products(kinematics)
@@ -342,8 +330,8 @@ class TreeRobot:
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         """tau = A qdd + coriolis + gravity."""
         kinematics = self._kinematics(self._q(q))
-        qd = _finite_vector(qd, self.n, "qd")
-        qdd = _finite_vector(qdd, self.n, "qdd")
+        qd = fast_vector(qd, self.n, "qd")
+        qdd = fast_vector(qdd, self.n, "qdd")
         return self._inertia(kinematics).dot(qdd) + self._bias(kinematics, qd)
 
     def christoffel(self, q) -> np.ndarray:
@@ -368,7 +356,7 @@ class TreeRobot:
 
     def kinetic_energy(self, q, qd) -> float:
         """T = 1/2 qd^T A qd."""
-        qd = _finite_vector(qd, self.n, "qd")
+        qd = fast_vector(qd, self.n, "qd")
         return 0.5 * float(qd @ self.inertia(q) @ qd)
 
     def potential_energy(self, q) -> float:

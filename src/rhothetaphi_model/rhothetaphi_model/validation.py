@@ -5,6 +5,7 @@ import math
 import numpy as np
 
 _REAL_KINDS = "biuf"
+_FLOAT64 = np.dtype(np.float64)  # native float64 (other byte orders take the as_vector path)
 
 
 def as_vector(value, n: int, name: str) -> np.ndarray:
@@ -53,10 +54,11 @@ def read_only(array: np.ndarray) -> np.ndarray:
 
 
 def fast_vector(value, n: int, name: str) -> np.ndarray:
-    """Like ``as_vector`` but returns a (never mutated) float64 (n,) ndarray as it is."""
-    if type(value) is np.ndarray and value.shape == (n,) and value.dtype == np.float64:
-        # value @ value is finite for every finite value below 1e154: one cheap call.
-        if math.isfinite(value @ value) or np.isfinite(value).all():
+    """Like ``as_vector`` but returns a finite native float64 (n,) ndarray as it is (the caller
+    must never mutate it)."""
+    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (n,):
+        # value . value is finite for every finite value below 1e154 (ndarray.dot: ~0.3 us)
+        if math.isfinite(value.dot(value)) or np.isfinite(value).all():
             return value
         raise ValueError(f"{name} must be finite, got {value.tolist()}")
     return as_vector(value, n, name)
