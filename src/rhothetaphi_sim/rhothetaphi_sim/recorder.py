@@ -37,6 +37,7 @@ from rclpy.qos import (
     ReliabilityPolicy,
 )
 from rclpy.signals import SignalHandlerOptions
+from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -243,7 +244,10 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
         metavar="SECONDS",
         help="stop after this many seconds of wall time",
     )
-    args, _ros_args = parser.parse_known_args(argv)
+    # ROS arguments (--ros-args ... [--]) are rclpy's; anything else unknown is an error.
+    args = parser.parse_args(remove_ros_args(list(argv or [])))
+    # Relative names resolve against the recorder's (root) namespace, as ros2 bag record does.
+    args.topics = [t if t.startswith("/") else "/" + t for t in args.topics]
     if bool(args.topics) == args.all:
         parser.error("name the topics to record, or give --all (not both)")
     if args.exclude and not args.all:
