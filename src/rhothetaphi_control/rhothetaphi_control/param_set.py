@@ -14,6 +14,7 @@ One parameter goes through the node's `SetParameters` service, several through
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 import yaml
@@ -114,6 +115,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("pairs", nargs="+", metavar="NAME VALUE", help="parameter and value")
     parser.add_argument("--timeout", type=float, default=5.0, help="seconds to wait (default 5)")
     args = parser.parse_args(argv)
+    if not (math.isfinite(args.timeout) and args.timeout > 0):
+        parser.error(f"--timeout must be a positive number of seconds, got {args.timeout}")
     if len(args.pairs) % 2:
         parser.error("parameters come in NAME VALUE pairs; the last name has no value")
     pairs = list(zip(args.pairs[0::2], args.pairs[1::2], strict=True))
