@@ -136,3 +136,27 @@ def test_numpy_and_integer_values_are_accepted(robot):
         robot, {"y_goal": np.array([0.4]), "control_rate": 250, "z_weights": (10, 50)}
     )
     assert p.control_rate == 250.0 and p.z_weights.dtype == float
+
+
+BOUNDED = [
+    (name, d.minimum, d.maximum)
+    for name, d in PARAMETER_DESCRIPTIONS.items()
+    if d.type == "double" and (d.minimum is not None or d.maximum is not None)
+]
+
+
+@pytest.mark.parametrize(("name", "minimum", "maximum"), BOUNDED)
+def test_declared_ranges_are_enforced_by_the_core(robot, name, minimum, maximum):
+    """The node declares these ranges; the offline loop must reject what the node rejects."""
+    assert len(BOUNDED) >= 5
+    for value in (minimum, maximum):
+        if value is not None:  # the bounds themselves are valid (inclusive)
+            ControllerParameters.from_dict(robot, {name: value})
+    if maximum is not None:
+        with pytest.raises(ParameterError, match=f"must be <= {maximum}") as raised:
+            ControllerParameters.from_dict(robot, {name: maximum * 1.5})
+        assert raised.value.parameter == name
+    if minimum is not None and minimum > 0:
+        with pytest.raises(ParameterError, match=f"must be >= {minimum}") as raised:
+            ControllerParameters.from_dict(robot, {name: minimum / 2})
+        assert raised.value.parameter == name

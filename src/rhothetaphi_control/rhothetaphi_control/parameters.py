@@ -211,12 +211,16 @@ def _read_double(name, value) -> float:
     return value
 
 
-def _read_positive(name, value, maximum=None) -> float:
+def _read_positive(name, value) -> float:
+    """A number > 0 inside the range PARAMETER_DESCRIPTIONS declares (what the node enforces)."""
     value = _read_double(name, value)
     if value <= 0.0:
         raise ParameterError(name, f"must be > 0, got {value}")
-    if maximum is not None and value > maximum:
-        raise ParameterError(name, f"must be <= {maximum}, got {value}")
+    description = PARAMETER_DESCRIPTIONS[name]
+    if description.minimum is not None and value < description.minimum:
+        raise ParameterError(name, f"must be >= {description.minimum}, got {value}")
+    if description.maximum is not None and value > description.maximum:
+        raise ParameterError(name, f"must be <= {description.maximum}, got {value}")
     return value
 
 
@@ -400,7 +404,7 @@ class ControllerParameters:
         zeta = _read_positive("damping.zeta", read("damping.zeta"))
         gains = _read_array("damping.gains", read("damping.gains"), robot.n, "one per joint")
         _check_weights("damping.gains", gains)
-        floor_ratio = _read_positive("damping.floor_ratio", read("damping.floor_ratio"), 1.0)
+        floor_ratio = _read_positive("damping.floor_ratio", read("damping.floor_ratio"))
         floor_frequency = _read_positive("damping.floor_frequency", read("damping.floor_frequency"))
         gravity = _read_bool("gravity_compensation", read("gravity_compensation"))
         control_rate = _read_positive("control_rate", read("control_rate"))
