@@ -160,3 +160,27 @@ def test_declared_ranges_are_enforced_by_the_core(robot, name, minimum, maximum)
         with pytest.raises(ParameterError, match=f"must be >= {minimum}") as raised:
             ControllerParameters.from_dict(robot, {name: minimum / 2})
         assert raised.value.parameter == name
+
+
+UNORDERED = [
+    ("z_goal", {math.pi / 4, 0.634}),
+    ("z_weights", {"beta1": 10.0, "beta2": 50.0}),
+    ("damping.gains", frozenset({4.0, 5.6, 4.5})),
+    ("z_tasks", {"joint alpha2", "joint x3"}),
+    ("z_tasks", {"joint alpha2": 1, "joint x3": 2}),
+]
+
+
+@pytest.mark.parametrize(("name", "value"), UNORDERED)
+def test_unordered_collections_are_rejected_not_read_in_arbitrary_order(robot, name, value):
+    with pytest.raises(ParameterError, match="expected an array") as raised:
+        ControllerParameters.from_dict(robot, {name: value})
+    assert raised.value.parameter == name
+
+
+def test_ros_array_values_are_accepted(robot):
+    """rclpy hands double arrays over as array.array('d')."""
+    import array
+
+    p = ControllerParameters.from_dict(robot, {"z_weights": array.array("d", [10.0, 50.0])})
+    assert p.z_weights.tolist() == [10.0, 50.0]

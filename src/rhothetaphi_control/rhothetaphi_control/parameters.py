@@ -15,7 +15,7 @@ Task definitions are string arrays (grammar in tasks.py), e.g.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Set
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -224,8 +224,13 @@ def _read_positive(name, value) -> float:
     return value
 
 
+def _not_an_array(value) -> bool:
+    """True for scalars, strings and unordered collections (a set or mapping has no order)."""
+    return isinstance(value, str | bytes | Mapping | Set) or not hasattr(value, "__iter__")
+
+
 def _read_array(name, value, length: int | None, what: str) -> np.ndarray:
-    if isinstance(value, str | bytes | Mapping) or not hasattr(value, "__iter__"):
+    if _not_an_array(value):
         raise ParameterError(name, f"expected an array of numbers, got {value!r}")
     items = list(value)
     for i, item in enumerate(items):
@@ -258,7 +263,7 @@ def _read_bool(name, value) -> bool:
 
 
 def _read_string_array(name, value) -> tuple[str, ...]:
-    if isinstance(value, str) or not hasattr(value, "__iter__"):
+    if _not_an_array(value):
         raise ParameterError(name, f"expected an array of strings, got {value!r}")
     items = tuple(value)
     for i, item in enumerate(items):
