@@ -113,6 +113,10 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     args = parser.parse_args(argv)
     if not (math.isfinite(args.duration) and args.duration > 0):
         parser.error(f"--duration must be a positive number of seconds, got {args.duration}")
+    if math.isnan(args.retarget_time):
+        parser.error("--retarget-time must be a number of seconds (negative = no change), got nan")
+    if args.timeout is not None and not (math.isfinite(args.timeout) and args.timeout > 0):
+        parser.error(f"--timeout must be a positive number of seconds, got {args.timeout}")
     if args.retarget_time >= args.duration:
         parser.error(
             f"--retarget-time {args.retarget_time} s is not before the end of the "
