@@ -184,3 +184,26 @@ def test_ros_array_values_are_accepted(robot):
 
     p = ControllerParameters.from_dict(robot, {"z_weights": array.array("d", [10.0, 50.0])})
     assert p.z_weights.tolist() == [10.0, 50.0]
+
+
+def test_with_updates_reparses_tasks_for_a_new_robot_even_at_a_reused_address():
+    """Tasks are reused only for the very robot they were parsed for: a new robot that CPython
+    allocates where a freed one lived (same id) must not inherit its reaches."""
+    from rhothetaphi_model.closed_form import RhothetaphiClosedForm
+
+    for _ in range(100):  # until the new robot takes the freed one's address
+        first = RhothetaphiClosedForm()
+        parameters, address = ControllerParameters.from_dict(first, {}), id(first)
+        del first
+        short = RhothetaphiClosedForm(upper_limits=(math.pi, math.pi, 0.6))
+        if id(short) == address:
+            break
+    with pytest.raises(ParameterError, match="outside the reach of task 'joint x3'") as raised:
+        parameters.with_updates(short, {"y_goal": [0.4]})
+    assert raised.value.parameter == "z_goal"
+
+
+def test_with_updates_reuses_parsed_tasks_for_the_same_robot(robot, paper_parameters):
+    updated = paper_parameters.with_updates(robot, {"y_goal": [0.4]})
+    assert updated.y_tasks is paper_parameters.y_tasks
+    assert updated.z_tasks is paper_parameters.z_tasks

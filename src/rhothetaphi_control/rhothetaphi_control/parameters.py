@@ -15,6 +15,7 @@ Task definitions are string arrays (grammar in tasks.py), e.g.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Mapping, Set
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -324,7 +325,12 @@ class ControllerParameters:
     gravity_compensation: bool
     control_rate: float
     convergence_tolerance: float
-    robot_id: int = field(repr=False, compare=False, default=0)
+    # the robot the tasks were parsed for (weak: an id could be reused by a later robot)
+    robot_reference: object = field(repr=False, compare=False, default=None)
+
+    def parsed_for(self, robot) -> bool:
+        """True if the task sets were parsed for this very robot object."""
+        return self.robot_reference is not None and self.robot_reference() is robot
 
     @classmethod
     def from_dict(cls, robot, params: Mapping, strict: bool = False) -> ControllerParameters:
@@ -383,7 +389,7 @@ class ControllerParameters:
         z_defs = _read_string_array("z_tasks", read("z_tasks"))
         if not y_defs:
             raise ParameterError("y_tasks", "needs at least one goal task")
-        same_robot = previous is not None and previous.robot_id == id(robot)
+        same_robot = previous is not None and previous.parsed_for(robot)
         y_tasks = (
             previous.y_tasks
             if same_robot and previous.y_task_definitions == y_defs
@@ -434,8 +440,16 @@ class ControllerParameters:
             gravity,
             control_rate,
             tolerance,
-            robot_id=id(robot),
+            robot_reference=_weak_reference(robot),
         )
+
+
+def _weak_reference(robot):
+    """weakref.ref(robot), or None for an object that takes no weak references (never reused)."""
+    try:
+        return weakref.ref(robot)
+    except TypeError:
+        return None
 
 
 def robot_from_parameters(params: Mapping):
