@@ -1,10 +1,17 @@
 """integrate_step: accuracy order, effort clamping, hard stops, finite-state guarantee."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 from rhothetaphi_model.integration import INTEGRATORS, NonFiniteStateError, integrate_step
 
-from rhothetaphi_model import RhothetaphiClosedForm
+from rhothetaphi_model import (
+    RhothetaphiClosedForm,
+    TreeRobot,
+    default_robot_file,
+    read_robot_description,
+)
 
 MODEL = RhothetaphiClosedForm()
 Q0 = np.array([0.2, 0.3, 0.6])
@@ -87,3 +94,14 @@ def test_non_finite_result_raises_instead_of_returning():
         integrate_step(MODEL, Q0, np.array([1e200, 1e200, 1e200]), np.zeros(3), 1.0)
     with pytest.raises(ValueError):  # NonFiniteStateError is a ValueError
         integrate_step(MODEL, Q0, np.array([1e200, 1e200, 1e200]), np.zeros(3), 1.0)
+
+
+def test_a_model_error_is_not_reported_as_a_non_finite_state():
+    """A singular A (massless leaf body) is the model's LinAlgError, not 'reduce dt'."""
+    description = read_robot_description(default_robot_file())
+    bodies = list(description.bodies)
+    bodies[2] = dataclasses.replace(bodies[2], mass=0.0, inertia=np.zeros((3, 3)))
+    robot = TreeRobot(dataclasses.replace(description, bodies=tuple(bodies)))
+    with pytest.raises(np.linalg.LinAlgError, match="not positive definite") as raised:
+        integrate_step(robot, Q0, QD0, np.zeros(3), 1e-3)
+    assert not isinstance(raised.value, NonFiniteStateError)

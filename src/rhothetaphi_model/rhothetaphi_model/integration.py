@@ -12,7 +12,7 @@ to [lower_limits, upper_limits] (hard stops) and the velocity component pointing
 that was hit is removed (a perfectly inelastic stop).  Velocity limits are not enforced here.
 Non-finite input raises ValueError; a step whose result would be non-finite raises
 NonFiniteStateError (a ValueError) and nothing is returned: the state never becomes
-non-finite.
+non-finite.  The model's own errors (LinAlgError for a singular A) pass through unchanged.
 """
 
 import math
@@ -98,6 +98,8 @@ def integrate_step(robot, q, qd, tau, dt, method: str = "rk4", enforce_limits: b
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             q_next, qd_next = integrator(robot, q, qd, tau, float(dt))
         finite = np.isfinite(q_next).all() and np.isfinite(qd_next).all()
+    except np.linalg.LinAlgError:  # the model's own error (e.g. A singular): not a step issue
+        raise
     except ValueError:  # an intermediate stage was already non-finite
         finite = False
     if not finite:
