@@ -3,7 +3,9 @@
 Public API (ROS-free):
     ControllerParameters, ParameterError, PARAMETER_DESCRIPTIONS   (parameters.py)
     Controller, ControlOutput                                       (controller.py)
-    run_closed_loop, Trajectory                                     (offline.py)
+    default_parameters, ParameterDescription                        (parameters.py)
+and, imported from their modules: rhothetaphi_control.offline.run_closed_loop / Trajectory,
+rhothetaphi_control.tasks, .potential, .damping, .prioritized, .metrics.
 """
 
 from .controller import Controller, ControlOutput

@@ -47,7 +47,7 @@ class ControlOutput:
 
 
 class Controller:
-    """Potential-field controller with optimal damping for a model `robot` (MODEL-API.md)."""
+    """Potential-field controller with optimal damping for a model `robot` (docs/MODEL.md)."""
 
     def __init__(self, robot, parameters: ControllerParameters):
         self.robot = robot

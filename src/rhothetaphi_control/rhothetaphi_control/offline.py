@@ -204,7 +204,10 @@ def unknown_keys_note(controller_dict) -> str:
 
 
 def load_setup(robot_file: str, params_file, sim_params_file):
-    """(robot, ControllerParameters, SimulationSettings) from the two ROS parameter files."""
+    """(robot, ControllerParameters, SimulationSettings, note) from the two ROS parameter files.
+
+    note lists the controller file's parameters the control core does not use ('' if none).
+    """
     from rhothetaphi_model import default_robot_file, load_robot
 
     controller_dict = read_ros_parameters(params_file, "controller")

@@ -53,7 +53,7 @@ EFFORT_LIMITS = (60.0, 80.0, 80.0)  # N m, N m, N m per unit x3 (= N with l = 1 
 class RhothetaphiClosedForm:
     """Eqs. (12)-(13) of the paper (with errata) plus the default gravity model.
 
-    Same API as TreeRobot (see MODEL-API.md).  Coefficients default to the paper's section 5
+    Same API as TreeRobot (docs/MODEL.md).  Coefficients default to the paper's section 5
     values in kg m^2; ``g`` is the magnitude of gravity along -z of the base frame.
     """
 
