@@ -177,3 +177,21 @@ def test_settling_and_overshoot_of_a_known_response():
     assert np.all(np.abs(error[t >= settle]) <= 0.02)
     assert np.abs(error[t < settle]).max() > 0.02 * 0.999
     assert settling_time(t[:10], error[:10]) is None
+
+
+def test_wildcard_and_node_sections_are_merged_as_ros_does(tmp_path):
+    """rcl applies both '/**' and the node's own section; a later entry wins."""
+    path = tmp_path / "both.yaml"
+    path.write_text(
+        "/**:\n  ros__parameters:\n    control_rate: 250.0\n    y_goal: [0.3]\n"
+        "controller:\n  ros__parameters:\n    y_goal: [0.4]\n"
+    )
+    params = read_ros_parameters(path, "controller")
+    assert params == {"control_rate": 250.0, "y_goal": [0.4]}
+
+
+def test_undecodable_parameter_file_names_the_file(tmp_path):
+    path = tmp_path / "binary.yaml"
+    path.write_bytes(b"\xff\xfe\x00controller: 1\n")
+    with pytest.raises(ParameterFileError, match="binary.yaml"):
+        read_ros_parameters(path, "controller")

@@ -60,28 +60,39 @@ def flatten(params: Mapping, prefix: str = "") -> dict:
 
 
 def read_ros_parameters(path, node_name: str) -> dict:
-    """Flat ros__parameters of node_name (or of '/**', or of the file's only node)."""
+    """Flat ros__parameters of node_name (or of the file's only node).
+
+    As rcl does, every section that applies to the node ('/**', '<node>', '/<node>') is used,
+    merged in file order (a later section overrides an earlier one).
+    """
     path = Path(path)
     try:
-        document = yaml.safe_load(path.read_text())
+        document = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as error:
         raise ParameterFileError(path, f"cannot read: {error.strerror}") from error
+    except UnicodeDecodeError as error:
+        raise ParameterFileError(path, f"not UTF-8 text: {error}") from error
     except yaml.YAMLError as error:
         raise ParameterFileError(path, f"not valid YAML: {error}") from error
     if not isinstance(document, Mapping) or not document:
         raise ParameterFileError(path, "expected '<node>: ros__parameters: {...}'")
-    candidates = [node_name, f"/{node_name}", "/**"]
-    key = next((k for k in candidates if k in document), None)
-    if key is None:
+    applies = {node_name, f"/{node_name}", "/**"}
+    keys = [k for k in document if k in applies]
+    if not keys:
         if len(document) != 1:
             raise ParameterFileError(
                 path, f"no section for node {node_name!r} (found {', '.join(map(str, document))})"
             )
-        key = next(iter(document))
-    section = document[key]
-    if not isinstance(section, Mapping) or not isinstance(section.get("ros__parameters"), Mapping):
-        raise ParameterFileError(path, f"section {key!r} has no 'ros__parameters' mapping")
-    return flatten(section["ros__parameters"])
+        keys = list(document)
+    merged = {}
+    for key in keys:
+        section = document[key]
+        if not isinstance(section, Mapping) or not isinstance(
+            section.get("ros__parameters"), Mapping
+        ):
+            raise ParameterFileError(path, f"section {key!r} has no 'ros__parameters' mapping")
+        merged.update(flatten(section["ros__parameters"]))
+    return merged
 
 
 @dataclass(frozen=True, eq=False)
