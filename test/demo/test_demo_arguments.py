@@ -22,3 +22,46 @@ def test_bad_numbers_are_refused_with_the_option_named(argv, named, capsys):
 
 def test_negative_retarget_time_still_means_no_goal_change():
     assert parse_args(["--retarget-time", "-1"]).retarget_time == -1.0
+
+
+def test_lockstep_demo_at_250_hz_retargets_and_ends(tmp_path):
+    """The demo's own timing follows the simulator file (not a built-in 500 Hz guess)."""
+    pytest.importorskip("rclpy")
+    pytest.importorskip("rhothetaphi_msgs")
+    import json
+
+    import yaml
+    from procutil import python_process
+    from rhothetaphi_control.parameter_files import packaged_config_file
+
+    settings = yaml.safe_load(packaged_config_file("simulator.yaml").read_text())
+    settings["simulator"]["ros__parameters"]["publish_rate"] = 250.0
+    simulator_file = tmp_path / "simulator_250hz.yaml"
+    simulator_file.write_text(yaml.safe_dump(settings))
+    out = tmp_path / "runs"
+    process = python_process(
+        [
+            "-m",
+            "rhothetaphi_sim.demo",
+            "--lockstep",
+            "--duration",
+            "1.0",
+            "--retarget-time",
+            "0.5",
+            "--simulator-params",
+            str(simulator_file),
+            "--timeout",
+            "60",
+            "--out",
+            str(out),
+        ],
+        name="demo",
+    )
+    try:
+        process.proc.wait(timeout=120)
+    finally:
+        process.stop()
+    assert process.proc.returncode == 0, process.output()
+    (run,) = list(out.iterdir())
+    summary = json.loads((run / "summary.json").read_text())
+    assert [segment["y_goal"] for segment in summary["segments"]] == [[0.5], [0.6]]

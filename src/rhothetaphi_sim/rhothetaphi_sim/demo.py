@@ -249,13 +249,29 @@ def start_processes(args: argparse.Namespace, bag: Path) -> dict[str, ManagedPro
     return processes
 
 
+def _is_ready(record: dict) -> bool:
+    return record.get("event") == "ready"
+
+
+def state_period(processes: dict) -> float:
+    """Simulation seconds between two ControllerStates: the slower of the simulator's publish
+    period and the controller's control period, from the nodes' ready lines."""
+    simulator = processes["simulator"].last_json(_is_ready)
+    controller = processes["controller"].last_json(_is_ready)
+    return max(1.0 / simulator["publish_rate"], 1.0 / controller["control_rate"])
+
+
 def wait_until_connected(observer: Observer, processes: dict, timeout: float) -> None:
-    """Every recorded topic has its subscribers before the simulator is released."""
+    """Every recorded topic has its subscribers (and both nodes said they are ready) before
+    the simulator is released."""
     needed = {JOINT_TOPIC: 2, COMMAND_TOPIC: 2, STATE_TOPIC: 2}  # node + recorder (+ demo)
     deadline = time.monotonic() + timeout
     while True:
         missing = {t: n for t, n in needed.items() if observer.subscribers(t) < n}
-        if not missing and observer.node.count_publishers(CLOCK_TOPIC) >= 1:
+        not_ready = [
+            n for n in ("simulator", "controller") if not processes[n].last_json(_is_ready)
+        ]
+        if not missing and not not_ready and observer.node.count_publishers(CLOCK_TOPIC) >= 1:
             # the recorder subscribes to /clock once it sees its publisher; give it a period
             observer.spin(2.0)
             return
@@ -266,10 +282,10 @@ def wait_until_connected(observer: Observer, processes: dict, timeout: float) ->
                     f"{process.output()}"
                 )
         if time.monotonic() > deadline:
-            raise DemoError(
-                f"not connected after {timeout} s: subscribers missing on "
-                f"{', '.join(missing) or CLOCK_TOPIC}"
-            )
+            problems = [f"no ready line from {', '.join(not_ready)}"] if not_ready else []
+            if missing or not problems:
+                problems.append(f"subscribers missing on {', '.join(missing) or CLOCK_TOPIC}")
+            raise DemoError(f"not connected after {timeout} s: {'; '.join(problems)}")
         observer.spin(0.1)
 
 
@@ -286,7 +302,8 @@ def progress_line(observer: Observer) -> str:
 
 def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict) -> None:
     """Release the simulator, re-target at the given time, follow the run to its end."""
-    period_guess = 0.002  # only to recognise the last state before a hold; exact not needed
+    # To recognise the last state before a hold (the state at the hold time is not published).
+    period = state_period(processes)
     retarget = args.retarget_time if args.retarget_time >= 0 else None
     first_hold = retarget if (args.lockstep and retarget is not None) else args.duration
     observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(first_hold)})
@@ -307,7 +324,7 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
         if observer.latest is not None and now >= next_report:
             print(progress_line(observer), flush=True)
             next_report = math.floor(now) + 1.0
-        if not retargeted and now >= retarget - (period_guess * 1.5 if args.lockstep else 0.0):
+        if not retargeted and now >= retarget - (period * 1.5 if args.lockstep else 0.0):
             # lockstep: the simulator holds at `retarget`; its last state before is here
             observer.set_parameters(CONTROLLER_NODE, {"y_goal": list(args.retarget_goal)})
             print(
@@ -317,7 +334,7 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
             retargeted = True
             if args.lockstep:
                 observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(args.duration)})
-        if now >= args.duration - period_guess * 1.5:
+        if now >= args.duration - period * 1.5:
             end_seen_at = end_seen_at or time.monotonic()
             if time.monotonic() - end_seen_at > 0.5:  # let the last messages arrive
                 print(progress_line(observer), flush=True)
