@@ -107,3 +107,17 @@ def test_generic_robot_description_gives_the_same_control(robot, paper_parameter
                 np.testing.assert_allclose(
                     tree.compute(q, qd).effort, closed.compute(q, qd).effort, rtol=1e-9, atol=1e-9
                 )
+
+
+def test_parameters_validated_for_another_robot_are_rejected(paper_parameters):
+    """Task reaches and joint indices belong to the robot they were parsed for: a robot whose
+    telescope stops at 0.6 must not run with z_goal 0.634 checked against x3 <= 1.268."""
+    from rhothetaphi_model.closed_form import RhothetaphiClosedForm
+
+    short = RhothetaphiClosedForm(upper_limits=(math.pi, math.pi, 0.6))
+    with pytest.raises(ValueError, match="validated for another robot"):
+        Controller(short, paper_parameters)
+    controller = Controller(short, ControllerParameters.from_dict(short, {"z_goal": [0.7, 0.5]}))
+    with pytest.raises(ValueError, match="validated for another robot"):
+        controller.set_parameters(paper_parameters)
+    assert controller.parameters.z_goal.tolist() == [0.7, 0.5]

@@ -59,9 +59,15 @@ class Controller:
         return self._parameters
 
     def set_parameters(self, parameters: ControllerParameters) -> None:
-        """Put a validated parameter set in force (validation is ControllerParameters' job)."""
+        """Put a parameter set validated for this robot in force (ControllerParameters' job)."""
         if not isinstance(parameters, ControllerParameters):
             raise TypeError(f"expected ControllerParameters, got {type(parameters).__name__}")
+        if parameters.robot_reference is not None and not parameters.parsed_for(self.robot):
+            raise ValueError(
+                "parameters were validated for another robot (task reaches and joint indices "
+                "are the robot's): use ControllerParameters.from_dict(robot, "
+                "parameters.as_dict())"
+            )
         if parameters.damping_gains.size != self.robot.n:
             raise ValueError(
                 f"parameters were validated for a robot with "
