@@ -175,7 +175,8 @@ def test_settling_and_overshoot_of_a_known_response():
     assert overshoot_percent(error) == pytest.approx(expected_overshoot, rel=1e-4)
     settle = settling_time(t, error)
     assert np.all(np.abs(error[t >= settle]) <= 0.02)
-    assert np.abs(error[t < settle]).max() > 0.02 * 0.999
+    last_outside = np.searchsorted(t, settle) - 1  # settle is the first time it stays inside
+    assert abs(error[last_outside]) > 0.02
     assert settling_time(t[:10], error[:10]) is None
 
 
