@@ -32,6 +32,7 @@ def test_any_order_and_extra_joints():
         (list(JOINTS), [0.0, 0.0], [0.0, 0.0, 0.0], "3 names but 2 positions"),
         (list(JOINTS), [0.0, 0.0, 0.0], [], "0 velocities"),
         (list(JOINTS), [0.0, float("nan"), 0.0], [0.0, 0.0, 0.0], "not finite"),
+        (["alpha1", "alpha2", "x3", "alpha2"], [0.0] * 4, [0.0] * 4, "alpha2 more than once"),
     ],
 )
 def test_unusable_states_are_rejected_with_the_reason(names, position, velocity, words):

@@ -1,8 +1,9 @@
 """The controller node's ROS-free bookkeeping: reading joint states, sample-and-hold, timeout.
 
 - JointStateReader: (q, qd) in the model's joint order from a JointState's name, position and
-  velocity arrays in any order; a state missing a joint (or with arrays of the wrong length,
-  or non-finite values) is rejected with a StateRejectedError naming what is wrong.
+  velocity arrays in any order; a state missing a joint or naming one twice (or with arrays
+  of the wrong length, or non-finite values) is rejected with a StateRejectedError naming
+  what is wrong.
 - SampleHold: whether a state stamped t starts a new control period of 1/control_rate (the
   effort is held in between, as the offline loop's sample-and-hold).
 - StateWatchdog: no joint state for state_timeout -> zero effort once, until data resumes.
@@ -36,6 +37,12 @@ class JointStateReader:
                 raise StateRejectedError(
                     f"joint state has no joint {', '.join(missing)} "
                     f"(got {list(names)}, need {list(self.joint_names)})"
+                )
+            repeated = [name for name in self.joint_names if names.count(name) > 1]
+            if repeated:
+                raise StateRejectedError(
+                    f"joint state names joint {', '.join(repeated)} more than once "
+                    f"(got {list(names)}): which value holds is ambiguous"
                 )
             self._index = np.array([position[name] for name in self.joint_names])
             self._cached_names = names
