@@ -84,6 +84,43 @@ def test_d_symmetric_positive_definite_on_random_states(robot, paper_parameters)
 RANDOM_STARTS = 4
 
 
+def _continuous_feedback_energy(robot, parameters, q, qd, dt, steps):
+    """W = T + U along RK4 with the control law evaluated at every stage (no sample-and-hold)."""
+    controller = Controller(robot, parameters)
+
+    def acceleration(q, qd):
+        return robot.forward_dynamics(q, qd, controller.compute(q, qd).effort)
+
+    energies = []
+    for _ in range(steps + 1):
+        out = controller.compute(q, qd)
+        energies.append(out.potential + out.kinetic_energy)
+        k1 = acceleration(q, qd)
+        k2 = acceleration(q + dt / 2 * qd, qd + dt / 2 * k1)
+        k3 = acceleration(q + dt / 2 * (qd + dt / 2 * k1), qd + dt / 2 * k2)
+        k4 = acceleration(q + dt * (qd + dt / 2 * k2), qd + dt * k3)
+        q = q + dt / 6 * (qd + 2 * (qd + dt / 2 * k1) + 2 * (qd + dt / 2 * k2) + qd + dt * k3)
+        qd = qd + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return np.array(energies)
+
+
+@pytest.mark.parametrize("gains", [[0.0, 0.5, 0.0], [0.0, 0.0, 0.0]])
+def test_w_never_increases_for_a_semi_definite_d(unlimited_robot, gains):
+    """Any PSD D, even one leaving joints (or all of them) undamped: dW/dt = -qd^T D qd <= 0.
+    Continuous feedback: sample-and-hold would add energy of order h K / 2 per mode."""
+    robot = unlimited_robot
+    p = ControllerParameters.from_dict(robot, {"damping.mode": "diagonal", "damping.gains": gains})
+    rng = np.random.default_rng(7)
+    for _ in range(2):
+        start = rng.uniform(
+            robot.lower_limits + [0.5, 0.5, 0.2], robot.upper_limits - [0.5, 0.5, 0.2]
+        )
+        W = _continuous_feedback_energy(robot, p, start, rng.normal(scale=0.5, size=3), 2e-3, 500)
+        assert np.diff(W).max() <= 1e-9 * W[0], (gains, start, np.diff(W).max())
+        if any(gains):
+            assert W[-1] < W[0] * (1 - 1e-3)
+
+
 @pytest.mark.parametrize("mode", ["diagonal", "critical"])
 def test_w_equals_t_plus_u_never_increases(unlimited_robot, mode):
     """dW/dt = -qd^T D qd <= 0 with exact gravity compensation (control at every plant step)."""
