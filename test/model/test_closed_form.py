@@ -191,3 +191,17 @@ def test_parameters_are_read_only():
     model = RhothetaphiClosedForm()
     with pytest.raises(ValueError):
         model.effort_limits[0] = 0.0
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        ({"g": -9.81}, "g must be >= 0"),
+        ({"lower_limits": (0.0, "a", 1.0)}, "lower_limits must be 3 numbers"),
+        ({"effort_limits": None}, "effort_limits must be 3 numbers"),
+        ({"upper_limits": (1.0, 2.0)}, "upper_limits must be 3 numbers"),
+    ],
+)
+def test_bad_constructor_arguments_name_the_argument(arguments, message):
+    with pytest.raises(ValueError, match=message):
+        RhothetaphiClosedForm(**arguments)

@@ -84,7 +84,7 @@ class RhothetaphiClosedForm:
         for name, value in {**coefficients, "l": l, "g": g, "l_prime": l_prime}.items():
             if not math.isfinite(value):
                 raise ValueError(f"RhothetaphiClosedForm: {name} must be finite, got {value}")
-        for name, value in coefficients.items():
+        for name, value in {**coefficients, "g": g}.items():
             if value < 0.0:
                 raise ValueError(f"RhothetaphiClosedForm: {name} must be >= 0, got {value}")
         if a1_11 + a2_11 <= 0.0 or a1_22 <= 0.0 or a3_33 <= 0.0 or l <= 0.0:
@@ -105,7 +105,10 @@ class RhothetaphiClosedForm:
             ("velocity_limits", velocity_limits),
             ("effort_limits", effort_limits),
         ):
-            array = np.array(value, dtype=float)
+            try:
+                array = np.array(value, dtype=float)
+            except (TypeError, ValueError):
+                array = np.full(1, np.nan)  # reported below
             if array.shape != (3,) or np.isnan(array).any():
                 raise ValueError(f"RhothetaphiClosedForm: {name} must be 3 numbers, got {value}")
             limits[name] = read_only(array)
