@@ -121,3 +121,24 @@ def test_parameters_validated_for_another_robot_are_rejected(paper_parameters):
     with pytest.raises(ValueError, match="validated for another robot"):
         controller.set_parameters(paper_parameters)
     assert controller.parameters.z_goal.tolist() == [0.7, 0.5]
+
+
+def test_null_space_projector_is_dynamically_consistent(robot):
+    """prioritized.py's claims: J_y A^-1 N^T = 0 (no y acceleration from rest), N^T is a
+    projector that removes every goal force J_y^T f and keeps forces with J_y A^-1 f = 0."""
+    from rhothetaphi_control.prioritized import null_space_projector
+
+    rng = np.random.default_rng(9)
+    for _ in range(20):
+        q = rng.uniform(robot.lower_limits + 0.2, robot.upper_limits - 0.2)
+        A = robot.inertia(q)
+        J = robot.point_jacobian(q, "telescope", np.array([0.0, 0.29, 0.0]))[:2]  # x and y
+        N_T = null_space_projector(J, A)
+        # the 1e-9 relative Tikhonov term leaves residuals of order 1e-9 cond(J A^-1 J^T)
+        tolerance = 1e-8 * np.linalg.cond(J @ np.linalg.solve(A, J.T))
+        np.testing.assert_allclose(J @ np.linalg.solve(A, N_T), 0.0, atol=tolerance)
+        np.testing.assert_allclose(N_T @ N_T, N_T, atol=tolerance)
+        np.testing.assert_allclose(N_T @ J.T, 0.0, atol=tolerance)
+        kept = A @ np.cross(J[0], J[1])  # J A^-1 kept = 0
+        np.testing.assert_allclose(N_T @ kept, kept, atol=tolerance * np.abs(kept).max())
+    np.testing.assert_array_equal(null_space_projector(np.zeros((0, 3)), A), np.eye(3))

@@ -14,8 +14,9 @@ Jbar^T N^T = 0.  At an equilibrium at rest, Q_p = 0, so Jbar^T Q_p,y = -2 alpha 
 the goal is met exactly whenever J_y has full row rank, and Z is as near Z^f as the goal
 allows (N^T Q_p,z = 0 is the stationarity of U_z on the manifold Y = Y^f).
 
-Near a goal singularity (J_y A^-1 J_y^T ill-conditioned) Lambda is computed with a damped
-inverse (Tikhonov regularisation, relative to the largest eigenvalue), which keeps Q_p bounded.
+Lambda is always computed with a damped inverse (Tikhonov term SINGULARITY_DAMPING times the
+largest entry of J_y A^-1 J_y^T), which keeps Q_p bounded near a goal singularity; elsewhere the
+identities above then hold up to about SINGULARITY_DAMPING cond(J_y A^-1 J_y^T) (tested).
 """
 
 from __future__ import annotations
