@@ -52,6 +52,7 @@ from rhothetaphi_control.ros_parameters import (
     NODE_PARAMETERS,
     declare,
     plain_value,
+    warn_undeclared_overrides,
 )
 from rhothetaphi_msgs.msg import ControllerState
 
@@ -121,6 +122,7 @@ class ControllerNode(Node):
             JointState, STATE_TOPIC, self._on_joint_state, loop_qos(own["loop_qos"])
         )
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        warn_undeclared_overrides(self)
 
     # ---- control -------------------------------------------------------------------------
 

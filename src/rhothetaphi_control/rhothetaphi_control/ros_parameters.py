@@ -129,3 +129,28 @@ def declare(node, descriptions) -> dict:
         value = parameter.value
         values[description.name] = plain_value(description.default if value is None else value)
     return values
+
+
+def undeclared_overrides(node) -> list[str]:
+    """Names given to `node` (parameter file, ``-p``) that it has not declared.
+
+    ROS ignores such overrides without a word, so a typo (``publish_rte``) would leave the
+    default in force unnoticed; the nodes log these names (a warning, not an error: a
+    ``/**`` file may rightly hold parameters of other nodes).
+    """
+    overrides = getattr(node, "_parameter_overrides", {})
+    return sorted(
+        name
+        for name in overrides
+        if not node.has_parameter(name) and not name.startswith("qos_overrides.")
+    )
+
+
+def warn_undeclared_overrides(node) -> None:
+    """Log one warning naming every override `node` does not know (see undeclared_overrides)."""
+    unknown = undeclared_overrides(node)
+    if unknown:
+        node.get_logger().warning(
+            f"ignoring parameter{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}: "
+            f"not a parameter of {node.get_fully_qualified_name()} (a typo?)"
+        )

@@ -43,6 +43,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_control.command_tag import command_answer_tag
 from rhothetaphi_control.node_runtime import run_node
+from rhothetaphi_control.ros_parameters import warn_undeclared_overrides
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -175,6 +176,7 @@ class SimulatorNode(Node):
         )
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        warn_undeclared_overrides(self)
 
     # ---- publishing ------------------------------------------------------------------------
 
