@@ -1,4 +1,6 @@
-"""The demo's command line, checked before any process starts (no ROS needed)."""
+"""The demo's arguments and start-up checks (no ROS needed), and one short run at 250 Hz."""
+
+import signal
 
 import pytest
 from rhothetaphi_sim.demo import parse_args
@@ -65,3 +67,18 @@ def test_lockstep_demo_at_250_hz_retargets_and_ends(tmp_path):
     (run,) = list(out.iterdir())
     summary = json.loads((run / "summary.json").read_text())
     assert [segment["y_goal"] for segment in summary["segments"]] == [[0.5], [0.6]]
+
+
+def test_an_unusable_ros_domain_id_is_named_before_any_folder_is_made(
+    tmp_path, monkeypatch, capsys
+):
+    from rhothetaphi_sim.demo import main
+
+    monkeypatch.setenv("ROS_DOMAIN_ID", "not-a-number")
+    previous = signal.getsignal(signal.SIGTERM)  # main() installs its own SIGTERM handler
+    try:
+        assert main(["--out", str(tmp_path / "runs")]) == 2
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    assert "ROS_DOMAIN_ID='not-a-number'" in capsys.readouterr().err
+    assert not (tmp_path / "runs").exists()

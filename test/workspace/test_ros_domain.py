@@ -4,6 +4,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from rhothetaphi_sim import ros_domain
 
 
@@ -31,3 +33,10 @@ def test_another_process_gets_another_domain():
 def test_an_explicit_domain_is_kept(monkeypatch):
     monkeypatch.setenv("ROS_DOMAIN_ID", "77")
     assert ros_domain.ensure_domain() == 77
+
+
+@pytest.mark.parametrize("value", ["abc", "-1", "233", "4.5"])
+def test_an_unusable_explicit_domain_is_named(monkeypatch, value):
+    monkeypatch.setenv("ROS_DOMAIN_ID", value)
+    with pytest.raises(ValueError, match=f"ROS_DOMAIN_ID={value!r}.*0-232"):
+        ros_domain.ensure_domain()

@@ -421,12 +421,16 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     # SIGTERM stops the demo like Ctrl-C: the nodes are stopped and the bag is closed.
     signal.signal(signal.SIGTERM, _terminate_as_interrupt)
+    try:
+        domain = ensure_domain()
+    except (ValueError, RuntimeError) as error:
+        print(f"demo: {error}", file=sys.stderr, flush=True)
+        return 2
     run_dir = args.out / datetime.now().strftime("%Y%m%d-%H%M%S")
     if args.lockstep:
         run_dir = run_dir.with_name(run_dir.name + "-lockstep")
     run_dir.mkdir(parents=True, exist_ok=False)
     bag = run_dir / "bag"
-    domain = ensure_domain()
     print(
         f"demo: writing {run_dir} (ROS_DOMAIN_ID={domain}, discovery "
         f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']})",

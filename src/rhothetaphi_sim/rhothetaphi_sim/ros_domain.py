@@ -16,6 +16,8 @@ from pathlib import Path
 
 #: Domains tried, in order from a pid-dependent start (0 and 102+ are left to other users).
 DOMAIN_RANGE = range(1, 101)
+#: Largest domain id DDS can map to ports.
+MAX_DOMAIN_ID = 232
 LOCK_FOLDER = Path(tempfile.gettempdir()) / "rhothetaphi-ros-domains"
 
 _held_locks: list = []  # open lock files: closing one would free its domain
@@ -48,6 +50,11 @@ def ensure_domain() -> int:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     explicit = os.environ.get("ROS_DOMAIN_ID", "").strip()
     if explicit:
+        if not (explicit.isdigit() and int(explicit) <= MAX_DOMAIN_ID):
+            raise ValueError(
+                f"ROS_DOMAIN_ID={explicit!r} is not a ROS domain: expected an integer "
+                f"0-{MAX_DOMAIN_ID} (or unset it to get a free one)"
+            )
         return int(explicit)
     domain = reserve_domain_id()
     os.environ["ROS_DOMAIN_ID"] = str(domain)
