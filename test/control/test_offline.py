@@ -196,3 +196,11 @@ def test_undecodable_parameter_file_names_the_file(tmp_path):
     path.write_bytes(b"\xff\xfe\x00controller: 1\n")
     with pytest.raises(ParameterFileError, match="binary.yaml"):
         read_ros_parameters(path, "controller")
+
+
+def test_cli_unwritable_output_fails_before_the_run_with_a_clear_error(tmp_path, capsys):
+    folder = tmp_path / "a_folder"
+    folder.mkdir()
+    code = main(["--duration", "0.01", "--out", str(folder)])
+    error = capsys.readouterr().err
+    assert code == 2 and "--out" in error and "a_folder" in error and "directory" in error

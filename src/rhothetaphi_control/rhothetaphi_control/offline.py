@@ -258,6 +258,8 @@ def main(argv=None) -> int:
     args.params = args.params or str(packaged_config_file("controller.yaml"))
     args.sim_params = args.sim_params or str(packaged_config_file("simulator.yaml"))
     try:
+        if args.out and Path(args.out).is_dir():
+            raise ValueError(f"--out {args.out}: is a directory, expected a CSV file path")
         robot, parameters, settings, note = load_setup(args.robot, args.params, args.sim_params)
         if note:
             print(note, file=sys.stderr)
@@ -266,8 +268,12 @@ def main(argv=None) -> int:
         print(f"error: {error}", file=sys.stderr)
         return 2
     if args.out:
-        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-        write_csv(args.out, trajectory, robot)
+        try:
+            Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+            write_csv(args.out, trajectory, robot)
+        except OSError as error:
+            print(f"error: --out {args.out}: cannot write the CSV: {error}", file=sys.stderr)
+            return 2
     print(json.dumps(summarize(trajectory, parameters, robot)))
     return 0
 
