@@ -204,3 +204,9 @@ def test_cli_unwritable_output_fails_before_the_run_with_a_clear_error(tmp_path,
     code = main(["--duration", "0.01", "--out", str(folder)])
     error = capsys.readouterr().err
     assert code == 2 and "--out" in error and "a_folder" in error and "directory" in error
+
+
+@pytest.mark.parametrize("duration", [-1.0, math.inf, math.nan, True, "20"])
+def test_bad_duration_is_rejected(robot, paper_parameters, duration):
+    with pytest.raises(ValueError, match="duration must be a finite number >= 0"):
+        run_closed_loop(robot, paper_parameters, PAPER_SIM, duration)

@@ -85,7 +85,11 @@ def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Tr
         controller_params = ControllerParameters.from_dict(robot, controller_params)
     if not isinstance(sim_params, SimulationSettings):
         sim_params = SimulationSettings.from_dict(robot, sim_params)
-    if not (isinstance(duration, int | float) and math.isfinite(duration) and duration >= 0):
+    if (
+        isinstance(duration, bool)
+        or not isinstance(duration, int | float)
+        or not (math.isfinite(duration) and duration >= 0)
+    ):
         raise ValueError(f"duration must be a finite number >= 0, got {duration!r}")
     dt = sim_params.dt
     k = steps_per_control(controller_params.control_rate, dt)
