@@ -82,3 +82,34 @@ def test_an_unusable_ros_domain_id_is_named_before_any_folder_is_made(
         signal.signal(signal.SIGTERM, previous)
     assert "ROS_DOMAIN_ID='not-a-number'" in capsys.readouterr().err
     assert not (tmp_path / "runs").exists()
+
+
+class _ReadyLine:
+    def __init__(self, record):
+        self.record = record
+
+    def last_json(self, predicate):
+        return self.record if predicate(self.record) else None
+
+
+def test_state_period_is_the_controller_state_period_of_the_running_nodes():
+    from rhothetaphi_sim.demo import state_period
+
+    def period(publish_rate, control_rate, divider):
+        return state_period(
+            {
+                "simulator": _ReadyLine({"event": "ready", "publish_rate": publish_rate}),
+                "controller": _ReadyLine(
+                    {
+                        "event": "ready",
+                        "control_rate": control_rate,
+                        "state_publish_divider": divider,
+                    }
+                ),
+            }
+        )
+
+    assert period(500.0, 500.0, 1) == pytest.approx(0.002)
+    assert period(250.0, 500.0, 1) == pytest.approx(0.004)  # a sample per state at most
+    assert period(1000.0, 250.0, 1) == pytest.approx(0.004)
+    assert period(500.0, 500.0, 10) == pytest.approx(0.02)  # one ControllerState in ten

@@ -256,7 +256,12 @@ def main(args=None) -> int:
     return run_node(
         node,
         node.realtime_priority,
-        {"y_goal": p.y_goal.tolist(), "z_goal": p.z_goal.tolist(), "control_rate": p.control_rate},
+        {
+            "y_goal": p.y_goal.tolist(),
+            "z_goal": p.z_goal.tolist(),
+            "control_rate": p.control_rate,
+            "state_publish_divider": node.state_publish_divider,
+        },
     )
 
 

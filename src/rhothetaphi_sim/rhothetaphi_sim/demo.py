@@ -254,11 +254,13 @@ def _is_ready(record: dict) -> bool:
 
 
 def state_period(processes: dict) -> float:
-    """Simulation seconds between two ControllerStates: the slower of the simulator's publish
-    period and the controller's control period, from the nodes' ready lines."""
+    """Simulation seconds between two ControllerStates, from the nodes' ready lines: the
+    slower of the simulator's publish period and the controller's control period, times the
+    controller's state_publish_divider."""
     simulator = processes["simulator"].last_json(_is_ready)
     controller = processes["controller"].last_json(_is_ready)
-    return max(1.0 / simulator["publish_rate"], 1.0 / controller["control_rate"])
+    sample_period = max(1.0 / simulator["publish_rate"], 1.0 / controller["control_rate"])
+    return sample_period * controller.get("state_publish_divider", 1)
 
 
 def wait_until_connected(observer: Observer, processes: dict, timeout: float) -> None:
