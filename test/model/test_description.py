@@ -199,6 +199,10 @@ def test_unreadable_and_malformed_files(tmp_path):
     scalar.write_text("3\n")
     with pytest.raises(RobotDescriptionError, match="top level must be a mapping"):
         load_robot(scalar)
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(b"\xff\xfe\x00name: x\n")
+    with pytest.raises(RobotDescriptionError, match="binary.yaml: cannot read robot description"):
+        load_robot(binary)
 
 
 def test_errors_are_value_errors_and_nothing_is_returned(tmp_path):

@@ -322,7 +322,7 @@ def read_robot_description(path) -> RobotDescription:
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
-    except OSError as error:
+    except (OSError, UnicodeDecodeError) as error:
         raise RobotDescriptionError(f"{path}: cannot read robot description: {error}") from None
     try:
         data = yaml.safe_load(text)
