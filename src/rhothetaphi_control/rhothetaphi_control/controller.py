@@ -12,10 +12,10 @@ efforts bit for bit.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+from rhothetaphi_model.validation import fast_vector
 
 from .damping import critical_damping, diagonal_damping
 from .parameters import ControllerParameters
@@ -78,16 +78,6 @@ class Controller:
         self._potential = Potential.from_parameters(parameters)
         self._diagonal_damping = diagonal_damping(parameters.damping_gains)
 
-    def _check_state(self, name, value) -> np.ndarray:
-        array = np.asarray(value, dtype=float)
-        if array.shape != (self.robot.n,):
-            raise ValueError(f"{name} must have shape ({self.robot.n},), got {array.shape}")
-        # array @ array is finite for every finite state below ~1e154 (one cheap call); the
-        # elementwise test decides only when it is not.
-        if not (math.isfinite(array @ array) or np.isfinite(array).all()):
-            raise ValueError(f"{name} must be finite, got {array}")
-        return array
-
     def _converged(self, terms, qd, effort_potential) -> bool:
         tolerance = self._parameters.convergence_tolerance
         if np.abs(terms.error_y).max(initial=0.0) > tolerance or np.abs(qd).max() > tolerance:
@@ -105,8 +95,8 @@ class Controller:
         task unit produces on the stiffest task (so z need not reach a conflicting Z^f, only
         come to rest at the equilibrium).
         """
-        q = self._check_state("q", q)
-        qd = self._check_state("qd", qd)
+        q = fast_vector(q, self.robot.n, "q")
+        qd = fast_vector(qd, self.robot.n, "qd")
         p = self._parameters
         robot = self.robot
 
