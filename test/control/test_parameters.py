@@ -207,3 +207,12 @@ def test_with_updates_reuses_parsed_tasks_for_the_same_robot(robot, paper_parame
     updated = paper_parameters.with_updates(robot, {"y_goal": [0.4]})
     assert updated.y_tasks is paper_parameters.y_tasks
     assert updated.z_tasks is paper_parameters.z_tasks
+
+
+def test_a_goal_variable_needs_a_positive_weight(robot):
+    """Eq. (6): V is minimal only where Y = Y^f, so alpha_j = 0 is rejected (beta_k = 0 is not:
+    a secondary variable may be switched off)."""
+    with pytest.raises(ParameterError, match="entry 0 is zero") as raised:
+        ControllerParameters.from_dict(robot, {"y_weights": [0.0]})
+    assert raised.value.parameter == "y_weights"
+    assert ControllerParameters.from_dict(robot, {"z_weights": [0.0, 50.0]}).z_weights[0] == 0.0

@@ -96,7 +96,7 @@ PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
                 "y_weights",
                 (10.0,),
                 "double_array",
-                "Weights alpha_j of eq. (8), J per unit^2 of the task, >= 0.",
+                "Weights alpha_j of eq. (8), J per unit^2 of the task, > 0.",
             ),
             _description(
                 "z_weights",
@@ -406,6 +406,13 @@ class ControllerParameters:
         y_weights = _read_array("y_weights", read("y_weights"), len(y_tasks), "one per y task")
         z_weights = _read_array("z_weights", read("z_weights"), len(z_tasks), "one per z task")
         _check_weights("y_weights", y_weights)
+        zero = np.flatnonzero(y_weights == 0.0)
+        if zero.size:
+            raise ParameterError(
+                "y_weights",
+                f"entry {int(zero[0])} is zero: a goal variable needs a weight > 0 (eq. 6: V is "
+                f"minimal only where Y = Y^f)",
+            )
         _check_weights("z_weights", z_weights)
         _check_goal_reach("y_goal", y_goal, y_tasks)
         _check_goal_reach("z_goal", z_goal, z_tasks)
