@@ -22,6 +22,7 @@ setup(
             "recorder = rhothetaphi_sim.recorder:main",
             "plot = rhothetaphi_sim.plot:main",
             "demo = rhothetaphi_sim.demo:main",
+            "reset = rhothetaphi_sim.reset:main",
         ],
     },
 )
