@@ -19,6 +19,8 @@ import sys
 
 import yaml
 
+from rhothetaphi_control.service_call import ServiceUnavailableError, call_service
+
 EXIT_OK = 0
 EXIT_REJECTED = 1
 EXIT_UNREACHABLE = 2
@@ -65,8 +67,6 @@ def parameter_value_from_text(text: str):
 
 def set_parameters(node_name: str, assignments: list[tuple[str, str]], timeout: float = 5.0):
     """Set `assignments` [(name, text), ...] on `node_name`; return (exit_code, message)."""
-    import rclpy
-    import rclpy.executors
     from rcl_interfaces.msg import Parameter
     from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 
@@ -78,32 +78,23 @@ def set_parameters(node_name: str, assignments: list[tuple[str, str]], timeout: 
     service_type = SetParametersAtomically if atomic else SetParameters
     service_name = node_name + ("/set_parameters_atomically" if atomic else "/set_parameters")
 
-    # A private context, so this can be called from a process that already runs rclpy.
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("param_set_client", context=context, start_parameter_services=False)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
     try:
-        client = node.create_client(service_type, service_name)
-        if not client.wait_for_service(timeout_sec=timeout):
-            return EXIT_UNREACHABLE, f"Node not found: no service {service_name} within {timeout} s"
-        future = client.call_async(service_type.Request(parameters=parameters))
-        executor.spin_until_future_complete(future, timeout_sec=timeout)
-        if not future.done() or future.result() is None:
-            return EXIT_UNREACHABLE, f"No answer from {service_name} within {timeout} s"
-        response = future.result()
-        results = [response.result] if atomic else list(response.results)
-        failures = [r.reason for r in results if not r.successful]
-        if failures:
-            reason = "; ".join(reason or "(no reason given)" for reason in failures)
-            return EXIT_REJECTED, f"Setting parameter failed: {reason}"
-        word = "parameters" if atomic else "parameter"
-        return EXIT_OK, f"Set {word} successful"
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        response = call_service(
+            service_type,
+            service_name,
+            service_type.Request(parameters=parameters),
+            timeout,
+            "param_set_client",
+        )
+    except ServiceUnavailableError as error:
+        return EXIT_UNREACHABLE, f"Node not found: {error}"
+    results = [response.result] if atomic else list(response.results)
+    failures = [r.reason for r in results if not r.successful]
+    if failures:
+        reason = "; ".join(reason or "(no reason given)" for reason in failures)
+        return EXIT_REJECTED, f"Setting parameter failed: {reason}"
+    word = "parameters" if atomic else "parameter"
+    return EXIT_OK, f"Set {word} successful"
 
 
 def main(argv: list[str] | None = None) -> int:

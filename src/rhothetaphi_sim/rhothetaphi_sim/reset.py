@@ -21,30 +21,15 @@ EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE = 0, 1, 2
 
 def call_reset(node_name: str, timeout: float) -> tuple[int, str]:
     """Call `<node_name>/reset`; return (exit code, message)."""
-    import rclpy
-    import rclpy.executors
+    from rhothetaphi_control.service_call import ServiceUnavailableError, call_service
     from std_srvs.srv import Trigger
 
     service = (node_name if node_name.startswith("/") else "/" + node_name) + "/reset"
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("reset_client", context=context, start_parameter_services=False)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
     try:
-        client = node.create_client(Trigger, service)
-        if not client.wait_for_service(timeout_sec=timeout):
-            return EXIT_UNREACHABLE, f"no service {service} within {timeout} s"
-        future = client.call_async(Trigger.Request())
-        executor.spin_until_future_complete(future, timeout_sec=timeout)
-        if not future.done() or future.result() is None:
-            return EXIT_UNREACHABLE, f"no answer from {service} within {timeout} s"
-        response = future.result()
-        return (EXIT_OK if response.success else EXIT_REFUSED), response.message
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        response = call_service(Trigger, service, Trigger.Request(), timeout, "reset_client")
+    except ServiceUnavailableError as error:
+        return EXIT_UNREACHABLE, str(error)
+    return (EXIT_OK if response.success else EXIT_REFUSED), response.message
 
 
 def main(argv: list[str] | None = None) -> int:
