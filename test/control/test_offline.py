@@ -68,6 +68,19 @@ def test_bad_simulator_settings_name_the_parameter(robot, change, name, message)
     assert raised.value.parameter == name
 
 
+@pytest.mark.parametrize("missing", [{}, {"initial_positions": [], "initial_velocities": []}])
+def test_initial_state_defaults_like_the_simulator_node(robot, missing):
+    from rhothetaphi_sim.simulation import SimulatorSettings
+
+    base = {k: v for k, v in PAPER_SIM.items() if not k.startswith("initial_")}
+    offline = SimulationSettings.from_dict(robot, {**base, **missing})
+    node = SimulatorSettings.from_dict(robot, {**base, **missing})
+    np.testing.assert_array_equal(offline.initial_positions, node.initial_positions)
+    np.testing.assert_array_equal(offline.initial_velocities, node.initial_velocities)
+    # zero, clamped into the joint range (x3's range starts at 0, alpha's contain 0)
+    np.testing.assert_array_equal(offline.initial_positions, np.zeros(3))
+
+
 def test_ros_parameter_files_are_flattened():
     params = read_ros_parameters(REPO / "config" / "controller.yaml", "controller")
     assert params["damping.mode"] == "critical"

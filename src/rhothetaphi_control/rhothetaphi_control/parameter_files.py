@@ -126,14 +126,19 @@ class SimulationSettings:
                 "integrator",
                 f"unknown integrator {integrator!r} (expected one of {', '.join(INTEGRATORS)})",
             )
+        lower = np.asarray(robot.lower_limits, dtype=float)
+        upper = np.asarray(robot.upper_limits, dtype=float)
+        # As the simulator node: missing or empty = zero, clamped into the joint range.
+        defaults = {
+            "initial_positions": np.clip(np.zeros(robot.n), lower, upper).tolist(),
+            "initial_velocities": [0.0] * robot.n,
+        }
         arrays = {}
-        for name, default in (("initial_positions", None), ("initial_velocities", [0.0] * robot.n)):
+        for name, default in defaults.items():
             value = params.get(name, default)
-            if value is None:
-                fail(name, "missing")
             if isinstance(value, str) or not hasattr(value, "__iter__"):
                 fail(name, f"expected an array of {robot.n} numbers, got {value!r}")
-            items = list(value)
+            items = list(value) or default
             if len(items) != robot.n:
                 fail(name, f"wrong length: expected {robot.n} (one per joint), got {len(items)}")
             if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in items):
@@ -142,8 +147,6 @@ class SimulationSettings:
             if not np.all(np.isfinite(array)):
                 fail(name, f"entries must be finite, got {items!r}")
             arrays[name] = array
-        lower = np.asarray(robot.lower_limits, dtype=float)
-        upper = np.asarray(robot.upper_limits, dtype=float)
         outside = np.flatnonzero(
             (arrays["initial_positions"] < lower) | (arrays["initial_positions"] > upper)
         )
