@@ -24,18 +24,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from rhothetaphi_control.parameters import ParameterError
 
 MODES = ("realtime", "lockstep")
 STEP_RATIO_TOLERANCE = 1e-9
 
 
-class SimulatorParameterError(ValueError):
-    """A simulator parameter with a bad value; .parameter names it."""
-
-    def __init__(self, parameter: str, message: str):
-        super().__init__(f"parameter {parameter!r}: {message}")
-        self.parameter = parameter
-        self.reason = message
+class SimulatorParameterError(ParameterError):
+    """A simulator parameter with a bad value; .parameter names it, .reason says why."""
 
 
 @dataclass(frozen=True)
