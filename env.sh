@@ -40,24 +40,11 @@ if [ -z "${RHOTHETAPHI_SKIP_INSTALL:-}" ]; then
     echo "rhothetaphi: workspace not built yet; run 'make build'" >&2
   fi
 fi
-unset _rtp_root
 
-# `rtp_run PACKAGE EXECUTABLE [ARGS...]`: what `ros2 run` does, where the ros2 CLI is missing
-# (it runs <prefix of PACKAGE>/lib/PACKAGE/EXECUTABLE, found through AMENT_PREFIX_PATH).
-rtp_run() {
-  if [ $# -lt 2 ]; then
-    echo "usage: rtp_run PACKAGE EXECUTABLE [ARGS...]" >&2
-    return 2
-  fi
-  local package="$1" executable="$2" prefix
-  shift 2
-  local IFS=:
-  for prefix in $AMENT_PREFIX_PATH; do
-    if [ -x "$prefix/lib/$package/$executable" ]; then
-      "$prefix/lib/$package/$executable" "$@"
-      return
-    fi
-  done
-  echo "rtp_run: no executable '$executable' in package '$package' (is the workspace built and sourced?)" >&2
-  return 1
-}
+# tools/ on PATH: `rtp_run PACKAGE EXECUTABLE [ARGS...]`, what `ros2 run` does where the ros2
+# CLI is missing.
+case ":$PATH:" in
+  *":$_rtp_root/tools:"*) ;;
+  *) export PATH="$_rtp_root/tools:$PATH" ;;
+esac
+unset _rtp_root

@@ -1,6 +1,8 @@
 """env.sh: the built workspace in a fresh bash, and `rtp_run` (what `ros2 run` does)."""
 
+import os
 import subprocess
+import tempfile
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
@@ -8,10 +10,11 @@ REPO = Path(__file__).resolve().parents[2]
 
 def bash(command: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        ["bash", "-c", f"source {REPO}/env.sh >/dev/null && {command}"],
+        ["bash", "-c", f"source {REPO}/env.sh >/dev/null || exit 99\n{command}"],
         capture_output=True,
         text=True,
         timeout=120,
+        env={**os.environ, "TMPDIR_OUT": str(Path(tempfile.mkdtemp()) / "out.log")},
     )
 
 
@@ -34,3 +37,14 @@ def test_rtp_run_names_what_is_missing():
     result = bash("rtp_run rhothetaphi_sim no_such_tool")
     assert result.returncode == 1
     assert "no executable 'no_such_tool' in package 'rhothetaphi_sim'" in result.stderr
+
+
+def test_rtp_run_in_the_background_can_be_stopped_through_its_pid():
+    # `rtp_run ... &` then `kill -INT $!` must reach the node itself (the script execs it).
+    result = bash(
+        'rtp_run rhothetaphi_sim simulator --ros-args -p hold_at:=0.0 > "$TMPDIR_OUT" 2>&1 & '
+        'pid=$!; for i in $(seq 100); do grep -q ready "$TMPDIR_OUT" && break; sleep 0.1; done; '
+        'kill -INT $pid; wait $pid; echo "rc=$?"; cat "$TMPDIR_OUT"'
+    )
+    assert "rc=0" in result.stdout, result.stdout + result.stderr
+    assert '"event": "stopped"' in result.stdout
