@@ -26,36 +26,22 @@ def ros_overrides(overrides: dict) -> list[str]:
     return args
 
 
-def start_simulator(name="simulator", **overrides):
+def start_node(module: str, params_file: str, name: str, overrides: dict):
+    """`python -m module --ros-args --params-file ... -p ...`, returned once it is ready."""
     process = python_process(
-        [
-            "-m",
-            "rhothetaphi_sim.simulator_node",
-            "--ros-args",
-            "--params-file",
-            SIMULATOR_YAML,
-            *ros_overrides(overrides),
-        ],
+        ["-m", module, "--ros-args", "--params-file", params_file, *ros_overrides(overrides)],
         name=name,
     )
     process.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
     return process
+
+
+def start_simulator(name="simulator", **overrides):
+    return start_node("rhothetaphi_sim.simulator_node", SIMULATOR_YAML, name, overrides)
 
 
 def start_controller(name="controller", **overrides):
-    process = python_process(
-        [
-            "-m",
-            "rhothetaphi_control.controller_node",
-            "--ros-args",
-            "--params-file",
-            CONTROLLER_YAML,
-            *ros_overrides(overrides),
-        ],
-        name=name,
-    )
-    process.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
-    return process
+    return start_node("rhothetaphi_control.controller_node", CONTROLLER_YAML, name, overrides)
 
 
 def stop_cleanly(process, **kwargs) -> int:

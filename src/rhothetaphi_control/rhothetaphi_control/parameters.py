@@ -203,20 +203,27 @@ def _is_number(value) -> bool:
     )
 
 
-def _read_double(name, value) -> float:
+def read_finite_number(name, value, error=ParameterError) -> float:
+    """`value` as a finite float, else `error(name, reason)` (a ParameterError subclass)."""
     if not _is_number(value):
-        raise ParameterError(name, f"expected a number, got {type(value).__name__} {value!r}")
+        raise error(name, f"expected a number, got {type(value).__name__} {value!r}")
     value = float(value)
     if not math.isfinite(value):
-        raise ParameterError(name, f"must be finite, got {value}")
+        raise error(name, f"must be finite, got {value}")
+    return value
+
+
+def read_positive_number(name, value, error=ParameterError) -> float:
+    """`value` as a finite float > 0, else `error(name, reason)`."""
+    value = read_finite_number(name, value, error)
+    if value <= 0.0:
+        raise error(name, f"must be > 0, got {value}")
     return value
 
 
 def _read_positive(name, value) -> float:
     """A number > 0 inside the range PARAMETER_DESCRIPTIONS declares (what the node enforces)."""
-    value = _read_double(name, value)
-    if value <= 0.0:
-        raise ParameterError(name, f"must be > 0, got {value}")
+    value = read_positive_number(name, value)
     description = PARAMETER_DESCRIPTIONS[name]
     if description.minimum is not None and value < description.minimum:
         raise ParameterError(name, f"must be >= {description.minimum}, got {value}")

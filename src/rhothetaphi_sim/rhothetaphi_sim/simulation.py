@@ -24,7 +24,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from rhothetaphi_control.parameters import ParameterError
+from rhothetaphi_control.parameters import (
+    ParameterError,
+    read_finite_number,
+    read_positive_number,
+)
 
 MODES = ("realtime", "lockstep")
 STEP_RATIO_TOLERANCE = 1e-9
@@ -159,19 +163,11 @@ PLANT_MODELS = ("description", "closed_form")
 
 
 def _number(name, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise SimulatorParameterError(name, f"expected a number, got {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise SimulatorParameterError(name, f"must be finite, got {value}")
-    return value
+    return read_finite_number(name, value, SimulatorParameterError)
 
 
 def _positive(name, value) -> float:
-    value = _number(name, value)
-    if value <= 0.0:
-        raise SimulatorParameterError(name, f"must be > 0, got {value}")
-    return value
+    return read_positive_number(name, value, SimulatorParameterError)
 
 
 def _choice(name, value, choices) -> str:
