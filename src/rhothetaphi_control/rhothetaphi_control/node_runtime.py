@@ -3,10 +3,48 @@ and the shared life cycle of a node process (ready line, loop, clean stop, stati
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import gc
 import json
 import os
 import signal
+from dataclasses import dataclass
+
+
+class AgeLog:
+    """Wall-clock ages (s) of the messages a node acted on: preallocated, bounded, cheap.
+
+    Ages come from the DDS source timestamp of a message (CLOCK_REALTIME of the publishing
+    process, the same clock on one machine) to the moment the node used it.
+    """
+
+    def __init__(self, capacity: int = 1 << 20):
+        import numpy as np
+
+        self._np = np
+        self.samples = np.empty(capacity)
+        self.count = 0
+
+    def add(self, age_ns: int) -> float:
+        """Record an age given in integer nanoseconds; returns it in seconds."""
+        age = 1e-9 * age_ns
+        if self.count < self.samples.size:
+            self.samples[self.count] = age
+            self.count += 1
+        return age
+
+    def summary(self) -> dict:
+        values = self.samples[: self.count]
+        if not values.size:
+            return {"count": 0}
+        p50, p99 = self._np.percentile(values, [50.0, 99.0])
+        return {
+            "count": int(values.size),
+            "p50_ms": 1e3 * float(p50),
+            "p99_ms": 1e3 * float(p99),
+            "max_ms": 1e3 * float(values.max()),
+        }
 
 
 def make_executor():
@@ -24,17 +62,47 @@ def make_executor():
     return EventsExecutor()
 
 
-def set_realtime_priority(priority: int) -> str:
+#: Default SCHED_FIFO priority of the loop nodes (ros2_control's controller manager uses 50).
+DEFAULT_REALTIME_PRIORITY = 50
+
+#: What to do when the kernel refuses real-time scheduling or memory locking (one warning).
+RT_FIX_HINT = (
+    "grant it with an rtprio limit (`ulimit -r 99`, or `@realtime - rtprio 99` in "
+    "/etc/security/limits.conf) or CAP_SYS_NICE (`setcap cap_sys_nice+ep` on the Python "
+    "interpreter); set realtime_priority: 0 to run with normal scheduling without this warning"
+)
+MEMLOCK_FIX_HINT = (
+    "grant it with a memlock limit (`ulimit -l unlimited`, or `@realtime - memlock unlimited` "
+    "in /etc/security/limits.conf) or CAP_IPC_LOCK; set lock_memory: false to silence this"
+)
+
+
+@dataclass(frozen=True)
+class SchedulingResult:
+    """What set_realtime_priority / lock_memory did: `summary` for the ready line, and a
+    `warning` (None when everything asked for was granted, or nothing was asked)."""
+
+    summary: str
+    warning: str | None = None
+
+
+def set_realtime_priority(priority: int) -> SchedulingResult:
     """Put every thread of this process (DDS threads included) under SCHED_FIFO `priority`.
 
-    0 leaves the scheduling alone.  Returns what was done, or why not (no permission, not
-    Linux); never raises, so a node runs without the privilege too.  The kernel's real-time
-    throttling (sched_rt_runtime_us) keeps a runaway loop from freezing the machine.
+    0 leaves the scheduling alone.  Threads created later inherit the policy (the default
+    pthread attributes inherit the creator's scheduling).  Never raises: without the
+    privilege the node runs with normal scheduling and the result carries one warning naming
+    the fix.  The kernel's real-time throttling (sched_rt_runtime_us) keeps a runaway loop
+    from freezing the machine; no loop of ours busy-waits.
     """
     if priority <= 0:
-        return "normal scheduling"
+        return SchedulingResult("normal scheduling")
     if not hasattr(os, "sched_setscheduler"):
-        return "SCHED_FIFO not available on this system; normal scheduling"
+        return SchedulingResult(
+            "normal scheduling",
+            f"SCHED_FIFO {priority} is not available on this system: running with normal "
+            f"scheduling (the loop may miss ticks under CPU load)",
+        )
     param = os.sched_param(int(priority))
     try:
         threads = [int(tid) for tid in os.listdir("/proc/self/task")]
@@ -43,17 +111,50 @@ def set_realtime_priority(priority: int) -> str:
     try:
         for tid in threads:
             os.sched_setscheduler(tid, os.SCHED_FIFO, param)
-    except (PermissionError, OSError) as error:
-        return f"SCHED_FIFO {priority} refused ({error}); normal scheduling"
-    return f"SCHED_FIFO priority {priority} on {len(threads)} threads"
+    except OSError as error:
+        with contextlib.suppress(OSError):  # back to normal for the threads already changed
+            for tid in threads:
+                os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+        return SchedulingResult(
+            "normal scheduling",
+            f"real-time scheduling SCHED_FIFO {priority} refused ({error.strerror or error}): "
+            f"running with normal scheduling, so the loop may miss ticks under CPU load; "
+            f"{RT_FIX_HINT}",
+        )
+    return SchedulingResult(f"SCHED_FIFO priority {priority} on {len(threads)} threads")
 
 
-def run_node(node, realtime_priority: int, ready: dict) -> int:
+_MCL_CURRENT, _MCL_FUTURE = 1, 2
+
+
+def lock_memory(enabled: bool = True) -> SchedulingResult:
+    """mlockall(MCL_CURRENT | MCL_FUTURE), like ros2_control's `lock_memory`: no page fault
+    to disk in the loop.  Never raises; a refusal gives one warning naming the fix."""
+    if not enabled:
+        return SchedulingResult("memory not locked")
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        failed = libc.mlockall(_MCL_CURRENT | _MCL_FUTURE) != 0
+        errno = ctypes.get_errno()
+    except (OSError, AttributeError) as error:
+        return SchedulingResult("memory not locked", f"mlockall is not available ({error})")
+    if failed:
+        return SchedulingResult(
+            "memory not locked",
+            f"locking the process memory (mlockall) refused ({os.strerror(errno)}): pages "
+            f"may be swapped out and stall the loop; {MEMLOCK_FIX_HINT}",
+        )
+    return SchedulingResult("memory locked")
+
+
+def run_node(node, realtime_priority: int, ready: dict, memory_lock: bool = True) -> int:
     """Run `node` until SIGINT/SIGTERM (or until it stops by itself); return the exit code 0.
 
     `node` provides stop_requested, run(executor), flush_publishers() and statistics().
-    Prints one JSON line {"event": "ready", "node": ..., "scheduling": ..., **ready} once set
-    up, and the node's statistics as one JSON line when it stops.  The garbage collector is
+    Locks the memory (`memory_lock`) and requests SCHED_FIFO `realtime_priority` (0 = normal
+    scheduling), logging one warning for each that the system refuses.  Prints one JSON line
+    {"event": "ready", "node": ..., "scheduling": ..., "memory": ..., **ready} once set up,
+    and the node's statistics as one JSON line when it stops.  The garbage collector is
     frozen after set-up (it caused the worst loop stalls).
     """
     import rclpy
@@ -65,13 +166,18 @@ def run_node(node, realtime_priority: int, ready: dict) -> int:
     signal.signal(signal.SIGTERM, request_stop)
     executor = make_executor()
     executor.add_node(node)
+    memory = lock_memory(memory_lock)
     scheduling = set_realtime_priority(realtime_priority)
+    for result in (scheduling, memory):
+        if result.warning:
+            node.get_logger().warning(result.warning)
     print(
         json.dumps(
             {
                 "event": "ready",
                 "node": node.get_fully_qualified_name(),
-                "scheduling": scheduling,
+                "scheduling": scheduling.summary,
+                "memory": memory.summary,
                 **ready,
             }
         ),
