@@ -9,7 +9,10 @@ simulator:
     initial_velocities: [0.0, 0.0, 0.0]
     publish_rate: 500.0                 # Hz, /joint_states (lockstep: one control period)
     mode: "realtime"                    # or "lockstep"
-    command_timeout: 0.05               # s without a command -> zero effort
+    command_timeout: 0.05               # s without a valid command -> command_timeout_action
+    command_timeout_action: "brake"     # brake (hold the joints at rest) | zero_effort | hold_last
+    realtime_priority: 50               # SCHED_FIFO priority of every thread; 0 = normal scheduling
+    lock_memory: true                   # mlockall at start (warns and goes on if not permitted)
     # Added by the nodes (docs/NODES.md): the closed form integrates the same equations as
     # the description's generic model (agreement ~1e-15 over the run), several times faster.
     plant_model: "closed_form"          # or "description" (load_robot of the file above)

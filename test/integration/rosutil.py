@@ -26,22 +26,33 @@ def ros_overrides(overrides: dict) -> list[str]:
     return args
 
 
-def start_node(module: str, params_file: str, name: str, overrides: dict):
-    """`python -m module --ros-args --params-file ... -p ...`, returned once it is ready."""
+def start_node(module: str, params_file: str, name: str, overrides: dict, ros_args=()):
+    """`python -m module --ros-args --params-file ... -p ... [ros_args]`, returned once it is
+    ready."""
     process = python_process(
-        ["-m", module, "--ros-args", "--params-file", params_file, *ros_overrides(overrides)],
+        [
+            "-m",
+            module,
+            "--ros-args",
+            "--params-file",
+            params_file,
+            *ros_overrides(overrides),
+            *ros_args,
+        ],
         name=name,
     )
     process.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
     return process
 
 
-def start_simulator(name="simulator", **overrides):
-    return start_node("rhothetaphi_sim.simulator_node", SIMULATOR_YAML, name, overrides)
+def start_simulator(name="simulator", ros_args=(), **overrides):
+    return start_node("rhothetaphi_sim.simulator_node", SIMULATOR_YAML, name, overrides, ros_args)
 
 
-def start_controller(name="controller", **overrides):
-    return start_node("rhothetaphi_control.controller_node", CONTROLLER_YAML, name, overrides)
+def start_controller(name="controller", ros_args=(), **overrides):
+    return start_node(
+        "rhothetaphi_control.controller_node", CONTROLLER_YAML, name, overrides, ros_args
+    )
 
 
 def stop_cleanly(process, **kwargs) -> int:
@@ -92,6 +103,20 @@ class Observer:
         self.node.create_subscription(
             ControllerState, "/controller/state", self._on_controller_state, deep
         )
+        from rclpy.qos import DurabilityPolicy
+
+        from rhothetaphi_msgs.msg import SimulatorStatus
+
+        latched = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=1000,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+        self.statuses: list = []  # (stamp_ns, braked, event)
+        self.node.create_subscription(
+            SimulatorStatus, "/simulator/status", self._on_status, latched
+        )
         self.rogue_sent = 0
         if rogue_period:
             self._rogue = self.node.create_publisher(
@@ -115,6 +140,10 @@ class Observer:
     def _on_controller_state(self, msg):
         with self.lock:
             self.controller_states.append((stamp_ns(msg.header), msg))
+
+    def _on_status(self, msg):
+        with self.lock:
+            self.statuses.append((stamp_ns(msg.header), msg.braked, msg.event))
 
     def _send_rogue(self):
         bad = ([float("nan"), 0.0, 0.0], [1.0, 2.0], [0.0, float("inf"), 1.0, 5.0])
@@ -212,3 +241,56 @@ def release_lockstep_and_wait_for_end(observer, simulator, duration: float) -> d
         lambda record: record[0] == last, timeout=5, what="the final state", from_start=True
     )
     return statistics
+
+
+class CommandRelay:
+    """Forwards commands from `source` to /effort_controller/commands, dropping the first
+    command whose answer tag names a stamp in `drop_stamps_ns` (a lost answer, on purpose)."""
+
+    def __init__(self, source: str, drop_stamps_ns=()):
+        import rclpy
+        import rclpy.executors
+        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from rhothetaphi_control.command_tag import command_answer_tag
+        from std_msgs.msg import Float64MultiArray
+
+        self._rclpy = rclpy
+        self._tag = command_answer_tag
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(
+            "test_relay", context=self.context, start_parameter_services=False
+        )
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE
+        )
+        self.to_drop = set(drop_stamps_ns)
+        self.dropped: list[int] = []
+        self.forwarded = 0
+        self.pub = self.node.create_publisher(Float64MultiArray, "/effort_controller/commands", qos)
+        self.node.create_subscription(Float64MultiArray, source, self._on_command, qos)
+        self._running = True
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self):
+        while self._running:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def _on_command(self, msg):
+        tag = self._tag(msg.layout)
+        if tag in self.to_drop:
+            self.to_drop.discard(tag)
+            self.dropped.append(tag)
+            return
+        self.pub.publish(msg)
+        self.forwarded += 1
+
+    def close(self):
+        self._running = False
+        self._thread.join(timeout=2.0)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self._rclpy.try_shutdown(context=self.context)

@@ -13,6 +13,7 @@ pytest.importorskip("rhothetaphi_msgs")
 from rosutil import (  # noqa: E402
     CONTROLLER_YAML,
     SIMULATOR_YAML,
+    CommandRelay,
     Observer,
     release_lockstep_and_wait_for_end,
     set_parameters,
@@ -126,3 +127,39 @@ def test_lockstep_runs_are_identical_ignore_rogue_commands_and_match_offline():
     # JointState.effort is what was applied over the step before the state.
     np.testing.assert_allclose(clean[1:, 6:9], offline.effort[:-1], rtol=0, atol=1e-9)
     assert np.abs(clean[-1, :3] - clean[0, :3]).max() > 0.1  # the arm did move
+
+
+def test_a_lost_answer_changes_nothing_in_a_lockstep_run():
+    """The answer to the state at t = 1 s is lost on its way (a relay drops it).  The
+    simulator publishes that state again after lockstep_resend_period; meanwhile the
+    controller's state_timeout (0.1 s) has passed.  The run must still equal the offline loop
+    (on main the controller's watchdog sent zero effort tagged with that very stamp and the
+    simulator integrated a period with it)."""
+    from rhothetaphi_control.offline import load_setup, run_closed_loop
+
+    duration = 2.0
+    lost = 1_000_000_000
+    observer = Observer()
+    relay = CommandRelay("/relay/commands", drop_stamps_ns=[lost])
+    simulator = start_simulator(
+        mode="lockstep", hold_at=0.0, duration=duration, lockstep_resend_period=0.3
+    )
+    controller = start_controller(ros_args=["-r", "/effort_controller/commands:=/relay/commands"])
+    try:
+        statistics = release_lockstep_and_wait_for_end(observer, simulator, duration)
+    finally:
+        observer.close()
+        relay.close()
+        stop_cleanly(controller)
+        stop_cleanly(simulator)
+    assert relay.dropped == [lost]
+    assert statistics["resends"] >= 1
+    states = {}
+    for stamp, position, velocity, effort in observer.joint_states:
+        states.setdefault(stamp, np.array(position + velocity + effort))
+    record = np.array([states[s] for s in sorted(states)])
+    assert record.shape == (round(duration / 0.002) + 1, 9)
+    robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
+    offline = run_closed_loop(robot, parameters, settings, duration)
+    np.testing.assert_allclose(record[:, 0:3], offline.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(record[:, 3:6], offline.qd, rtol=0, atol=1e-9)

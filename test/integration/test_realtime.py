@@ -1,5 +1,6 @@
-"""Realtime mode across processes: a killed controller leads to zero effort after the
-command timeout, a restarted one takes over without restarting the simulator; ~/reset."""
+"""Realtime mode across processes: a killed controller brakes the arm after the command
+timeout (held at rest, SimulatorStatus says so), a restarted one releases it without
+restarting the simulator; ~/reset; the zero_effort action when chosen."""
 
 import time
 
@@ -19,7 +20,18 @@ def effort_is_zero(record):
     return all(value == 0.0 for value in record[3])
 
 
-def test_killed_controller_gives_zero_effort_and_a_new_one_takes_over():
+def wait_for_status(observer, event, timeout=10.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        with observer.lock:
+            found = [s for s in observer.statuses if s[2] == event]
+        if found:
+            return found[-1]
+        time.sleep(0.02)
+    raise TimeoutError(f"no status {event!r} within {timeout} s: {observer.statuses}")
+
+
+def test_killed_controller_brakes_the_arm_and_a_new_one_takes_over():
     observer = Observer()
     simulator = start_simulator()
     first = start_controller(name="controller-1")
@@ -31,25 +43,33 @@ def test_killed_controller_gives_zero_effort_and_a_new_one_takes_over():
         time.sleep(1.0)
         first.proc.kill()  # a crash: no goodbye
         killed_at = time.monotonic()
-        observer.wait_for_joint_state(effort_is_zero, timeout=5, what="zero effort")
+        braked_stamp, braked, _ = wait_for_status(observer, "brake")
         reaction = time.monotonic() - killed_at
         # Never before the timeout; the upper bound is loose because this process reads the
-        # states late when the machine is loaded (the exact timeout is unit-tested:
+        # status late when the machine is loaded (the exact timeout is unit-tested:
         # test/nodes/test_simulation_core.py, CommandWatchdog).
-        assert COMMAND_TIMEOUT * 0.8 < reaction < 3.0, reaction
-        simulator.wait_for_line(lambda line: "applying zero effort" in line, timeout=5)
-        time.sleep(0.3)
-        assert effort_is_zero(observer.joint_states[-1])  # stays zero with no controller
+        assert braked and COMMAND_TIMEOUT * 0.8 < reaction < 3.0, reaction
+        simulator.wait_for_line(lambda line: "brake engaged" in line, timeout=5)
+        time.sleep(1.0)
+        # Held where it was, at rest, under gravity, for the whole second (on main the arm
+        # fell: alpha2 from 0.79 to -1.80 rad, x3 to its stop).
+        with observer.lock:
+            held = [r for r in observer.joint_states if r[0] > braked_stamp]
+        assert len(held) > 100
+        positions = np.array([r[1] for r in held])
+        assert np.ptp(positions, axis=0).max() == 0.0
+        assert all(max(map(abs, r[2])) == 0.0 and effort_is_zero(r) for r in held)
 
         second = start_controller(name="controller-2")
-        simulator.wait_for_line(lambda line: "commands resumed" in line, timeout=20)
+        simulator.wait_for_line(lambda line: "brake released" in line, timeout=20)
+        assert wait_for_status(observer, "release")[1] is False
         start_stamp, start_state = observer.wait_for(
             lambda s, m: True, timeout=10, what="the second controller's state"
         )
         _, later = observer.wait_for(
             lambda s, m: s > start_stamp + 2e9, timeout=20, what="two seconds of control"
         )
-        assert later.potential < 0.5 * start_state.potential  # driving toward the goal
+        assert later.potential <= start_state.potential + 1e-9  # held near the goal
 
         before = np.array(observer.joint_states[-1][1])
         assert np.abs(before - START).max() > 0.1  # far from the start before the reset
@@ -67,3 +87,26 @@ def test_killed_controller_gives_zero_effort_and_a_new_one_takes_over():
         first.stop()
         print(f"--- {first.name} ---\n{first.output()}")
         stop_cleanly(simulator, sig=__import__("signal").SIGTERM)
+
+
+def test_zero_effort_action_on_request():
+    """command_timeout_action zero_effort: the old behaviour, chosen explicitly."""
+    observer = Observer()
+    simulator = start_simulator(command_timeout_action="zero_effort")
+    controller = start_controller()
+    try:
+        observer.wait_for_joint_state(
+            lambda r: not effort_is_zero(r), timeout=20, what="effort from the controller"
+        )
+        controller.proc.kill()
+        wait_for_status(observer, "zero_effort")
+        simulator.wait_for_line(lambda line: "applying zero effort" in line, timeout=5)
+        observer.wait_for_joint_state(
+            lambda r: effort_is_zero(r) and max(map(abs, r[2])) > 0.0,
+            timeout=5,
+            what="the arm moving under zero effort",
+        )
+    finally:
+        observer.close()
+        controller.stop()
+        stop_cleanly(simulator)

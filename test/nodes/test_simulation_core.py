@@ -197,3 +197,58 @@ def test_answer_tags_round_trip_between_controller_and_simulator(sec, nanosec):
 @pytest.mark.parametrize("label", ["", "joints", "answers:1.5", "answers:x.000000000"])
 def test_other_labels_are_not_tags(label):
     assert parse_answer_tag(label) is None
+
+
+def test_brake_holds_the_joints_at_rest_and_the_next_command_releases_it():
+    s = settings()
+    plant = Plant(ROBOT, s)
+    plant.hold(np.zeros(3))
+    plant.advance(200)  # falling under gravity with zero effort
+    assert np.abs(plant.qd).max() > 0.1
+    plant.command_lost("brake")
+    held_q = plant.q.copy()
+    plant.advance(1000)  # a second braked: time runs, the joints do not move
+    assert plant.braked and plant.steps == 1200
+    np.testing.assert_array_equal(plant.q, held_q)
+    np.testing.assert_array_equal(plant.qd, np.zeros(3))
+    np.testing.assert_array_equal(plant.applied_effort, np.zeros(3))
+    gravity = ROBOT.gravity(held_q)
+    plant.hold(gravity)  # a command releases it: from rest, gravity compensated
+    plant.advance(2)
+    assert not plant.braked
+    assert np.abs(plant.q - held_q).max() < 1e-9 and np.abs(plant.qd).max() < 1e-6
+
+
+def test_timeout_actions_zero_effort_and_hold_last():
+    plant = Plant(ROBOT, settings())
+    effort = np.array([1.0, 2.0, -3.0])
+    plant.hold(effort)
+    plant.command_lost("hold_last")
+    np.testing.assert_array_equal(plant.held_effort, effort)
+    assert not plant.braked
+    plant.command_lost("zero_effort")
+    np.testing.assert_array_equal(plant.held_effort, np.zeros(3))
+    assert not plant.braked
+    with pytest.raises(ValueError, match="unknown command_timeout_action"):
+        plant.command_lost("coast")
+
+
+def test_brake_is_the_default_action_and_others_are_refused():
+    assert settings().command_timeout_action == "brake"
+    assert settings(command_timeout_action="hold_last").command_timeout_action == "hold_last"
+    with pytest.raises(SimulatorParameterError, match="expected one of brake, zero_effort"):
+        settings(command_timeout_action="coast")
+
+
+def test_reset_releases_the_brake():
+    plant = Plant(ROBOT, settings())
+    plant.brake()
+    plant.reset()
+    assert not plant.braked
+
+
+def test_real_time_scheduling_and_memory_lock_are_on_by_default():
+    s = settings()
+    assert s.realtime_priority == 50 and s.lock_memory is True
+    with pytest.raises(SimulatorParameterError, match="expected true or false"):
+        settings(lock_memory="yes")

@@ -13,8 +13,15 @@ header the answered state's stamp.
 Parameters are the control core's (parameters.py), declared with descriptors; changing a
 writable one (`param_set /controller y_goal "[0.6]"`) re-targets live: the whole new set is
 validated by ControllerParameters.with_updates and either put in force at once or rejected
-with the reason, the old set staying in force.  No joint state for state_timeout -> zero
-effort once and a warning; control resumes with the next state.  SIGINT/SIGTERM: clean exit 0.
+with the reason, the old set staying in force.  The controller answers the newest joint state
+only (the subscription keeps one, so a backlog is dropped by the middleware) and records its
+response time per state (callback entry to command published; the simulator measures the
+whole round trip and says when commands come late).  No joint
+state for state_timeout -> a warning and no command until states resume (the simulator's
+command_timeout then applies its safe stop, by default the brake: commanding zero effort
+would drop the arm under gravity).  A state whose stamp was already sampled (a lockstep
+simulator publishing its state again) is answered with the effort computed for it, so a lost
+answer never changes a lockstep run.  SIGINT/SIGTERM: clean exit 0.
 """
 
 from __future__ import annotations
@@ -40,7 +47,7 @@ from rhothetaphi_control.control_loop import (
     StateWatchdog,
 )
 from rhothetaphi_control.controller import Controller
-from rhothetaphi_control.node_runtime import run_node
+from rhothetaphi_control.node_runtime import AgeLog, run_node
 from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
@@ -72,14 +79,12 @@ PUBLISHER_QOS = QoSProfile(
 
 
 def loop_qos(choice: str) -> QoSProfile:
-    """The control-loop subscription QoS: best effort keep last 1, or reliable keep last 10."""
-    if choice == "reliable":
-        return QoSProfile(
-            history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE
-        )
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=1, reliability=ReliabilityPolicy.BEST_EFFORT
+    """The control-loop subscription QoS: keep last 1 (the newest state only, any backlog is
+    dropped by the middleware), best effort or reliable."""
+    reliability = (
+        ReliabilityPolicy.RELIABLE if choice == "reliable" else ReliabilityPolicy.BEST_EFFORT
     )
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1, reliability=reliability)
 
 
 class ControllerNode(Node):
@@ -101,15 +106,19 @@ class ControllerNode(Node):
         self.sample_hold = SampleHold(self.controller.parameters.control_rate)
         self.watchdog = StateWatchdog(own["state_timeout"])
         self.realtime_priority = int(own["realtime_priority"])
+        self.lock_memory = bool(own["lock_memory"])
         self.state_publish_divider = int(own["state_publish_divider"])
         self.held_effort = np.zeros(robot.n)
-        self.last_tag = format_answer_tag(0, 0)
         self.stop_requested = False
         self.counts = {"states": 0, "samples": 0, "rejected": 0, "timeouts": 0}
+        # Callback entry -> command published (the EventsExecutor of the Jazzy wheels cannot
+        # hand over the DDS source timestamp, so the state's full age is measured by the
+        # simulator: publication -> arrival of the command answering it).
+        self.response_time = AgeLog()
 
         n = robot.n
         self.command_msg = Float64MultiArray()
-        self.command_dim = MultiArrayDimension(label=self.last_tag, size=n, stride=n)
+        self.command_dim = MultiArrayDimension(label=format_answer_tag(0, 0), size=n, stride=n)
         self.command_msg.layout.dim = [self.command_dim]  # the label is updated in place
         # One ControllerState reused for every sample (publish serialises it at once).
         self.state_msg = ControllerState()
@@ -134,6 +143,7 @@ class ControllerNode(Node):
         )
 
     def _on_joint_state(self, msg: JointState) -> None:
+        received = time.perf_counter_ns()
         try:
             q, qd = self.reader.read(msg.name, msg.position, msg.velocity)
         except StateRejectedError as error:
@@ -154,8 +164,8 @@ class ControllerNode(Node):
         self.counts["states"] += 1
         if self.watchdog.state_arrived(time.monotonic()):
             self.get_logger().info(f"joint states resumed on {STATE_TOPIC}: control resumes")
-        self.last_tag = format_answer_tag(stamp.sec, stamp.nanosec)
-        self._publish_command(self.held_effort, self.last_tag)
+        self._publish_command(self.held_effort, format_answer_tag(stamp.sec, stamp.nanosec))
+        self.response_time.add(time.perf_counter_ns() - received)
 
     def _publish_command(self, effort: np.ndarray, tag: str) -> None:
         self.command_dim.label = tag
@@ -177,14 +187,14 @@ class ControllerNode(Node):
         self.state_pub.publish(msg)
 
     def check_watchdog(self, now: float) -> None:
+        """No state for state_timeout: warn once.  Nothing is commanded until a state comes
+        (there is nothing to answer); the held effort is kept for a state published again."""
         if self.watchdog.check(now):
             self.counts["timeouts"] += 1
-            self.held_effort = np.zeros(self.robot.n)
-            # Tagged with the last answered stamp: a lockstep simulator treats it as stale.
-            self._publish_command(self.held_effort, self.last_tag)
             self.get_logger().warning(
                 f"no joint state on {STATE_TOPIC} for {self.watchdog.timeout * 1e3:.0f} ms: "
-                f"published zero effort; waiting for data"
+                f"not commanding until states resume (the simulator's command_timeout "
+                f"applies its safe stop)"
             )
 
     # ---- parameters ----------------------------------------------------------------------
@@ -238,7 +248,7 @@ class ControllerNode(Node):
             publisher.wait_for_all_acked(Duration(seconds=timeout))
 
     def statistics(self) -> dict:
-        return {"event": "stopped", **self.counts}
+        return {"event": "stopped", **self.counts, "response_time": self.response_time.summary()}
 
 
 def main(args=None) -> int:
@@ -262,6 +272,7 @@ def main(args=None) -> int:
             "control_rate": p.control_rate,
             "state_publish_divider": node.state_publish_divider,
         },
+        memory_lock=node.lock_memory,
     )
 
 

@@ -36,8 +36,9 @@ NODE_PARAMETERS = (
         "state_timeout",
         0.1,
         "double",
-        "Wall-clock seconds without a joint state before zero effort is published once "
-        "(with a warning); control resumes with the next state.",
+        "Wall-clock seconds without a joint state before the controller warns and stops "
+        "commanding (the simulator's command_timeout then brakes the arm); control resumes "
+        "with the next state.",
         minimum=1e-4,
         maximum=1e6,
     ),
@@ -46,18 +47,26 @@ NODE_PARAMETERS = (
         "best_effort",
         "string",
         "Reliability of the /joint_states subscription: 'best_effort' (keep last 1, the "
-        "freshest state) or 'reliable' (keep last 10).",
+        "freshest state) or 'reliable' (keep last 1 as well: never a backlog).",
         read_only=True,
     ),
     ParameterDescription(
         "realtime_priority",
-        0,
+        50,
         "integer",
         "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal scheduling; "
-        "needs the privilege (root or CAP_SYS_NICE).",
+        "needs an rtprio limit or CAP_SYS_NICE (without: one warning, normal scheduling).",
         read_only=True,
         minimum=0,
         maximum=99,
+    ),
+    ParameterDescription(
+        "lock_memory",
+        True,
+        "bool",
+        "Lock the process memory (mlockall) at start, like ros2_control's lock_memory; "
+        "needs a memlock limit or CAP_IPC_LOCK (without: one warning, not locked).",
+        read_only=True,
     ),
     ParameterDescription(
         "state_publish_divider",

@@ -10,8 +10,9 @@ decides what is integrated lives here and is unit-tested without ROS.
 - Zero-order hold: the latest accepted command is applied until the next one arrives.
 - A command is accepted only if it has one finite value per joint; anything else is rejected
   (counted per reason) and never reaches the integrator.
-- CommandWatchdog: no accepted command for ``command_timeout`` -> zero effort until commands
-  resume.
+- CommandWatchdog: no accepted command for ``command_timeout`` -> ``command_timeout_action``
+  (``brake``: the plant holds its joints at rest, ``zero_effort``, ``hold_last``) until
+  commands resume.
 - LockstepGate: which published state a command answers (by its answer tag, see
   rhothetaphi_control/command_tag.py, or by arrival after the publish when it carries none).
 - RealtimeSchedule: how many steps the wall clock asks for, missed and late publish ticks.
@@ -24,6 +25,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+from rhothetaphi_control.node_runtime import AgeLog
 from rhothetaphi_control.parameters import (
     ParameterError,
     read_finite_number,
@@ -44,7 +46,7 @@ class SimulatorParameter:
 
     name: str
     default: object
-    type: str  # "double" | "integer" | "string" | "double_array"
+    type: str  # "bool" | "double" | "integer" | "string" | "double_array"
     description: str
     read_only: bool = True
     minimum: float | None = None
@@ -96,11 +98,21 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
         "command_timeout",
         0.05,
         "double",
-        "Wall-clock seconds without a valid command before the effort drops to "
-        "zero (realtime mode).",
+        "Wall-clock seconds without a valid command before command_timeout_action (realtime mode).",
         read_only=False,
         minimum=1e-4,
         maximum=1e6,
+    ),
+    SimulatorParameter(
+        "command_timeout_action",
+        "brake",
+        "string",
+        "What the plant does after command_timeout without a valid command (realtime): "
+        "'brake' (joints held where they are, at rest, as a real arm's protective stop; "
+        "released by the next valid command), 'zero_effort' (the arm falls under gravity) "
+        "or 'hold_last' (the last command stays applied, as ros2_control's "
+        "JointGroupEffortController does).",
+        read_only=False,
     ),
     SimulatorParameter(
         "initial_positions",
@@ -143,12 +155,20 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
     ),
     SimulatorParameter(
         "realtime_priority",
-        0,
+        50,
         "integer",
         "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal "
-        "scheduling; needs the privilege (root or CAP_SYS_NICE).",
+        "scheduling; needs an rtprio limit or CAP_SYS_NICE (without: one warning, "
+        "normal scheduling).",
         minimum=0,
         maximum=99,
+    ),
+    SimulatorParameter(
+        "lock_memory",
+        True,
+        "bool",
+        "Lock the process memory (mlockall) at start, like ros2_control's lock_memory; "
+        "needs a memlock limit or CAP_IPC_LOCK (without: one warning, not locked).",
     ),
     SimulatorParameter(
         "loop_qos",
@@ -159,6 +179,7 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
 )
 PARAMETER_NAMES = tuple(p.name for p in SIMULATOR_PARAMETERS)
 LOOP_QOS_CHOICES = ("best_effort", "reliable")
+COMMAND_TIMEOUT_ACTIONS = ("brake", "zero_effort", "hold_last")
 PLANT_MODELS = ("description", "closed_form")
 
 
@@ -219,6 +240,7 @@ class SimulatorSettings:
     publish_rate: float
     mode: str
     command_timeout: float
+    command_timeout_action: str
     initial_positions: np.ndarray
     initial_velocities: np.ndarray
     duration: float
@@ -227,6 +249,7 @@ class SimulatorSettings:
     loop_qos: str
     realtime_priority: int
     steps_per_publish: int
+    lock_memory: bool = True
 
     @classmethod
     def from_dict(cls, robot, params: Mapping) -> SimulatorSettings:
@@ -247,6 +270,9 @@ class SimulatorSettings:
         k = steps_per_period(publish_rate, dt)
         mode = _choice("mode", values["mode"], MODES)
         command_timeout = _positive("command_timeout", values["command_timeout"])
+        timeout_action = _choice(
+            "command_timeout_action", values["command_timeout_action"], COMMAND_TIMEOUT_ACTIONS
+        )
         lower = np.asarray(robot.lower_limits, dtype=float)
         upper = np.asarray(robot.upper_limits, dtype=float)
         q0 = _joint_vector(
@@ -281,6 +307,11 @@ class SimulatorSettings:
             raise SimulatorParameterError(
                 "realtime_priority", f"expected an integer 0-99, got {priority!r}"
             )
+        lock_memory = values["lock_memory"]
+        if not isinstance(lock_memory, bool | np.bool_):
+            raise SimulatorParameterError(
+                "lock_memory", f"expected true or false, got {lock_memory!r}"
+            )
         for array in (q0, qd0):
             array.setflags(write=False)
         return cls(
@@ -291,6 +322,7 @@ class SimulatorSettings:
             publish_rate,
             mode,
             command_timeout,
+            timeout_action,
             q0,
             qd0,
             duration,
@@ -299,6 +331,7 @@ class SimulatorSettings:
             loop_qos,
             int(priority),
             k,
+            bool(lock_memory),
         )
 
     @property
@@ -386,7 +419,13 @@ def validate_command(data, n: int) -> np.ndarray:
 
 
 class Plant:
-    """The simulated robot: state, step count and the effort held by the zero-order hold."""
+    """The simulated robot: state, step count, the effort held by the zero-order hold, and
+    the safe-stop brake.
+
+    While braked the joints are held where they were when the brake engaged, at rest
+    (q fixed, qd = 0, no motor effort): the simulated counterpart of a real arm's protective
+    stop.  The next valid command releases the brake and the arm moves on from rest.
+    """
 
     def __init__(self, robot, settings: SimulatorSettings):
         from rhothetaphi_model.integration import clamp_effort, integrate_step
@@ -396,14 +435,16 @@ class Plant:
         self._integrate_step = integrate_step
         self._clamp_effort = clamp_effort
         self.steps = 0
+        self.braked = False
         self.reset()
 
     def reset(self) -> None:
-        """Back to the initial state with zero effort held (time keeps running)."""
+        """Back to the initial state with zero effort held, brake off (time keeps running)."""
         self.q = self.settings.initial_positions.copy()
         self.qd = self.settings.initial_velocities.copy()
         self.held_effort = np.zeros(self.robot.n)
         self.applied_effort = np.zeros(self.robot.n)
+        self.braked = False
 
     @property
     def time_ns(self) -> int:
@@ -415,12 +456,32 @@ class Plant:
         return self.steps * self.settings.dt
 
     def hold(self, effort: np.ndarray) -> None:
-        """Apply `effort` (already validated) from the next step on."""
+        """Apply `effort` (already validated) from the next step on; releases the brake."""
         self.held_effort = effort
+        self.braked = False
+
+    def brake(self) -> None:
+        """Hold the joints where they are, at rest, until the next hold()."""
+        self.braked = True
+        self.qd = np.zeros(self.robot.n)
+        self.held_effort = np.zeros(self.robot.n)
+        self.applied_effort = np.zeros(self.robot.n)
+
+    def command_lost(self, action: str) -> None:
+        """No valid command for command_timeout: apply `action` (COMMAND_TIMEOUT_ACTIONS)."""
+        if action == "brake":
+            self.brake()
+        elif action == "zero_effort":
+            self.hold(np.zeros(self.robot.n))
+        elif action != "hold_last":
+            raise ValueError(f"unknown command_timeout_action {action!r}")
 
     def advance(self, steps: int) -> None:
-        """Integrate `steps` fixed steps under the held effort."""
+        """Integrate `steps` fixed steps under the held effort (braked: time only)."""
         if steps <= 0:
+            return
+        self.steps += steps
+        if self.braked:
             return
         s = self.settings
         effort = self.held_effort
@@ -428,7 +489,6 @@ class Plant:
         for _ in range(steps):
             q, qd = self._integrate_step(self.robot, q, qd, effort, s.dt, s.integrator)
         self.q, self.qd = q, qd
-        self.steps += steps
         self.applied_effort = self._clamp_effort(self.robot, effort)
 
 
@@ -438,7 +498,8 @@ def is_held(hold_at: float, time: float, dt: float) -> bool:
 
 
 class CommandWatchdog:
-    """Zero effort once no valid command arrived for `timeout` seconds (wall clock)."""
+    """Fires once when no valid command arrived for `timeout` seconds (wall clock); the
+    caller then applies Plant.command_lost(command_timeout_action)."""
 
     def __init__(self, timeout: float):
         self.timeout = timeout
@@ -454,7 +515,7 @@ class CommandWatchdog:
         return resumed
 
     def check(self, now: float) -> bool:
-        """True exactly once when the timeout starts (the caller zeroes the effort, warns)."""
+        """True exactly once when the timeout starts (the caller applies the action, warns)."""
         if self.timed_out or self.last_command is None:
             return False
         if now - self.last_command > self.timeout:
@@ -568,35 +629,32 @@ class RealtimeSchedule:
 
 
 class LatencyLog:
-    """State publish -> answering command arrival, wall seconds (preallocated, bounded)."""
+    """State publish -> answering command arrival, wall seconds (preallocated, bounded): the
+    age of the state a command was computed from when the command reaches the plant."""
 
     def __init__(self, capacity: int = 1 << 20, keep_published: int = 64):
-        self.samples = np.empty(capacity)
-        self.count = 0
+        self._log = AgeLog(capacity)
         self._published: dict[int, float] = {}
         self._keep = keep_published
+
+    @property
+    def count(self) -> int:
+        return self._log.count
 
     def published(self, stamp_ns: int, now: float) -> None:
         self._published[stamp_ns] = now
         if len(self._published) > self._keep:
             del self._published[next(iter(self._published))]
 
-    def answered(self, stamp_ns: int | None, now: float) -> None:
+    def answered(self, stamp_ns: int | None, now: float) -> float | None:
+        """Record the round trip of the command answering `stamp_ns`; return it (s), or None
+        when the state is unknown (untagged, or older than the last `keep_published`)."""
         if stamp_ns is None:
-            return
+            return None
         sent = self._published.pop(stamp_ns, None)
-        if sent is not None and self.count < self.samples.size:
-            self.samples[self.count] = now - sent
-            self.count += 1
+        if sent is None:
+            return None
+        return self._log.add(round((now - sent) * 1e9))
 
     def summary(self) -> dict:
-        values = self.samples[: self.count]
-        if not values.size:
-            return {"count": 0}
-        p50, p99 = np.percentile(values, [50.0, 99.0])
-        return {
-            "count": int(values.size),
-            "p50_ms": 1e3 * float(p50),
-            "p99_ms": 1e3 * float(p99),
-            "max_ms": 1e3 * float(values.max()),
-        }
+        return self._log.summary()

@@ -9,8 +9,10 @@ every publish period; applies std_msgs/Float64MultiArray commands from
 (std_srvs/Trigger) returns to the initial state.
 
 - realtime: the wall clock paces the integration; a command is applied from the step in
-  which it arrives (whole dt steps); no valid command for command_timeout -> zero effort and
-  a warning until commands resume.
+  which it arrives (whole dt steps); no valid command for command_timeout ->
+  command_timeout_action (default ``brake``: the joints are held where they are, at rest, as a
+  real arm's protective stop) and a warning, until a valid command arrives.  Every change of
+  the brake is published as rhothetaphi_msgs/SimulatorStatus on ~/status (transient local).
 - lockstep: after publishing a state the simulator waits for the command answering it
   (rhothetaphi_control/command_tag.py), then integrates one publish period and publishes
   the next state, so a run does not depend on the machine's load.  With publish_rate ==
@@ -27,7 +29,6 @@ from __future__ import annotations
 import sys
 import time
 
-import numpy as np
 import rclpy
 from rcl_interfaces.msg import (
     FloatingPointRange,
@@ -39,7 +40,7 @@ from rcl_interfaces.msg import (
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_control.command_tag import command_answer_tag
 from rhothetaphi_control.node_runtime import run_node
@@ -49,7 +50,9 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
+from rhothetaphi_msgs.msg import SimulatorStatus
 from rhothetaphi_sim.simulation import (
+    COMMAND_TIMEOUT_ACTIONS,
     PLANT_MODELS,
     SIMULATOR_PARAMETERS,
     CommandRejectedError,
@@ -68,13 +71,17 @@ from rhothetaphi_sim.simulation import (
 STATE_TOPIC = "/joint_states"
 CLOCK_TOPIC = "/clock"
 COMMAND_TOPIC = "/effort_controller/commands"
+STATUS_TOPIC = "~/status"
 #: Longest a loop iteration sleeps, s (bounds the reaction to a stop request).
 MAX_WAIT = 0.05
 LOG_THROTTLE = 1.0  # s
 NO_DATA_HINT = 5.0  # s between "nothing received yet" warnings
 PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
+#: A command answering a state older than this many publish periods: the loop falls behind.
+LATE_ANSWER_PERIODS = 2.0
 
 _TYPES = {
+    "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
     "double": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
     "integer": (ParameterType.PARAMETER_INTEGER, Parameter.Type.INTEGER),
     "string": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
@@ -85,6 +92,13 @@ _TYPES = {
 #: while lockstep runs flat out) still gets every message; see docs/NODES.md.
 PUBLISHER_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=PUBLISHER_DEPTH, reliability=ReliabilityPolicy.RELIABLE
+)
+#: The status topic keeps its history for late subscribers (a recorder started later).
+STATUS_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=PUBLISHER_DEPTH,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 
 
@@ -157,6 +171,8 @@ class SimulatorNode(Node):
         self.watchdog = CommandWatchdog(settings.command_timeout)
         self.gate = LockstepGate(settings.lockstep_resend_period)
         self.latency = LatencyLog()
+        self.timeout_action = settings.command_timeout_action
+        self.brakes = 0
         self.schedule: RealtimeSchedule | None = None
         self.stop_requested = False
         self.hold_at = settings.hold_at
@@ -164,13 +180,21 @@ class SimulatorNode(Node):
         self.first_publish: float | None = None
         self.next_hint = time.monotonic() + NO_DATA_HINT
         self.last_publish: float | None = None
-        self.counts = {"published": 0, "accepted": 0, "wrong_length": 0, "non_finite": 0}
+        self.counts = {
+            "published": 0,
+            "accepted": 0,
+            "wrong_length": 0,
+            "non_finite": 0,
+            "late_answers": 0,
+        }
 
         self.state_msg = JointState()
         self.state_msg.name = list(robot.joint_names)
         self.clock_msg = Clock()
         self.state_pub = self.create_publisher(JointState, STATE_TOPIC, PUBLISHER_QOS)
         self.clock_pub = self.create_publisher(Clock, CLOCK_TOPIC, PUBLISHER_QOS)
+        self.status_pub = self.create_publisher(SimulatorStatus, STATUS_TOPIC, STATUS_QOS)
+        self.status_msg = SimulatorStatus()
         self.create_subscription(
             Float64MultiArray, COMMAND_TOPIC, self._on_command, loop_qos(settings.loop_qos)
         )
@@ -204,6 +228,13 @@ class SimulatorNode(Node):
 
     # ---- callbacks ---------------------------------------------------------------------------
 
+    def publish_status(self, event: str) -> None:
+        msg = self.status_msg
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(self.plant.time_ns, 1_000_000_000)
+        msg.braked = bool(self.plant.braked)
+        msg.event = event
+        self.status_pub.publish(msg)
+
     def _on_command(self, msg: Float64MultiArray) -> None:
         now = time.monotonic()
         try:
@@ -219,9 +250,20 @@ class SimulatorNode(Node):
             return
         self.counts["accepted"] += 1
         tag = command_answer_tag(msg.layout)
-        self.latency.answered(tag, now)
-        if self.watchdog.command_arrived(now):
-            self.get_logger().info(f"commands resumed on {COMMAND_TOPIC}")
+        age = self.latency.answered(tag, now)
+        if (
+            age is not None
+            and not self.lockstep  # lockstep waits for the answer: late costs only speed
+            and age > LATE_ANSWER_PERIODS * self.settings.publish_period
+        ):
+            self.counts["late_answers"] += 1
+            self.get_logger().warning(
+                f"falling behind: a command answered a state published {age * 1e3:.1f} ms "
+                f"earlier (> {LATE_ANSWER_PERIODS:g} publish periods; "
+                f"{self.counts['late_answers']} so far): CPU load? see the nodes' scheduling",
+                throttle_duration_sec=5.0,
+            )
+        resumed = self.watchdog.command_arrived(now)
         if self.lockstep:
             if self.gate.offer(tag):
                 self.plant.hold(command)
@@ -233,10 +275,19 @@ class SimulatorNode(Node):
         # while paused).
         if not self.pending:
             self.plant.advance(self.schedule.step_target(now, self.plant.steps) - self.plant.steps)
+        was_braked = self.plant.braked
         self.plant.hold(command)
+        if resumed:
+            self.get_logger().info(
+                f"commands resumed on {COMMAND_TOPIC}" + (": brake released" if was_braked else "")
+            )
+            self.publish_status("release" if was_braked else "resume")
 
     def _on_reset(self, request, response):
+        was_braked = self.plant.braked
         self.plant.reset()
+        if was_braked:
+            self.publish_status("reset")
         if self.lockstep:
             # One period passes without physics, so no answer to the old state can match.
             self.plant.steps += self.settings.steps_per_publish
@@ -253,8 +304,19 @@ class SimulatorNode(Node):
 
     def _on_set_parameters(self, parameters):
         for parameter in parameters:
+            if parameter.name == "command_timeout_action" and parameter.value in (
+                COMMAND_TIMEOUT_ACTIONS
+            ):
+                self.timeout_action = parameter.value
             if parameter.name == "command_timeout":
                 self.watchdog.timeout = float(parameter.value)
+            elif parameter.name == "command_timeout_action":
+                if parameter.value not in COMMAND_TIMEOUT_ACTIONS:
+                    return SetParametersResult(
+                        successful=False,
+                        reason=f"command_timeout_action: unknown value {parameter.value!r} "
+                        f"(expected one of {', '.join(COMMAND_TIMEOUT_ACTIONS)})",
+                    )
             elif parameter.name == "hold_at":
                 self.hold_at = float(parameter.value)
         return SetParametersResult(successful=True)
@@ -286,10 +348,19 @@ class SimulatorNode(Node):
     def check_watchdog(self, now: float) -> None:
         if self.watchdog.check(now):
             self.plant.advance(self.schedule.step_target(now, self.plant.steps) - self.plant.steps)
-            self.plant.hold(np.zeros(self.robot.n))
+            action = self.timeout_action
+            self.plant.command_lost(action)
+            if action == "brake":
+                self.brakes += 1
+            self.publish_status(action)
+            what = {
+                "brake": "brake engaged: joints held at rest",
+                "zero_effort": "applying zero effort (the arm falls under gravity)",
+                "hold_last": "holding the last command",
+            }[action]
             self.get_logger().warning(
-                f"no valid command on {COMMAND_TOPIC} for {self.watchdog.timeout * 1e3:.0f} ms: "
-                f"applying zero effort until commands resume"
+                f"no valid command on {COMMAND_TOPIC} for {self.watchdog.timeout * 1e3:.0f} ms "
+                f"at t = {self.plant.time:.3f} s: {what} until a valid command arrives"
             )
 
     def run(self, executor) -> None:
@@ -346,7 +417,7 @@ class SimulatorNode(Node):
 
     def flush_publishers(self, timeout: float = 1.0) -> None:
         """Let reliable subscribers (e.g. a recorder) receive the last states before exit."""
-        for publisher in (self.state_pub, self.clock_pub):
+        for publisher in (self.state_pub, self.clock_pub, self.status_pub):
             publisher.wait_for_all_acked(Duration(seconds=timeout))
 
     def statistics(self) -> dict:
@@ -358,6 +429,7 @@ class SimulatorNode(Node):
             "stale": self.gate.stale,
             "resends": self.gate.resends,
             "timeouts": self.watchdog.timeouts,
+            "brakes": self.brakes,
             "latency": self.latency.summary(),
             "wall_time": (
                 self.last_publish - self.first_publish if self.first_publish is not None else 0.0
@@ -397,6 +469,7 @@ def main(args=None) -> int:
             "dt": settings.dt,
             "joint_names": list(node.robot.joint_names),
         },
+        memory_lock=settings.lock_memory,
     )
 
 

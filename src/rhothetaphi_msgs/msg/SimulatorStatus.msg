@@ -1,0 +1,14 @@
+# Safe-stop status of the rhothetaphi simulator, published on /simulator/status whenever it
+# changes (reliable, transient local: a late subscriber gets the history of the run).
+
+# Simulation time at which the change took effect.
+std_msgs/Header header
+
+# True while the plant's brake holds the joints at rest (no valid command for
+# command_timeout with command_timeout_action "brake"); false once commands resume.
+bool braked
+
+# What happened: "brake" (engaged), "release" (a valid command arrived), "zero_effort" or
+# "hold_last" (the timeout action when it is not the brake), "resume" (commands came back
+# after one of those), "reset".
+string event
