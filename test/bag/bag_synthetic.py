@@ -22,6 +22,8 @@ from rosbags.typesys import get_types_from_msg
 REPO = Path(__file__).resolve().parents[2]
 CONTROLLER_STATE_MSG = REPO / "src" / "rhothetaphi_msgs" / "msg" / "ControllerState.msg"
 STATE_TYPE = "rhothetaphi_msgs/msg/ControllerState"
+SIMULATOR_STATUS_MSG = REPO / "src" / "rhothetaphi_msgs" / "msg" / "SimulatorStatus.msg"
+STATUS_TYPE = "rhothetaphi_msgs/msg/SimulatorStatus"
 JOINTS = ["alpha1", "alpha2", "x3"]
 
 
@@ -44,6 +46,7 @@ class Response:
 def typestore_with_controller_state():
     store = builtin_typestore()
     store.register(get_types_from_msg(CONTROLLER_STATE_MSG.read_text(), STATE_TYPE))
+    store.register(get_types_from_msg(SIMULATOR_STATUS_MSG.read_text(), STATUS_TYPE))
     return store
 
 
@@ -57,12 +60,16 @@ def write_synthetic_bag(
     response: Response = Response(),
     header_stamps: bool = True,
     start_ns: int = 1_700_000_000_000_000_000,
+    repeated_joint_states: tuple[int, ...] = (),
+    brakes: tuple[tuple[float, bool], ...] = (),
 ) -> dict:
     """Write /joint_states and /controller/state; return the laws used (for the assertions).
 
     y1 starts at 0.79 towards Y^f = 0.5 (then 0.6 from ``goal_change_at``); z1 from 0 to
     pi/4; z2 from 0.5 to 0.634.  Stamps are simulated time 0, 1/rate, ... from ``start_ns``
-    (zero when ``header_stamps`` is false); receive times lag them by 1 ms.
+    (zero when ``header_stamps`` is false); receive times lag them by 1 ms.  The joint states
+    of index `repeated_joint_states` are written twice (a lockstep resend); `brakes` are
+    (time, braked) SimulatorStatus messages on /simulator/status.
     """
     store = typestore_with_controller_state()
     JointState = store.types["sensor_msgs/msg/JointState"]
@@ -92,6 +99,19 @@ def write_synthetic_bag(
     with Writer(path, version=9, storage_plugin=storage) as writer:
         js = writer.add_connection("/joint_states", "sensor_msgs/msg/JointState", typestore=store)
         cs = writer.add_connection("/controller/state", STATE_TYPE, typestore=store)
+        if brakes:
+            Status = store.types[STATUS_TYPE]
+            st = writer.add_connection("/simulator/status", STATUS_TYPE, typestore=store)
+            for when, braked in brakes:
+                stamp_ns = start_ns + int(round(when * 1e9))
+                status = Status(
+                    header=Header(
+                        stamp=Time(sec=stamp_ns // 10**9, nanosec=stamp_ns % 10**9), frame_id=""
+                    ),
+                    braked=braked,
+                    event="brake" if braked else "release",
+                )
+                writer.write(st, stamp_ns, store.serialize_cdr(status, st.msgtype))
         for i, ti in enumerate(t):
             stamp_ns = start_ns + int(round(ti * 1e9)) if header_stamps else 0
             header = Header(
@@ -106,6 +126,8 @@ def write_synthetic_bag(
                 effort=effort[i],
             )
             writer.write(js, receive_ns, store.serialize_cdr(joint, js.msgtype))
+            if i in repeated_joint_states:
+                writer.write(js, receive_ns + 50_000, store.serialize_cdr(joint, js.msgtype))
             state = ControllerState(
                 header=header,
                 joint_names=JOINTS,

@@ -228,3 +228,26 @@ def test_state_efforts_are_reordered_to_the_joint_state_order(tmp_path):
     np.testing.assert_array_equal(tr.effort[0], [1.0, 2.0, 3.0])
     assert np.all(np.isnan(tr.velocity))  # JointState without velocities: NaN, not an error
     assert tr.potential[0] == math.e
+
+
+def test_a_state_published_again_is_kept_once_even_at_time_zero(tmp_path):
+    """Lockstep resends repeat a stamp; at t = 0 that made the stamps 'unusable' and the
+    whole run fell back to receive time (a 4 s run was summarised as 25.9 s)."""
+    bag = tmp_path / "bag"
+    laws = write_synthetic_bag(bag, start_ns=0, repeated_joint_states=(0, 5))
+    tr = load_transient(bag)
+    assert tr.time_source == "header"
+    assert len(tr.joint_time) == len(laws["t"])
+    np.testing.assert_allclose(tr.joint_time, laws["t"], atol=1e-9)
+
+
+def test_brake_intervals_are_read_from_the_simulator_status(tmp_path):
+    bag = tmp_path / "bag"
+    write_synthetic_bag(bag, start_ns=0, brakes=((1.0, True), (1.5, False), (3.0, True)))
+    tr = load_transient(bag)
+    np.testing.assert_allclose(tr.brake_intervals, [[1.0, 1.5], [3.0, 4.0]], atol=1e-9)
+    assert summarise(tr)["brake_intervals"] == [[1.0, 1.5], [3.0, 4.0]]
+    assert load_transient(tmp_path / "bag").brake_intervals  # and the plot draws them:
+    from rhothetaphi_sim.plot import draw_transient
+
+    assert draw_transient(tr, tmp_path / "t.png").stat().st_size > 10_000

@@ -64,10 +64,13 @@ def typestore_for_bag(connections: list[Connection]) -> Typestore:
     return store
 
 
-def read_topics(bag_path: Path | str, topics: list[str]) -> Iterator[tuple[str, int, object]]:
-    """Yield ``(topic, log_time_ns, message)`` for the named topics, in log-time order.
+def read_topics(
+    bag_path: Path | str, topics: list[str], optional: tuple[str, ...] = ()
+) -> Iterator[tuple[str, int, object]]:
+    """Yield ``(topic, log_time_ns, message)`` for the named topics, in log-time order, and
+    for those of `optional` that the bag has.
 
-    Raises :class:`BagError` when the bag cannot be opened or a topic is absent.
+    Raises :class:`BagError` when the bag cannot be opened or a topic of `topics` is absent.
     """
     bag_path = Path(bag_path)
     if not bag_path.exists():
@@ -85,7 +88,8 @@ def read_topics(bag_path: Path | str, topics: list[str]) -> Iterator[tuple[str, 
                 f"bag {bag_path} has no topic {', '.join(absent)} "
                 f"(it has {', '.join(sorted(present)) or 'no topics'})"
             )
-        connections = [c for c in reader.connections if c.topic in topics]
+        wanted = set(topics) | set(optional)
+        connections = [c for c in reader.connections if c.topic in wanted]
         store = typestore_for_bag(connections)
         for connection, timestamp, rawdata in reader.messages(connections=connections):
             yield connection.topic, timestamp, store.deserialize_cdr(rawdata, connection.msgtype)

@@ -132,6 +132,18 @@ def _log_scale_energy(ax, energies: np.ndarray) -> None:
     ax.set_ylim(max(float(positive.min()), peak * 10.0**-ENERGY_DECADES) / 2, peak * 2)
 
 
+def _mark_brakes(ax, intervals, label: bool) -> None:
+    """Shade the intervals in which the simulator's brake held the arm (safe stop)."""
+    for k, (start, end) in enumerate(intervals):
+        ax.axvspan(
+            start,
+            max(end, start + 1e-3),
+            color="tab:red",
+            alpha=0.15,
+            label="brake (no valid command)" if label and k == 0 else None,
+        )
+
+
 def draw_transient(
     tr: Transient,
     output: Path | str,
@@ -173,7 +185,7 @@ def draw_transient(
             ax.plot(tr.joint_time, tr.position[:, i], label=f"{tr.joint_names[i]} [{unit}]")
         ax.set_title(f"Joint trajectories, {kind}")
         ax.set_ylabel(f"position [{unit}]")
-        if columns:
+        if columns or (tr.brake_intervals and ax is ax_rev):
             ax.legend(loc="best")
         else:
             ax.text(0.5, 0.5, f"no {kind} joint", transform=ax.transAxes, ha="center")
@@ -211,6 +223,7 @@ def draw_transient(
     t_end = max(float(tr.joint_time[-1]), float(tr.state_time[-1]), 1e-9)
     for ax in (ax_rev, ax_pri, ax_y, ax_z, ax_energy, *effort_axes):
         _mark_goal_changes(ax, changes)
+        _mark_brakes(ax, tr.brake_intervals, label=ax is ax_rev)
         ax.set_xlim(0.0, t_end)
         ax.grid(True, alpha=0.3)
         ax.set_xlabel("time [s]")

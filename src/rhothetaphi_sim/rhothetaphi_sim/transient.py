@@ -7,7 +7,10 @@ parts Q_p, Q_d and gravity compensation).
 
 Time is in seconds from the first message of either topic.  Header stamps are used when they are
 set and non-decreasing (they carry simulation time, which starts at 0), otherwise the bag's
-receive times.
+receive times.  A joint state published again with the same stamp (lockstep, while the
+simulator waits for an answer) is the same state: only its first copy is kept.  When the bag
+has ``rhothetaphi_msgs/SimulatorStatus`` (``/simulator/status``), the intervals in which the
+simulator's brake held the arm are read too.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from rhothetaphi_sim.bag_reader import BagError, read_topics
 
 DEFAULT_JOINT_TOPIC = "/joint_states"
 DEFAULT_STATE_TOPIC = "/controller/state"
+DEFAULT_STATUS_TOPIC = "/simulator/status"
 
 
 @dataclass(frozen=True)
@@ -49,6 +53,8 @@ class Transient:
     effort_gravity: np.ndarray  # (M, n) gravity compensation
     converged: np.ndarray  # (M,) bool
     time_source: str
+    #: (start, end) s of the intervals the simulator's brake held the arm (safe stop).
+    brake_intervals: tuple = ()
 
 
 def _stamp_ns(msg) -> int:
@@ -86,10 +92,40 @@ def _stamps_usable(stamps: np.ndarray) -> bool:
     return bool(np.all(stamps[1:] > 0)) and (stamps.size > 1 or stamps[0] > 0)
 
 
+def _first_of_each_stamp(messages: list, log_times: list[int]) -> tuple[list, list[int]]:
+    """Drop a message whose header stamp equals the one before it (a lockstep simulator
+    publishing its state again while it waits for an answer: the same state)."""
+    kept, kept_log, last = [], [], None
+    for msg, log_time in zip(messages, log_times, strict=True):
+        stamp = _stamp_ns(msg)
+        if stamp != last:
+            kept.append(msg)
+            kept_log.append(log_time)
+        last = stamp
+    return kept, kept_log
+
+
+def _brake_intervals(statuses: list, t0: int, end: float) -> tuple[tuple[float, float], ...]:
+    """(start, end) s of every interval the simulator's brake held the arm (from
+    SimulatorStatus; an interval still open at the end of the bag ends at `end`)."""
+    intervals, start = [], None
+    for msg in statuses:
+        t = (_stamp_ns(msg) - t0) * 1e-9
+        if msg.braked and start is None:
+            start = t
+        elif not msg.braked and start is not None:
+            intervals.append((start, t))
+            start = None
+    if start is not None:
+        intervals.append((start, max(start, end)))
+    return tuple(intervals)
+
+
 def load_transient(
     bag_path: Path | str,
     joint_topic: str = DEFAULT_JOINT_TOPIC,
     state_topic: str = DEFAULT_STATE_TOPIC,
+    status_topic: str = DEFAULT_STATUS_TOPIC,
 ) -> Transient:
     """Read ``joint_topic`` and ``state_topic`` from the bag into a :class:`Transient`.
 
@@ -100,13 +136,20 @@ def load_transient(
     states: list = []
     joint_log: list[int] = []
     state_log: list[int] = []
-    for topic, log_time, msg in read_topics(bag_path, [joint_topic, state_topic]):
+    statuses: list = []
+    topics = [joint_topic, state_topic]
+    for topic, log_time, msg in read_topics(bag_path, topics, optional=(status_topic,)):
         if topic == joint_topic:
             joints.append(msg)
             joint_log.append(log_time)
-        else:
+        elif topic == state_topic:
             states.append(msg)
             state_log.append(log_time)
+        else:
+            statuses.append(msg)
+    unique_joints, unique_log = _first_of_each_stamp(joints, joint_log)
+    if _stamps_usable(np.array([_stamp_ns(m) for m in unique_joints], dtype=np.int64)):
+        joints, joint_log = unique_joints, unique_log  # else: no stamps, receive time below
     for topic, messages in ((joint_topic, joints), (state_topic, states)):
         if not messages:
             raise BagError(f"bag {bag_path} holds no message on {topic}")
@@ -131,6 +174,10 @@ def load_transient(
         joint_stamps = np.array(joint_log, dtype=np.int64)
         state_stamps = np.array(state_log, dtype=np.int64)
     t0 = min(joint_stamps.min(), state_stamps.min())
+    joint_time = (joint_stamps - t0) * 1e-9
+    brakes = (
+        _brake_intervals(statuses, t0, float(joint_time[-1])) if time_source == "header" else ()
+    )
 
     m, p = len(states[0].y), len(states[0].z)
     per_joint = {
@@ -139,7 +186,7 @@ def load_transient(
     }
     return Transient(
         joint_names=joint_names,
-        joint_time=(joint_stamps - t0) * 1e-9,
+        joint_time=joint_time,
         position=_rows(joints, "position", n, joint_topic, allow_empty=False),
         velocity=_rows(joints, "velocity", n, joint_topic, allow_empty=True),
         applied_effort=_rows(joints, "effort", n, joint_topic, allow_empty=True),
@@ -152,5 +199,6 @@ def load_transient(
         kinetic_energy=np.array([float(s.kinetic_energy) for s in states]),
         converged=np.array([bool(s.converged) for s in states]),
         time_source=time_source,
+        brake_intervals=brakes,
         **per_joint,
     )

@@ -41,6 +41,7 @@ def summarise(transient: Transient) -> dict:
       relative to the segment's start; peak effort; integral of tau^T tau).  The first
       segment measures every variable with a step, a later one the variables whose goal
       changed at its start;
+    - ``brake_intervals``: [start, end] s of each safe stop of the simulator (none: []);
     - ``peak_effort``: max |Q| per joint over the run (commanded, after clamping), by name.
     """
     tr = transient
@@ -95,6 +96,7 @@ def summarise(transient: Transient) -> dict:
             "converged": bool(tr.converged[-1]),
         },
         "segments": segments,
+        "brake_intervals": [[float(a), float(b)] for a, b in tr.brake_intervals],
         "peak_effort": dict(
             zip(tr.joint_names, _floats(np.max(np.abs(tr.effort), axis=0)), strict=True)
         ),
