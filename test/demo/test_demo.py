@@ -12,7 +12,13 @@ from procutil import python_process  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 PUBLISH_RATE = 500.0  # config/simulator.yaml
-TOPICS = {"/joint_states", "/controller/state", "/effort_controller/commands", "/clock"}
+TOPICS = {
+    "/joint_states",
+    "/controller/state",
+    "/effort_controller/commands",
+    "/clock",
+    "/simulator/status",
+}
 
 
 def run_demo(tmp_path, *args, timeout=240.0):
@@ -43,17 +49,16 @@ def test_lockstep_demo_writes_bag_summary_and_plot(tmp_path):
 
     counts = bag_counts(run / "bag")
     assert set(counts) == TOPICS
-    states = round(3.0 * PUBLISH_RATE)  # t = 0 .. 2.998 s; the simulator holds at 3 s
-    assert counts["/joint_states"] == states
+    states = round(3.0 * PUBLISH_RATE) + 1  # t = 0 .. 3 s: the simulator stops at 3 s
+    assert counts["/joint_states"] >= states  # a state published again counts twice here
     assert counts["/controller/state"] == states
     assert counts["/effort_controller/commands"] >= states
 
     summary = json.loads((run / "summary.json").read_text())
     assert summary["mode"] == "lockstep"
     assert summary["time_source"] == "header"
-    assert summary["recorded_messages"]["/joint_states"] == states
-    for topic, published in summary["published_messages"].items():
-        assert summary["recorded_messages"][topic] == published, topic
+    assert summary["recorded_states"]["/joint_states"] == states
+    assert summary["published_states"] == summary["recorded_states"]
     # two goal segments: Y^f = 0.5 from t = 0, Y^f = 0.6 from the re-targeting time
     assert [s["y_goal"] for s in summary["segments"]] == [[0.5], [0.6]]
     assert summary["segments"][1]["start_time"] == pytest.approx(1.5, abs=1.5 / PUBLISH_RATE)
@@ -76,10 +81,10 @@ def test_realtime_demo_runs_and_retargets(tmp_path):
     assert summary["mode"] == "realtime"
     assert summary["final"]["y_goal"] == [0.6]
     assert summary["duration"] == pytest.approx(2.0, abs=0.05)
-    assert summary["recorded_messages"]["/joint_states"] >= 0.9 * 2.0 * PUBLISH_RATE
-    assert summary["published_messages"]  # the nodes reported their counts
-    for topic, published in summary["published_messages"].items():
-        assert summary["recorded_messages"][topic] == published, topic  # nothing lost
+    assert summary["recorded_states"]["/joint_states"] >= 0.9 * 2.0 * PUBLISH_RATE
+    assert summary["published_states"] == summary["recorded_states"]  # nothing lost
+    assert summary["loop"]["scheduling"]["simulator"].startswith("SCHED_FIFO priority 50")
+    assert "ticks missed" in process.output()
 
 
 def test_sigterm_mid_run_leaves_a_readable_bag(tmp_path):

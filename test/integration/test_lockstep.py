@@ -3,6 +3,8 @@ experiment, live re-targeting through SetParameters, rejected values, determinis
 commands, agreement with the offline closed loop."""
 
 import math
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +17,7 @@ from rosutil import (  # noqa: E402
     SIMULATOR_YAML,
     CommandRelay,
     Observer,
+    final_statistics,
     release_lockstep_and_wait_for_end,
     set_parameters,
     start_controller,
@@ -154,6 +157,56 @@ def test_a_lost_answer_changes_nothing_in_a_lockstep_run():
         stop_cleanly(simulator)
     assert relay.dropped == [lost]
     assert statistics["resends"] >= 1
+    states = {}
+    for stamp, position, velocity, effort in observer.joint_states:
+        states.setdefault(stamp, np.array(position + velocity + effort))
+    record = np.array([states[s] for s in sorted(states)])
+    assert record.shape == (round(duration / 0.002) + 1, 9)
+    robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
+    offline = run_closed_loop(robot, parameters, settings, duration)
+    np.testing.assert_allclose(record[:, 0:3], offline.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(record[:, 3:6], offline.qd, rtol=0, atol=1e-9)
+
+
+def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
+    """Another process floods the command topic with wrong-length commands as fast as it
+    can.  The lockstep run still equals the offline loop, and the simulator's parameter
+    service answers promptly during the flood (on main: 49 resends of 0.5 s, y1 off by 1e-6,
+    and a second run stopped with '/simulator did not answer a parameter change in 10 s')."""
+    from procutil import python_process
+    from rhothetaphi_control.offline import load_setup, run_closed_loop
+
+    duration = 2.0
+    observer = Observer()
+    simulator = start_simulator(mode="lockstep", hold_at=0.0, duration=duration)
+    controller = start_controller()
+    flood = python_process([str(Path(__file__).with_name("flood.py")), "60"], name="flood")
+    try:
+        flood.wait_for_line(lambda line: line == "flooding", timeout=30)
+        observer.wait_connected(
+            publishers={"/joint_states": 1, "/controller/state": 1},
+            subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
+        )
+        started = time.monotonic()
+        code, message = set_parameters("/simulator", hold_at="1.0")  # answered under flood
+        answered_in = time.monotonic() - started
+        assert code == 0, message
+        assert answered_in < 5.0, answered_in
+        assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
+        statistics = final_statistics(simulator, timeout=90)
+        observer.wait_for_joint_state(
+            lambda r: r[0] == round(duration * 1e9),
+            timeout=10,
+            what="the final state",
+            from_start=True,
+        )
+    finally:
+        flood.stop()
+        observer.close()
+        stop_cleanly(controller)
+        stop_cleanly(simulator)
+    print(f"flood: {flood.output()}; simulator: {statistics}; set_parameters {answered_in} s")
+    assert statistics["wrong_length"] > 1000
     states = {}
     for stamp, position, velocity, effort in observer.joint_states:
         states.setdefault(stamp, np.array(position + velocity + effort))

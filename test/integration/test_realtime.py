@@ -110,3 +110,25 @@ def test_zero_effort_action_on_request():
         observer.close()
         controller.stop()
         stop_cleanly(simulator)
+
+
+def test_a_stall_across_the_end_still_ends_the_run():
+    """The simulator stops by itself at the first state at or past `duration`, whatever ticks
+    a stall made it skip (the demo relies on it: it used to wait for the state just before
+    the end, which a missed tick never published, and hung)."""
+    import os
+    import signal
+
+    from rosutil import final_statistics
+
+    simulator = start_simulator(duration=1.0, realtime_priority=0)
+    try:
+        time.sleep(0.85)  # about t = 0.85 s
+        os.kill(simulator.proc.pid, signal.SIGSTOP)
+        time.sleep(0.4)  # past the end, in the middle of a stall
+        os.kill(simulator.proc.pid, signal.SIGCONT)
+        statistics = final_statistics(simulator, timeout=10)
+    finally:
+        stop_cleanly(simulator)
+    assert statistics["sim_time"] >= 1.0
+    assert statistics["missed"] > 0

@@ -36,7 +36,8 @@ JOINT_TOPIC = "/joint_states"
 COMMAND_TOPIC = "/effort_controller/commands"
 STATE_TOPIC = "/controller/state"
 CLOCK_TOPIC = "/clock"
-RECORDED_TOPICS = (JOINT_TOPIC, COMMAND_TOPIC, STATE_TOPIC, CLOCK_TOPIC)
+STATUS_TOPIC = "/simulator/status"
+RECORDED_TOPICS = (JOINT_TOPIC, COMMAND_TOPIC, STATE_TOPIC, CLOCK_TOPIC, STATUS_TOPIC)
 SIMULATOR_NODE = "/simulator"
 CONTROLLER_NODE = "/controller"
 
@@ -242,6 +243,8 @@ def start_processes(args: argparse.Namespace, bag: Path) -> dict[str, ManagedPro
                 f"mode:={mode}",
                 "-p",
                 "hold_at:=0.0",
+                "-p",
+                f"duration:={float(args.duration)}",
             ],
             name="simulator",
         ),
@@ -303,12 +306,17 @@ def progress_line(observer: Observer) -> str:
 
 
 def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict) -> None:
-    """Release the simulator, re-target at the given time, follow the run to its end."""
+    """Release the simulator, re-target at the given time, follow the run to its end.
+
+    The simulator ends the run itself (its `duration`): it stops after publishing the first
+    state at or past it, whatever ticks the machine's load made it miss.  The demo then waits
+    (bounded) for the controller's answer to that state.
+    """
     # To recognise the last state before a hold (the state at the hold time is not published).
     period = state_period(processes)
     retarget = args.retarget_time if args.retarget_time >= 0 else None
-    first_hold = retarget if (args.lockstep and retarget is not None) else args.duration
-    observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(first_hold)})
+    lockstep_hold = args.lockstep and retarget is not None
+    observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(retarget if lockstep_hold else -1)})
     print(
         f"demo: running {'lockstep' if args.lockstep else 'realtime'} for {args.duration} s "
         f"of simulation time",
@@ -319,7 +327,7 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
     deadline = time.monotonic() + wall_limit
     next_report = 0.0
     retargeted = retarget is None
-    end_seen_at = None
+    simulator = processes["simulator"]
     while True:
         observer.spin(0.05)
         now = observer.state_time()
@@ -335,13 +343,20 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
             )
             retargeted = True
             if args.lockstep:
-                observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(args.duration)})
-        if now >= args.duration - period * 1.5:
-            end_seen_at = end_seen_at or time.monotonic()
-            if time.monotonic() - end_seen_at > 0.5:  # let the last messages arrive
-                print(progress_line(observer), flush=True)
-                return
-        for name in ("simulator", "controller", "recorder"):
+                observer.set_parameters(SIMULATOR_NODE, {"hold_at": -1.0})
+        if simulator.exited():
+            if simulator.proc.returncode != 0 or not stopped_statistics(simulator):
+                raise DemoError(
+                    f"simulator exited ({simulator.proc.returncode}) during the run:\n"
+                    f"{simulator.output()}"
+                )
+            end = stopped_statistics(simulator)["sim_time"]
+            answer_deadline = time.monotonic() + 2.0  # the controller's answer to the last state
+            while observer.state_time() < end - 0.5 * period and time.monotonic() < answer_deadline:
+                observer.spin(0.05)
+            print(progress_line(observer), flush=True)
+            return
+        for name in ("controller", "recorder"):
             if processes[name].proc.poll() is not None:
                 raise DemoError(
                     f"{name} exited ({processes[name].proc.returncode}) during the "
@@ -379,15 +394,35 @@ def stopped_statistics(process: ManagedProcess) -> dict:
 
 
 def published_counts(processes: dict) -> dict[str, int]:
-    """Messages the nodes say they published, per topic (what the bag must hold)."""
+    """Distinct messages the nodes say they published, per topic (what the bag must hold):
+    joint states by stamp (a lockstep state published again is one state), controller
+    states by sample."""
     simulator = stopped_statistics(processes["simulator"])
     controller = stopped_statistics(processes["controller"])
     counts = {}
     if "published" in simulator:
-        counts[JOINT_TOPIC] = simulator["published"] + simulator.get("resends", 0)
+        counts[JOINT_TOPIC] = simulator["published"]
     if "samples" in controller:
         counts[STATE_TOPIC] = controller["samples"]
     return counts
+
+
+def loop_report(processes: dict) -> dict:
+    """How the loop ran: scheduling of both nodes, missed ticks, brakes, round trip."""
+    simulator = stopped_statistics(processes["simulator"])
+    ready = {
+        name: (processes[name].last_json(_is_ready) or {}).get("scheduling", "unknown")
+        for name in ("simulator", "controller")
+    }
+    report = {"scheduling": ready}
+    for key in ("ticks", "missed", "late", "brakes", "resends", "latency"):
+        if key in simulator:
+            report[key] = simulator[key]
+    if simulator.get("ticks"):
+        report["missed_percent"] = (
+            100.0 * simulator["missed"] / (simulator["ticks"] + simulator["missed"])
+        )
+    return report
 
 
 def print_table(summary: dict) -> None:
@@ -409,6 +444,26 @@ def print_table(summary: dict) -> None:
             )
     peaks = ", ".join(f"{name} {value:.3f}" for name, value in summary["peak_effort"].items())
     print(f"  peak effort: {peaks}")
+
+
+def loop_line(loop: dict) -> str:
+    """One line on how the loop ran (scheduling, missed ticks, brakes, round trip)."""
+    schedulings = set(loop["scheduling"].values())
+    parts = [
+        "both nodes " + schedulings.pop()
+        if len(schedulings) == 1
+        else ", ".join(f"{name} {value}" for name, value in loop["scheduling"].items())
+    ]
+    if "missed_percent" in loop:
+        parts.append(f"{loop['missed']} ticks missed ({loop['missed_percent']:.2f} %)")
+    if loop.get("resends"):
+        parts.append(f"{loop['resends']} states published again")
+    if loop.get("brakes"):
+        parts.append(f"{loop['brakes']} brake stops")
+    latency = loop.get("latency", {})
+    if latency.get("count"):
+        parts.append(f"round trip p50 {latency['p50_ms']:.2f} ms, p99 {latency['p99_ms']:.2f} ms")
+    return "; ".join(parts)
 
 
 def fmt(value) -> str:
@@ -471,11 +526,16 @@ def main(argv: list[str] | None = None) -> int:
     summary["mode"] = "lockstep" if args.lockstep else "realtime"
     summary["retarget"] = {"time": args.retarget_time, "y_goal": list(args.retarget_goal)}
     summary["recorded_messages"] = recorded_counts(processes["recorder"])
-    summary["published_messages"] = published_counts(processes)
+    summary["published_states"] = published_counts(processes)
+    summary["recorded_states"] = {
+        JOINT_TOPIC: len(transient.joint_time),
+        STATE_TOPIC: len(transient.state_time),
+    }
+    summary["loop"] = loop_report(processes)
     lost = {
-        topic: count - summary["recorded_messages"].get(topic, 0)
-        for topic, count in summary["published_messages"].items()
-        if summary["recorded_messages"].get(topic, 0) != count
+        topic: count - summary["recorded_states"].get(topic, 0)
+        for topic, count in summary["published_states"].items()
+        if summary["recorded_states"].get(topic, 0) != count
     }
     (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     draw_transient(
@@ -487,14 +547,22 @@ def main(argv: list[str] | None = None) -> int:
     )
 
     print_table(summary)
-    published = summary["published_messages"]
+    published = summary["published_states"]
     recorded = ", ".join(
         f"{topic} {count}" + (f" of {published[topic]} published" if topic in published else "")
-        for topic, count in sorted(summary["recorded_messages"].items())
+        for topic, count in sorted(summary["recorded_states"].items())
     )
-    print(f"  recorded: {recorded}")
+    print(f"  recorded (distinct states): {recorded}")
+    print(f"  loop: {loop_line(summary['loop'])}")
     if lost:
         print(f"  WARNING: published but not recorded: {lost}", file=sys.stderr)
+    converged = summary["final"]["converged"]
+    if not converged:
+        print(
+            "  WARNING: the run ended without converging (V = "
+            f"{summary['final']['potential']:.3e} J); see the loop line above",
+            file=sys.stderr,
+        )
     print(
         f"\n  bag:      {bag}\n  plot:     {run_dir / 'transient.png'}\n"
         f"  summary:  {run_dir / 'summary.json'}"

@@ -93,6 +93,13 @@ class ManagedProcess:
                 return record
         return None
 
+    def exited(self, timeout: float = 2.0) -> bool:
+        """True once the process has exited and its output has been read (up to `timeout`)."""
+        if self.proc.poll() is None:
+            return False
+        self._reader.join(timeout=timeout)
+        return True
+
     def output(self) -> str:
         return "\n".join(self.lines[-60:])
 

@@ -146,10 +146,11 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
     ),
     SimulatorParameter(
         "lockstep_resend_period",
-        0.5,
+        0.05,
         "double",
         "Lockstep: wall-clock seconds without an answer before the latest state "
-        "is published again (a restarted controller picks it up).",
+        "is published again (a lost answer, a restarted controller); harmless when "
+        "early: the controller answers a repeated stamp with the effort it computed for it.",
         minimum=1e-3,
         maximum=1e6,
     ),
@@ -401,13 +402,16 @@ class CommandRejectedError(ValueError):
 
 
 def validate_command(data, n: int) -> np.ndarray:
-    """The command as a fresh (n,) float array, or CommandRejectedError saying what is wrong."""
-    command = np.array(data, dtype=float).reshape(-1)
-    if command.size != n:
+    """The command as a fresh (n,) float array, or CommandRejectedError saying what is wrong.
+
+    The length is checked before anything is converted, so a flood of wrong-length commands
+    costs little."""
+    if len(data) != n:
         raise CommandRejectedError(
             "wrong_length",
-            f"command has {command.size} values, expected {n} (one per joint, description order)",
+            f"command has {len(data)} values, expected {n} (one per joint, description order)",
         )
+    command = np.array(data, dtype=float).reshape(-1)
     if math.isfinite(command @ command):  # every finite command below ~1e154: one cheap test
         return command
     bad = np.flatnonzero(~np.isfinite(command))

@@ -102,17 +102,24 @@ STATUS_QOS = QoSProfile(
 )
 
 
-def loop_qos(choice: str) -> QoSProfile:
-    """The command subscription QoS: best effort or reliable, keep last 10.
+#: Command subscription queue: keep-last counts across every publisher of the topic.
+COMMAND_QUEUE_DEPTH = 100
 
-    A queue of 10 rather than 1: keep-last counts across every publisher of the topic, so
-    with depth 1 a burst from a second (e.g. rogue) publisher could displace the controller's
-    answer.  Stale commands in the queue are applied and superseded at once.
+
+def loop_qos(choice: str) -> QoSProfile:
+    """The command subscription QoS: best effort or reliable, keep last COMMAND_QUEUE_DEPTH.
+
+    A deep queue rather than 1: keep-last counts across every publisher of the topic, so a
+    burst from a second (e.g. rogue) publisher could displace the controller's answer.
+    Stale commands in the queue are applied and superseded at once; a lost lockstep answer is
+    recovered by publishing the state again (lockstep_resend_period).
     """
     reliability = (
         ReliabilityPolicy.RELIABLE if choice == "reliable" else ReliabilityPolicy.BEST_EFFORT
     )
-    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=reliability)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=COMMAND_QUEUE_DEPTH, reliability=reliability
+    )
 
 
 def declare_parameters(node: Node, specs) -> dict:
@@ -179,6 +186,7 @@ class SimulatorNode(Node):
         self.pending = True  # the plant's current state has not been published yet
         self.first_publish: float | None = None
         self.next_hint = time.monotonic() + NO_DATA_HINT
+        self.next_reject_log = 0.0
         self.last_publish: float | None = None
         self.counts = {
             "published": 0,
@@ -241,12 +249,13 @@ class SimulatorNode(Node):
             command = validate_command(msg.data, self.robot.n)
         except CommandRejectedError as rejected:
             self.counts[rejected.kind] += 1
-            self.get_logger().warning(
-                f"rejected command on {COMMAND_TOPIC}: {rejected} "
-                f"({self.counts['wrong_length']} wrong length, {self.counts['non_finite']} "
-                f"non-finite so far); not integrated",
-                throttle_duration_sec=LOG_THROTTLE,
-            )
+            if now >= self.next_reject_log:  # cheaper than the logger's own throttle
+                self.next_reject_log = now + LOG_THROTTLE
+                self.get_logger().warning(
+                    f"rejected command on {COMMAND_TOPIC}: {rejected} "
+                    f"({self.counts['wrong_length']} wrong length, "
+                    f"{self.counts['non_finite']} non-finite so far); not integrated"
+                )
             return
         self.counts["accepted"] += 1
         tag = command_answer_tag(msg.layout)
