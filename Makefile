@@ -25,12 +25,13 @@ WITH_ENV := source ./env.sh &&
 WITH_BUILD_ENV := RHOTHETAPHI_SKIP_INSTALL=1 source ./env.sh &&
 PYTEST_ARGS ?=
 
-.PHONY: help setup build test lint demo plot bench bench-model bench-controller bench-loop \
-        study-control clean
+.PHONY: help setup build test test-load lint demo plot bench bench-model bench-controller \
+        bench-loop bench-soak study-control clean
 
 help:
 	@echo "make demo   - the paper's experiment over ROS 2: bag, transient.png, summary.json"
 	@echo "make test   - set up (.venv), build (colcon) and run every test"
+	@echo "make test-load - the realtime demo and the lockstep identity test under CPU load"
 	@echo "make setup  - create/update .venv from the requirements files"
 	@echo "make build  - colcon build of src/ into install/"
 	@echo "make lint   - ruff check and ruff format --check"
@@ -58,6 +59,14 @@ test: build
 	@$(WITH_ENV) python -m pytest $(PYTEST_ARGS); rc=$$?; \
 	  if [ $$rc -eq 5 ]; then echo "pytest collected no tests: that is a failure here" >&2; exit 1; fi; \
 	  exit $$rc
+
+# The loop under load: 2 x cores CPU-bound processes at normal priority beside the realtime
+# demo (against a lockstep run) and the lockstep identity test; conftest.py starts and stops them.
+CPU_LOAD ?= $(shell echo $$((2 * $$(nproc))))
+LOAD_TESTS := test/load \
+  test/integration/test_lockstep.py::test_lockstep_runs_are_identical_ignore_rogue_commands_and_match_offline
+test-load: build
+	@$(WITH_ENV) python -m pytest --cpu-load $(CPU_LOAD) $(PYTEST_ARGS) $(LOAD_TESTS)
 
 DEMO_ARGS ?=
 demo: build

@@ -24,3 +24,67 @@ from rhothetaphi_sim.ros_domain import ensure_domain  # noqa: E402
 os.environ.pop("ROS_DOMAIN_ID", None)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 ensure_domain()
+
+
+# ---- CPU load for the load tests (`make test-load`) -------------------------------------------
+#: A CPU-bound process at normal priority, bounded in time so none can outlive its run.
+HOG = "import time\nend = time.monotonic() + {seconds}\nwhile time.monotonic() < end: pass"
+
+
+def pytest_addoption(parser):
+    parser.addoption(
+        "--cpu-load",
+        type=int,
+        default=0,
+        metavar="N",
+        help="run the session beside N CPU-bound processes at normal priority (the load "
+        "tests, marked 'load', run only with N > 0)",
+    )
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "load: the loop under CPU load (make test-load)")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--cpu-load") > 0:
+        return
+    import pytest
+
+    skip = pytest.mark.skip(reason="load test: run with --cpu-load N (make test-load)")
+    for item in items:
+        if "load" in item.keywords:
+            item.add_marker(skip)
+
+
+def _start_hogs(count: int, seconds: float = 3600.0) -> list:
+    import subprocess
+
+    return [
+        subprocess.Popen(
+            [sys.executable, "-c", HOG.format(seconds=seconds)],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        for _ in range(count)
+    ]
+
+
+def _stop_hogs(hogs: list) -> None:
+    for hog in hogs:  # by PID, each one we started
+        hog.kill()
+    for hog in hogs:
+        hog.wait(timeout=10)
+
+
+def pytest_sessionstart(session):
+    count = session.config.getoption("--cpu-load")
+    session.config._cpu_hogs = _start_hogs(count) if count > 0 else []
+    if count > 0:
+        pids = ", ".join(str(h.pid) for h in session.config._cpu_hogs)
+        print(f"\nCPU load: {count} CPU-bound processes at normal priority (PIDs {pids})")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    _stop_hogs(getattr(session.config, "_cpu_hogs", []))

@@ -238,7 +238,7 @@ def release_lockstep_and_wait_for_end(observer, simulator, duration: float) -> d
     statistics = final_statistics(simulator, timeout=90)
     last = round(duration * 1e9)
     observer.wait_for_joint_state(
-        lambda record: record[0] == last, timeout=5, what="the final state", from_start=True
+        lambda record: record[0] == last, timeout=30, what="the final state", from_start=True
     )
     return statistics
 

@@ -32,7 +32,6 @@ import time
 import numpy as np
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
@@ -47,7 +46,7 @@ from rhothetaphi_control.control_loop import (
     StateWatchdog,
 )
 from rhothetaphi_control.controller import Controller
-from rhothetaphi_control.node_runtime import AgeLog, run_node
+from rhothetaphi_control.node_runtime import AgeLog, flush_publishers, run_node
 from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
@@ -242,10 +241,9 @@ class ControllerNode(Node):
             self.hint_if_no_data(now)
             executor.spin_once(timeout_sec=min(self.watchdog.remaining(now) + 1e-3, MAX_WAIT))
 
-    def flush_publishers(self, timeout: float = 1.0) -> None:
+    def flush_publishers(self) -> None:
         """Let reliable subscribers (e.g. a recorder) receive the last messages before exit."""
-        for publisher in (self.command_pub, self.state_pub):
-            publisher.wait_for_all_acked(Duration(seconds=timeout))
+        flush_publishers((self.command_pub, self.state_pub))
 
     def statistics(self) -> dict:
         return {"event": "stopped", **self.counts, "response_time": self.response_time.summary()}

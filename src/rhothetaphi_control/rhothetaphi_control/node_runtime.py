@@ -47,6 +47,25 @@ class AgeLog:
         }
 
 
+#: Longest wait at exit for reliable subscribers (a recorder, a test) to acknowledge the last
+#: messages, s, over all publishers: a subscriber starved by CPU load acks late, and what is
+#: not acknowledged when the process exits is lost.
+FLUSH_TIMEOUT = 5.0
+
+
+def flush_publishers(publishers, timeout: float = FLUSH_TIMEOUT) -> None:
+    """Wait (at most `timeout` in all) until every reliable subscriber acknowledged what
+    `publishers` sent."""
+    import time
+
+    from rclpy.duration import Duration
+
+    deadline = time.monotonic() + timeout
+    for publisher in publishers:
+        remaining = max(deadline - time.monotonic(), 0.0)
+        publisher.wait_for_all_acked(Duration(seconds=remaining))
+
+
 def make_executor():
     """rclpy.experimental.EventsExecutor where present, else the single-threaded executor.
 

@@ -37,13 +37,12 @@ from rcl_interfaces.msg import (
     ParameterType,
     SetParametersResult,
 )
-from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_control.command_tag import command_answer_tag
-from rhothetaphi_control.node_runtime import run_node
+from rhothetaphi_control.node_runtime import flush_publishers, run_node
 from rhothetaphi_control.ros_parameters import warn_undeclared_overrides
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -424,10 +423,9 @@ class SimulatorNode(Node):
                 self.counts["published"] -= 1  # a repeat, not a new state
                 self.publish_state()
 
-    def flush_publishers(self, timeout: float = 1.0) -> None:
-        """Let reliable subscribers (e.g. a recorder) receive the last states before exit."""
-        for publisher in (self.state_pub, self.clock_pub, self.status_pub):
-            publisher.wait_for_all_acked(Duration(seconds=timeout))
+    def flush_publishers(self) -> None:
+        """Let reliable subscribers (e.g. a recorder) receive the last messages before exit."""
+        flush_publishers((self.state_pub, self.clock_pub, self.status_pub))
 
     def statistics(self) -> dict:
         stats = {
