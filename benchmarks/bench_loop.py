@@ -80,9 +80,9 @@ def start(module: str, params: str, overrides: dict, name: str):
 def release(hold_at: float = -1.0) -> None:
     from rhothetaphi_control.param_set import set_parameters
 
-    code, message = set_parameters("/simulator", [("hold_at", repr(hold_at))], timeout=20.0)
-    if code != 0:
-        raise RuntimeError(f"could not release the simulator: {message}")
+    outcome = set_parameters("/simulator", [("hold_at", repr(hold_at))], timeout=20)
+    if not outcome.successful:
+        raise RuntimeError(f"could not release the simulator: {outcome.message}")
 
 
 def run_pair(simulator_overrides: dict, controller_overrides: dict):

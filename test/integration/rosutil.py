@@ -190,12 +190,10 @@ class Observer:
 
 
 def set_parameters(node_name: str, **values):
-    """(exit code, message) of param_set for name=value texts, the `ros2 param set` way."""
+    """param_set's Outcome (successful, message) for name=value texts, the `ros2 param set` way."""
     from rhothetaphi_control.param_set import set_parameters as param_set
 
-    return param_set(
-        node_name, [(name, str(value)) for name, value in values.items()], timeout=10.0
-    )
+    return param_set(node_name, [(name, str(value)) for name, value in values.items()], timeout=10)
 
 
 def release_lockstep_and_wait_for_end(observer, simulator, duration: float) -> dict:
@@ -205,7 +203,7 @@ def release_lockstep_and_wait_for_end(observer, simulator, duration: float) -> d
         publishers={"/joint_states": 1, "/controller/state": 1},
         subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
     )
-    assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
+    assert set_parameters("/simulator", hold_at="-1.0").successful
     statistics = final_statistics(simulator, timeout=90)
     last = round(duration * 1e9)
     observer.wait_for_joint_state(

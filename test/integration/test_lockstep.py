@@ -59,17 +59,19 @@ def test_converges_retargets_live_and_rejects_bad_values():
             ("damping.zeta", "-1.0"): "range",
         }
         for (name, text), words in rejected.items():
-            code, message = set_parameters("/controller", **{name: text})
-            assert code == 1, message
-            assert message.startswith("Setting parameter failed") and words in message, message
+            successful, message = set_parameters("/controller", **{name: text})
+            assert not successful, message
+            assert message.startswith("Setting parameter failed: ") and words in message, message
         # Atomic: a good goal with a bad weight changes nothing.
-        code, message = set_parameters("/controller", y_goal="[0.6]", z_weights="[10.0, -5.0]")
-        assert code == 1 and "z_weights" in message and "negative" in message, message
+        successful, message = set_parameters(
+            "/controller", y_goal="[0.6]", z_weights="[10.0, -5.0]"
+        )
+        assert message.startswith("Setting parameters failed: "), message
+        assert not successful and "z_weights" in message and "negative" in message, message
         _, after = observer.wait_for(lambda s, m: True, timeout=10, what="a state after refusals")
         assert list(after.y_goal) == [0.5]
 
-        code, message = set_parameters("/controller", y_goal="[0.6]")
-        assert (code, message) == (0, "Set parameter successful")
+        assert set_parameters("/controller", y_goal="[0.6]") == (True, "Set parameter successful")
         changed, _ = observer.wait_for(
             lambda s, m: list(m.y_goal) == [0.6], timeout=10, what="the new goal in force"
         )

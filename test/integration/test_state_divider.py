@@ -26,7 +26,7 @@ def test_every_kth_sample_is_published_and_the_loop_keeps_every_state():
     controller = start_controller(state_publish_divider=5)
     try:
         simulator_stats = release_lockstep_and_wait_for_end(observer, simulator, DURATION)
-        assert set_parameters("/controller", state_publish_divider="0")[0] != 0  # range 1..
+        assert not set_parameters("/controller", state_publish_divider="0").successful  # 1..
     finally:
         observer.close()
         stop_cleanly(controller)

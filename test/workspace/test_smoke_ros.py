@@ -1,5 +1,5 @@
 """Across processes: a custom message travels, a parameter set through SetParameters lands,
-a wrongly typed value is rejected with its reason (what `ros2 param set` does)."""
+a wrongly typed value is rejected with its reason (what `ros2 param set` does: exit 0)."""
 
 import os
 import subprocess
@@ -18,7 +18,8 @@ HERE = Path(__file__).resolve().parent
 
 def param_set(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "rhothetaphi_control.param_set", "/smoke_talker", *args],
+        [sys.executable, "-m", "rhothetaphi_control.param_set", "/smoke_talker", *args]
+        + ["--timeout", "10"],  # the node's discovery, on a loaded machine
         capture_output=True,
         text=True,
         timeout=60,
@@ -57,7 +58,7 @@ def test_controller_state_crosses_processes(talker_and_listener):
 
 def test_set_double_array_parameter_is_observed(talker_and_listener):
     _, listener = talker_and_listener
-    result = param_set("gains", "[1.5, -2.25, 3]")
+    result = param_set("gains", "[1.5, -2.25, 3.0]")  # `3` would make it a string (rclpy)
     assert result.returncode == 0, result.stderr
     assert "Set parameter successful" in result.stdout
     record = listener.wait_for_json(lambda r: r["y"] == [1.5, -2.25, 3.0], timeout=10)
@@ -71,8 +72,8 @@ def test_wrongly_typed_value_is_rejected_with_reason(talker_and_listener):
     listener.wait_for_json(lambda r: r["y"] == [4.0, 5.0], timeout=10)
 
     bad = param_set("gains", "not-a-number")
-    assert bad.returncode == 1
-    assert "Setting parameter failed" in bad.stderr
+    assert bad.returncode == 0  # the node answered: ros2 param set exits 0 and says why not
+    assert bad.stderr.startswith("Setting parameter failed: ")
     assert "wrong parameter type" in bad.stderr.lower() and "double_array" in bad.stderr.lower()
     # the old value stays in force
     record = listener.wait_for_json(lambda r: True, timeout=10)
@@ -96,5 +97,4 @@ def test_unknown_node_is_reported():
         timeout=60,
         env=dict(os.environ),
     )
-    assert result.returncode == 2
-    assert "/no_such_node/set_parameters" in result.stderr
+    assert (result.returncode, result.stderr) == (1, "Node not found\n")

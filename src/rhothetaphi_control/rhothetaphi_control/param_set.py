@@ -3,117 +3,198 @@
 For machines without the `ros2` CLI (ROS 2 from the PyPI wheels).  Usage:
 
     param_set /controller y_goal "[0.6]"
-    param_set /controller y_goal "[0.6]" z_goal "[0.785, 0.634]"   # atomic, all or nothing
+    param_set /controller y_goal "[0.6]" z_goal "[0.785, 0.634]"   # our extension: atomic
 
-Values are parsed like `ros2 param set` parses them (YAML: `0.6`, `[0.6]`, `true`, `'text'`).
-One parameter goes through the node's `SetParameters` service, several through
-`SetParametersAtomically`.  Prints `Set parameter successful` or
-`Setting parameter failed: <reason>` (the `ros2 param set` wording) and exits 0 or 1.
+What `ros2 param set` (ros2param, Jazzy) does, and so this tool:
+
+- The value is parsed by rclpy's own `rclpy.parameter.get_parameter_value` (YAML: `0.6` is a
+  double, `1` an integer, `[0.6]` a double array, `[1, 2]` an integer array, `true` a bool,
+  `'1'` or `text` a string; a list mixing types, such as `[10, 20.5]`, is the string
+  `"[10, 20.5]"`, which a double-array parameter refuses).
+- The node must be in the graph within `--timeout N` whole seconds (default 1; negative waits
+  indefinitely), else `Node not found` on stderr and exit 1; its parameter service must then
+  appear within 5 s, else `Wait for service timed out waiting for parameter services for node
+  <node>` on stderr and exit 1.
+- `Set parameter successful` on stdout, or `Setting parameter failed: <reason>` on stderr
+  when the node refuses the value: both exit 0 (the call worked; the node said no).
+
+Our additions and differences, each marked as such:
+
+- Extension: several NAME VALUE pairs go together through the node's
+  `SetParametersAtomically` service, all or nothing; that prints `Set parameters successful`
+  or `Setting parameters failed: <reason>`, with the same exit codes.  One pair uses
+  `SetParameters`, exactly as `ros2 param set`.
+- The node's answer is awaited for at most 5 s (`ros2 param set` waits indefinitely); no
+  answer: `Exception while calling service of node <node>: no answer ...`, exit 1.
+- A value rclpy cannot turn into a parameter (`{a: 1}`, `2024-01-01`, an integer beyond 64
+  bits, unbalanced quotes) ends `ros2 param set` with a Python traceback and exit 1; here with
+  one line, `Cannot set parameter <name> to <value>: <why>`, and exit 1.
+- No ros2 daemon: the `ros2 param set` options `--spin-time`, `--use-sim-time`,
+  `--no-daemon` do not exist here.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
+import os
 import sys
+from typing import NamedTuple
 
-import yaml
+EXIT_OK = 0  # the node answered: the value is set, or the node refused it (with its reason)
+EXIT_FAILURE = 1  # node not found, no parameter service, no answer, a value rclpy cannot send
 
-from rhothetaphi_control.service_call import ServiceUnavailableError, call_service
+SERVICE_TIMEOUT = 5.0  # s, ros2param's wait for the parameter services
+DISCOVERY_SPIN = 0.5  # s, what ros2cli's DirectNode spins before it looks at the graph
 
-EXIT_OK = 0
-EXIT_REJECTED = 1
-EXIT_UNREACHABLE = 2
+
+class ParamSetError(RuntimeError):
+    """The parameters could not be sent: `str(error)` is the line to print (exit 1)."""
+
+
+class Outcome(NamedTuple):
+    """The node's answer: `successful`, and the line `ros2 param set` prints for it."""
+
+    successful: bool
+    message: str
 
 
 def parameter_value_from_text(text: str):
-    """Return an rcl_interfaces/ParameterValue for `text`, parsed as `ros2 param set` does."""
-    from rcl_interfaces.msg import ParameterType, ParameterValue
+    """Return an rcl_interfaces/ParameterValue for `text`, as `ros2 param set` parses it.
+
+    This is rclpy's `get_parameter_value` itself.  A value it cannot represent (a YAML error
+    other than a parser error, a mapping, a date, an integer beyond 64 bits) raises ValueError
+    here, where `ros2 param set` fails with a traceback, in rclpy or when the request is
+    serialized.
+    """
+    import yaml
+    from rclpy.parameter import get_parameter_value
+    from rclpy.serialization import serialize_message
 
     try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError:
-        value = text
-    result = ParameterValue()
-    if isinstance(value, bool):
-        result.type, result.bool_value = ParameterType.PARAMETER_BOOL, value
-    elif isinstance(value, int):
-        result.type, result.integer_value = ParameterType.PARAMETER_INTEGER, value
-    elif isinstance(value, float):
-        result.type, result.double_value = ParameterType.PARAMETER_DOUBLE, value
-    elif isinstance(value, list) and value:
-        kinds = {type(item) for item in value}
-        if kinds == {bool}:
-            result.type, result.bool_array_value = ParameterType.PARAMETER_BOOL_ARRAY, value
-        elif kinds == {int}:
-            result.type = ParameterType.PARAMETER_INTEGER_ARRAY
-            result.integer_array_value = value
-        elif kinds <= {int, float}:
-            result.type = ParameterType.PARAMETER_DOUBLE_ARRAY
-            result.double_array_value = [float(item) for item in value]
-        elif kinds == {str}:
-            result.type, result.string_array_value = ParameterType.PARAMETER_STRING_ARRAY, value
-        else:
-            result.type, result.string_value = ParameterType.PARAMETER_STRING, text
-    elif value is None and text.strip() == "":
-        result.type, result.string_value = ParameterType.PARAMETER_STRING, text
-    else:
-        result.type, result.string_value = (
-            ParameterType.PARAMETER_STRING,
-            str(value if isinstance(value, str) else text),
-        )
-    return result
+        value = get_parameter_value(string_value=text)
+    except (yaml.YAMLError, AssertionError, TypeError, ValueError, OverflowError) as error:
+        raise ValueError(" ".join(str(error).split()) or type(error).__name__) from None
+    try:
+        serialize_message(value)
+    except Exception as error:  # whatever the C serializer raises
+        why = f"not representable as a ROS parameter value ({type(error).__name__})"
+        raise ValueError(why) from None
+    return value
 
 
-def set_parameters(node_name: str, assignments: list[tuple[str, str]], timeout: float = 5.0):
-    """Set `assignments` [(name, text), ...] on `node_name`; return (exit_code, message)."""
+def absolute_node_name(node_name: str) -> str:
+    return node_name if node_name.startswith("/") else "/" + node_name
+
+
+def set_parameters(
+    node_name: str,
+    assignments: list[tuple[str, str]],
+    timeout: float = 1.0,
+    *,
+    include_hidden_nodes: bool = False,
+    service_timeout: float = SERVICE_TIMEOUT,
+) -> Outcome:
+    """Set `assignments` [(name, text), ...] on `node_name`, as `ros2 param set` does.
+
+    `timeout` is the wait for the node to appear (negative: indefinitely).  One assignment goes
+    through SetParameters, several through SetParametersAtomically (our extension).  Returns
+    the node's answer; raises ParamSetError when there is none (node not found, no service,
+    no answer) or a value cannot be sent.
+    """
     from rcl_interfaces.msg import Parameter
     from rcl_interfaces.srv import SetParameters, SetParametersAtomically
 
-    node_name = node_name if node_name.startswith("/") else "/" + node_name
-    parameters = [
-        Parameter(name=name, value=parameter_value_from_text(text)) for name, text in assignments
-    ]
-    atomic = len(parameters) > 1
-    service_type = SetParametersAtomically if atomic else SetParameters
-    service_name = node_name + ("/set_parameters_atomically" if atomic else "/set_parameters")
+    from rhothetaphi_control.service_call import ClientSession, NoAnswerError, ServiceNotFoundError
 
-    try:
-        response = call_service(
-            service_type,
-            service_name,
-            service_type.Request(parameters=parameters),
-            timeout,
-            "param_set_client",
+    if not assignments:
+        raise ValueError("no parameter to set")
+    parameters = []
+    for name, text in assignments:
+        try:
+            parameters.append(Parameter(name=name, value=parameter_value_from_text(text)))
+        except ValueError as error:
+            raise ParamSetError(f"Cannot set parameter {name} to {text!r}: {error}") from None
+    atomic = len(parameters) > 1
+    full_name = absolute_node_name(node_name)
+
+    with ClientSession(f"_param_set_{os.getpid()}") as session:
+        found = session.wait_for_node(
+            full_name,
+            timeout + DISCOVERY_SPIN if timeout >= 0 else timeout,
+            include_hidden_nodes,
         )
-    except ServiceUnavailableError as error:
-        return EXIT_UNREACHABLE, f"Node not found: {error}"
-    results = [response.result] if atomic else list(response.results)
-    failures = [r.reason for r in results if not r.successful]
-    if failures:
-        reason = "; ".join(reason or "(no reason given)" for reason in failures)
-        return EXIT_REJECTED, f"Setting parameter failed: {reason}"
-    word = "parameters" if atomic else "parameter"
-    return EXIT_OK, f"Set {word} successful"
+        if not found:
+            raise ParamSetError("Node not found")
+        if atomic:
+            service_type, suffix = SetParametersAtomically, "/set_parameters_atomically"
+        else:
+            service_type, suffix = SetParameters, "/set_parameters"
+        try:
+            response = session.call(
+                service_type,
+                full_name + suffix,
+                service_type.Request(parameters=parameters),
+                service_timeout,
+            )
+        except ServiceNotFoundError:
+            raise ParamSetError(
+                "Wait for service timed out waiting for parameter services for node " + node_name
+            ) from None
+        except NoAnswerError as error:
+            raise ParamSetError(
+                f"Exception while calling service of node {node_name}: {error}"
+            ) from None
+
+    if atomic:
+        result = response.result
+        words = ("Set parameters successful", "Setting parameters failed")
+    else:
+        (result,) = response.results
+        words = ("Set parameter successful", "Setting parameter failed")
+    message = words[0] if result.successful else words[1]
+    if result.reason:
+        message += ": " + result.reason
+    return Outcome(result.successful, message)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="param_set",
-        description="Set parameters on a running ROS 2 node (like `ros2 param set`).",
+        description="Set parameter (like `ros2 param set`; several pairs: atomically).",
     )
-    parser.add_argument("node", help="node name, e.g. /controller")
-    parser.add_argument("pairs", nargs="+", metavar="NAME VALUE", help="parameter and value")
-    parser.add_argument("--timeout", type=float, default=5.0, help="seconds to wait (default 5)")
-    args = parser.parse_args(argv)
-    if not (math.isfinite(args.timeout) and args.timeout > 0):
-        parser.error(f"--timeout must be a positive number of seconds, got {args.timeout}")
-    if len(args.pairs) % 2:
+    parser.add_argument("node_name", help="Name of the ROS node")
+    parser.add_argument(
+        "--include-hidden-nodes", action="store_true", help="Consider hidden nodes as well"
+    )
+    parser.add_argument("parameter_name", help="Name of the parameter")
+    parser.add_argument("value", help="Value of the parameter")
+    parser.add_argument(
+        "more",
+        nargs="*",
+        metavar="NAME VALUE",
+        help="further parameters, set together with the first one atomically (our extension)",
+    )
+    parser.add_argument(
+        "--timeout",
+        metavar="N",
+        type=int,
+        default=1,
+        help="Wait for N seconds until node becomes available (default %(default)s sec)",
+    )
+    args = parser.parse_intermixed_args(argv)
+    if len(args.more) % 2:
         parser.error("parameters come in NAME VALUE pairs; the last name has no value")
-    pairs = list(zip(args.pairs[0::2], args.pairs[1::2], strict=True))
-    code, message = set_parameters(args.node, pairs, timeout=args.timeout)
-    print(message, file=sys.stdout if code == EXIT_OK else sys.stderr)
-    return code
+    pairs = [(args.parameter_name, args.value)]
+    pairs += list(zip(args.more[0::2], args.more[1::2], strict=True))
+    try:
+        outcome = set_parameters(
+            args.node_name, pairs, args.timeout, include_hidden_nodes=args.include_hidden_nodes
+        )
+    except ParamSetError as error:
+        print(error, file=sys.stderr)
+        return EXIT_FAILURE
+    print(outcome.message, file=sys.stdout if outcome.successful else sys.stderr)
+    return EXIT_OK
 
 
 if __name__ == "__main__":

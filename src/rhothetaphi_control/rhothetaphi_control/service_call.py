@@ -1,4 +1,4 @@
-"""One ROS service call from a short-lived client, as the command-line tools make it.
+"""ROS service calls from a short-lived client, as the command-line tools make them.
 
 The client runs in a private rclpy context, so it can be used from a process that already
 runs rclpy (the demo, tests) as well as from `param_set` and `reset`.
@@ -6,31 +6,82 @@ runs rclpy (the demo, tests) as well as from `param_set` and `reset`.
 
 from __future__ import annotations
 
+import math
+import time
+
 
 class ServiceUnavailableError(RuntimeError):
     """The service did not appear, or did not answer, within the timeout."""
 
 
+class ServiceNotFoundError(ServiceUnavailableError):
+    """The service did not appear within the timeout."""
+
+
+class NoAnswerError(ServiceUnavailableError):
+    """The service was called but did not answer within the timeout."""
+
+
+class ClientSession:
+    """A node and an executor in a private context: `with ClientSession(name) as session:`."""
+
+    def __init__(self, client_name: str):
+        self.client_name = client_name
+
+    def __enter__(self) -> ClientSession:
+        import rclpy
+        import rclpy.executors
+
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(
+            self.client_name, context=self.context, start_parameter_services=False
+        )
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        return self
+
+    def __exit__(self, *exc_info) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self._rclpy.try_shutdown(context=self.context)
+
+    def node_names(self, include_hidden_nodes: bool = False) -> set[str]:
+        """Full names of the nodes in the graph (hidden ones, `_name`, only if asked)."""
+        return {
+            namespace + ("" if namespace.endswith("/") else "/") + name
+            for name, namespace in self.node.get_node_names_and_namespaces()
+            if include_hidden_nodes or (name and not name.startswith("_"))
+        }
+
+    def wait_for_node(
+        self, full_name: str, timeout: float, include_hidden_nodes: bool = False
+    ) -> bool:
+        """True once `full_name` is in the graph; a negative timeout waits indefinitely."""
+        deadline = time.monotonic() + (math.inf if timeout < 0 else timeout)
+        while full_name not in self.node_names(include_hidden_nodes):
+            if time.monotonic() > deadline:
+                return full_name in self.node_names(include_hidden_nodes)
+            time.sleep(0.1)
+        return True
+
+    def call(self, service_type, service_name: str, request, timeout: float):
+        """Call `service_name`; return the response or raise ServiceUnavailableError."""
+        client = self.node.create_client(service_type, service_name)
+        try:
+            if not client.wait_for_service(timeout_sec=timeout):
+                raise ServiceNotFoundError(f"no service {service_name} within {timeout} s")
+            future = client.call_async(request)
+            self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+            if not future.done() or future.result() is None:
+                raise NoAnswerError(f"no answer from {service_name} within {timeout} s")
+            return future.result()
+        finally:
+            self.node.destroy_client(client)
+
+
 def call_service(service_type, service_name: str, request, timeout: float, client_name: str):
     """Call `service_name` with `request`; return the response or raise ServiceUnavailableError."""
-    import rclpy
-    import rclpy.executors
-
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node(client_name, context=context, start_parameter_services=False)
-    executor = rclpy.executors.SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    try:
-        client = node.create_client(service_type, service_name)
-        if not client.wait_for_service(timeout_sec=timeout):
-            raise ServiceUnavailableError(f"no service {service_name} within {timeout} s")
-        future = client.call_async(request)
-        executor.spin_until_future_complete(future, timeout_sec=timeout)
-        if not future.done() or future.result() is None:
-            raise ServiceUnavailableError(f"no answer from {service_name} within {timeout} s")
-        return future.result()
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+    with ClientSession(client_name) as session:
+        return session.call(service_type, service_name, request, timeout)
