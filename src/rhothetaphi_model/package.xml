@@ -7,6 +7,8 @@
   <maintainer email="dev@rhothetaphi.invalid">rhothetaphi developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- only to find the installed robot descriptions when there is no source tree -->
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
