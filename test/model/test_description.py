@@ -235,3 +235,25 @@ def test_singular_inertia_gives_a_clear_error_for_any_sequence_type(tmp_path):
     for q in ([0.1, 0.2, 0.3], np.array([0.1, 0.2, 0.3])):
         with pytest.raises(np.linalg.LinAlgError, match="not positive definite at q"):
             robot.forward_dynamics(q, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+
+
+def test_exponent_floats_without_a_dot_are_numbers(tmp_path):
+    """PyYAML (YAML 1.1) reads 1e-05 as a string; our loader reads YAML 1.2 exponent floats."""
+    from rhothetaphi_model.yaml_loading import safe_load
+
+    assert yaml.safe_load("[1e-05]") == ["1e-05"]  # why the loader exists
+    values = safe_load("[1e-05, 1e5, 1.0e5, .5e3, -2E+3, 1.5, 3, abc, 1e, '1e-5', .inf]")
+    assert values[:7] == [1e-05, 1e5, 1e5, 500.0, -2000.0, 1.5, 3]
+    assert values[7:10] == ["abc", "1e", "1e-5"] and values[10] == math.inf
+    assert all(type(v) is float for v in values[:6])
+
+    def tiny_mass(data):
+        body(data, "azimuth")["mass"] = "MASS"
+
+    data = copy.deepcopy(BASE)
+    tiny_mass(data)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data).replace("MASS", "1e-05"))
+    assert "mass: 1e-05" in path.read_text()
+    robot = load_robot(path)
+    assert robot.description.bodies[0].mass == 1e-05

@@ -5,7 +5,8 @@ For machines without the `ros2` CLI (ROS 2 from the PyPI wheels).  Usage:
     param_set /controller y_goal "[0.6]"
     param_set /controller y_goal "[0.6]" z_goal "[0.785, 0.634]"   # atomic, all or nothing
 
-Values are parsed like `ros2 param set` parses them (YAML: `0.6`, `[0.6]`, `true`, `'text'`).
+Values are parsed like `ros2 param set` parses them (YAML: `0.6`, `[0.6]`, `true`, `'text'`),
+except that `1e-05` is a float (as in rcl parameter files; PyYAML alone reads a string).
 One parameter goes through the node's `SetParameters` service, several through
 `SetParametersAtomically`.  Prints `Set parameter successful` or
 `Setting parameter failed: <reason>` (the `ros2 param set` wording) and exits 0 or 1.
@@ -17,9 +18,8 @@ import argparse
 import math
 import sys
 
-import yaml
-
 from rhothetaphi_control.service_call import ServiceUnavailableError, call_service
+from rhothetaphi_model import yaml_loading
 
 EXIT_OK = 0
 EXIT_REJECTED = 1
@@ -31,8 +31,8 @@ def parameter_value_from_text(text: str):
     from rcl_interfaces.msg import ParameterType, ParameterValue
 
     try:
-        value = yaml.safe_load(text)
-    except yaml.YAMLError:
+        value = yaml_loading.safe_load(text)
+    except yaml_loading.YAMLError:
         value = text
     result = ParameterValue()
     if isinstance(value, bool):

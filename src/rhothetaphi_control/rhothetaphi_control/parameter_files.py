@@ -12,7 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
+
+from rhothetaphi_model import yaml_loading
 
 
 class ParameterFileError(ValueError):
@@ -67,12 +68,12 @@ def read_ros_parameters(path, node_name: str) -> dict:
     """
     path = Path(path)
     try:
-        document = yaml.safe_load(path.read_text(encoding="utf-8"))
+        document = yaml_loading.safe_load(path.read_text(encoding="utf-8"))
     except OSError as error:
         raise ParameterFileError(path, f"cannot read: {error.strerror}") from error
     except UnicodeDecodeError as error:
         raise ParameterFileError(path, f"not UTF-8 text: {error}") from error
-    except yaml.YAMLError as error:
+    except yaml_loading.YAMLError as error:
         raise ParameterFileError(path, f"not valid YAML: {error}") from error
     if not isinstance(document, Mapping) or not document:
         raise ParameterFileError(path, "expected '<node>: ros__parameters: {...}'")

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import yaml
+
+from . import yaml_loading
 
 JOINT_TYPES = ("revolute", "prismatic")
 _TOP_FIELDS = {"name", "gravity", "bodies"}
@@ -325,7 +326,7 @@ def read_robot_description(path) -> RobotDescription:
     except (OSError, UnicodeDecodeError) as error:
         raise RobotDescriptionError(f"{path}: cannot read robot description: {error}") from None
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as error:
+        data = yaml_loading.safe_load(text)
+    except yaml_loading.YAMLError as error:
         raise RobotDescriptionError(f"{path}: invalid YAML: {error}") from None
     return parse_robot_description(data, source=str(path))

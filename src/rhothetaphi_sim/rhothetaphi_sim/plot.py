@@ -42,12 +42,12 @@ def joint_types_from_description(path: Path | str) -> dict[str, str]:
 
     Raises ValueError naming the file and the entry when the file does not have that shape.
     """
-    import yaml
+    from rhothetaphi_model import yaml_loading
 
     path = Path(path)
     try:
-        description = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as err:
+        description = yaml_loading.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml_loading.YAMLError) as err:
         raise ValueError(f"cannot read robot description {path}: {err}") from err
     bodies = description.get("bodies") if isinstance(description, dict) else None
     if not isinstance(bodies, list):
