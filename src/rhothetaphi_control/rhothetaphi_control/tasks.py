@@ -6,7 +6,9 @@ strings (ROS parameters cannot hold dictionaries), one string per task variable:
 
     joint <joint>                        z = q_joint                        (eq. 11: z1 = x2)
     point <body> <x|y|z> [ox oy oz]      base-frame coordinate of the point at offset
-                                         (ox, oy, oz) in <body>'s frame (default 0 0 0)
+                                         (ox, oy, oz) in <body>'s frame (default 0 0 0);
+                                         <body>: any of robot.frame_names (a body, the
+                                         root or a URDF link merged by a fixed joint)
                                          (eq. 11: y1 = (l x3 + l') cos a1 cos a2 is
                                          "point telescope y 0.0 0.29 0.0")
     limit_margin <joint>                 m = (q - lower)(upper - q) / (upper - lower):
@@ -205,9 +207,10 @@ def parse_task(robot, entry: str) -> Task:
         if len(args) not in (2, 5):
             raise TaskDefinitionError(f"{entry!r}: expected 'point <body> <x|y|z> [ox oy oz]'")
         body, axis_name = args[0], args[1]
-        if body not in robot.body_names:
+        frames = getattr(robot, "frame_names", robot.body_names)  # bodies and fixed frames
+        if body not in frames:
             raise TaskDefinitionError(
-                f"{entry!r}: unknown body {body!r} (bodies: {', '.join(robot.body_names)})"
+                f"{entry!r}: unknown body {body!r} (bodies and frames: {', '.join(frames)})"
             )
         if axis_name not in AXES:
             raise TaskDefinitionError(f"{entry!r}: axis must be x, y or z, not {axis_name!r}")

@@ -1,7 +1,8 @@
 """rhothetaphi_model: ROS-free Lagrange models of tree-structured manipulators (paper section 3).
 
 - ``load_robot(path)`` -> TreeRobot, the generic model of any tree of rigid bodies described by
-  a YAML file (schema in config/robots/rhothetaphi.yaml and docs/MODEL.md).
+  a YAML file (schema in config/robots/rhothetaphi.yaml and docs/MODEL.md) or a ``.urdf`` file;
+  ``robot_from_urdf(text)`` builds it from a URDF string (``rhothetaphi_model.urdf``).
 - ``RhothetaphiClosedForm`` : the paper's eqs. (12)-(13) (with errata) plus gravity.
 - ``default_robot_file()`` : path of config/robots/rhothetaphi.yaml.
 - ``rhothetaphi_model.integration.integrate_step`` : RK4 / semi-implicit Euler with effort
@@ -16,7 +17,7 @@ from .description import (
     read_robot_description,
 )
 from .paths import default_robot_file
-from .tree_robot import TreeRobot, load_robot
+from .tree_robot import TreeRobot, load_robot, robot_from_urdf
 
 __all__ = [
     "L_PRIME",
@@ -28,4 +29,5 @@ __all__ = [
     "load_robot",
     "parse_robot_description",
     "read_robot_description",
+    "robot_from_urdf",
 ]

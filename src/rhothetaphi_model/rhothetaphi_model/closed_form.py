@@ -60,6 +60,7 @@ class RhothetaphiClosedForm:
     n = 3
     joint_names = JOINT_NAMES
     body_names = BODY_NAMES
+    frame_names = BODY_NAMES  # names point/point_jacobian accept (TreeRobot adds more)
     joint_types = JOINT_TYPES
 
     def __init__(

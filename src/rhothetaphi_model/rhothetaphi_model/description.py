@@ -15,10 +15,13 @@ from . import yaml_loading
 
 JOINT_TYPES = ("revolute", "prismatic")
 _TOP_FIELDS = {"name", "gravity", "bodies"}
+_TOP_OPTIONAL = {"frames"}
+_FRAME_FIELDS = {"name", "parent", "origin"}
+_FRAME_OPTIONAL = {"rpy"}
 _ROOT_FIELDS = {"name", "parent"}
 _BODY_FIELDS = {"name", "parent", "joint", "mass", "com", "inertia"}
 _JOINT_REQUIRED = {"name", "type", "axis", "origin", "lower", "upper", "velocity", "effort"}
-_JOINT_OPTIONAL = {"rpy", "length"}
+_JOINT_OPTIONAL = {"rpy", "length", "damping", "friction"}
 _INERTIA_REQUIRED = ("ixx", "iyy", "izz")
 _INERTIA_OPTIONAL = ("ixy", "ixz", "iyz")
 
@@ -51,17 +54,36 @@ class BodyDescription:
     mass: float
     com: np.ndarray
     inertia: np.ndarray
+    damping: float = 0.0  # viscous joint damping (N m s/rad or per unit q/s), kept only
+    friction: float = 0.0  # Coulomb joint friction (N m or per unit q), kept only
+
+
+@dataclass(frozen=True)
+class FrameDescription:
+    """A named frame fixed on a body (e.g. a URDF link merged through fixed joints).
+
+    parent: index of the body among the moving bodies, -1 for the root E_0; origin, rotation:
+    the frame in that body's frame.
+    """
+
+    name: str
+    parent: int
+    parent_name: str
+    origin: np.ndarray
+    rotation: np.ndarray
 
 
 @dataclass(frozen=True)
 class RobotDescription:
-    """A validated tree: gravity in the root frame, root name, moving bodies in joint order."""
+    """A validated tree: gravity in the root frame, root name, moving bodies in joint order,
+    and the named frames fixed on bodies (optional)."""
 
     name: str
     gravity: np.ndarray
     root_name: str
     bodies: tuple
     source: str = "<memory>"
+    frames: tuple = ()
 
 
 def rpy_matrix(rpy) -> np.ndarray:
@@ -84,6 +106,20 @@ def rpy_matrix(rpy) -> np.ndarray:
     )
 
 
+def matrix_rpy(rotation) -> np.ndarray:
+    """(roll, pitch, yaw) with rpy_matrix(rpy) = rotation (a proper rotation matrix).
+
+    pitch in [-pi/2, pi/2]; at gimbal lock (cos pitch = 0) yaw = 0 and roll takes the rest.
+    """
+    r = np.asarray(rotation, dtype=float)
+    cos_pitch = math.hypot(r[0, 0], r[1, 0])
+    pitch = math.atan2(-r[2, 0], cos_pitch)
+    if cos_pitch > 1e-10:
+        return np.array([math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])])
+    # R = Ry(+-pi/2) Rx(roll): r[0, 1] = sin(pitch) sin(roll), r[1, 1] = cos(roll)
+    return np.array([math.atan2(math.copysign(1.0, pitch) * r[0, 1], r[1, 1]), pitch, 0.0])
+
+
 class _Context:
     """Formats errors as '<file>: body <name>: field <field>: <problem>'."""
 
@@ -93,7 +129,9 @@ class _Context:
     def error(self, problem: str, body=None, field=None) -> RobotDescriptionError:
         where = [self.source]
         if body is not None:
-            where.append(f"body {body!r}")
+            # a body name, or (kind, name) for other named elements ("frame", "joint", ...)
+            kind, name = body if isinstance(body, tuple) else ("body", body)
+            where.append(f"{kind} {name!r}")
         if field is not None:
             where.append(f"field {field!r}")
         return RobotDescriptionError(": ".join(where) + ": " + problem)
@@ -211,6 +249,10 @@ def _joint(context: _Context, joint, body) -> dict:
         limits[key] = context.number(joint[key], body, f"joint.{key}", allow_inf=True)
         if limits[key] <= 0.0:
             raise context.error(f"must be > 0, got {limits[key]}", body, f"joint.{key}")
+    for key in ("damping", "friction"):
+        limits[key] = context.number(joint.get(key, 0.0), body, f"joint.{key}")
+        if limits[key] < 0.0:
+            raise context.error(f"must be >= 0, got {limits[key]}", body, f"joint.{key}")
     return dict(
         joint_name=name,
         joint_type=joint_type,
@@ -229,7 +271,7 @@ def parse_robot_description(data, source: str = "<memory>") -> RobotDescription:
     context = _Context(str(source))
     if not isinstance(data, dict):
         raise context.error(f"top level must be a mapping, got {type(data).__name__}")
-    context.fields(data, _TOP_FIELDS, set(), None, None)
+    context.fields(data, _TOP_FIELDS, _TOP_OPTIONAL, None, None)
     name = data["name"]
     if not isinstance(name, str) or not name:
         raise context.error(f"must be a non-empty string, got {name!r}", field="name")
@@ -313,9 +355,47 @@ def parse_robot_description(data, source: str = "<memory>") -> RobotDescription:
         )
     if not parsed:
         raise context.error("no moving body (the tree has only its root)", field="bodies")
+    frames = _frames(context, data.get("frames", []), names, root_name, moving_names)
     return RobotDescription(
-        name=name, gravity=gravity, root_name=root_name, bodies=tuple(parsed), source=str(source)
+        name=name,
+        gravity=gravity,
+        root_name=root_name,
+        bodies=tuple(parsed),
+        source=str(source),
+        frames=frames,
     )
+
+
+def _frames(context: _Context, frames, body_names, root_name, moving_names) -> tuple:
+    """Validate the optional ``frames`` list: {name, parent (a body), origin, rpy}."""
+    if not isinstance(frames, list):
+        raise context.error(f"must be a list of frames, got {frames!r}", field="frames")
+    parsed, names = [], set(body_names)
+    for index, frame in enumerate(frames):
+        where = f"frames[{index}]"
+        if not isinstance(frame, dict):
+            raise context.error(f"{where} must be a mapping, got {frame!r}", field="frames")
+        name = frame.get("name")
+        if not isinstance(name, str) or not name:
+            raise context.error(f"{where}: must be a non-empty string", field="frames.name")
+        label = ("frame", name)
+        if name in names:
+            raise context.error("duplicate name (bodies and frames share names)", label, "name")
+        names.add(name)
+        context.fields(frame, _FRAME_FIELDS, _FRAME_OPTIONAL, label, None)
+        parent = frame["parent"]
+        if not isinstance(parent, str) or parent not in body_names:
+            raise context.error(f"unknown body {parent!r}", label, "parent")
+        parsed.append(
+            FrameDescription(
+                name=name,
+                parent=-1 if parent == root_name else moving_names.index(parent),
+                parent_name=parent,
+                origin=context.vector3(frame["origin"], label, "origin"),
+                rotation=rpy_matrix(context.vector3(frame.get("rpy", [0.0] * 3), label, "rpy")),
+            )
+        )
+    return tuple(parsed)
 
 
 def read_robot_description(path) -> RobotDescription:

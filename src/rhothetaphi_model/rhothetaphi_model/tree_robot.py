@@ -45,11 +45,14 @@ at small n their ~0.5-1 us overhead each dominates, so the code keeps that numbe
 The per-q kinematics of the last q is cached (keyed by its bytes); every returned array is new.
 """
 
+from pathlib import Path
+
 import numpy as np
 from scipy.linalg.lapack import dposv
 
 from . import _homogeneous_forms as forms
-from .description import RobotDescription, read_robot_description
+from .description import RobotDescription, RobotDescriptionError, read_robot_description
+from .urdf import read_urdf_description, urdf_description
 from .validation import body_index, fast_vector, read_only
 
 _EPS = forms.EPSILON
@@ -123,6 +126,9 @@ class TreeRobot:
         self.upper_limits = read_only([b.upper for b in bodies])
         self.velocity_limits = read_only([b.velocity for b in bodies])
         self.effort_limits = read_only([b.effort for b in bodies])
+        # joint <dynamics damping friction> of a URDF (or the YAML fields): kept, not applied
+        self.joint_damping = read_only([b.damping for b in bodies])
+        self.joint_friction = read_only([b.friction for b in bodies])
         self.gravity_vector = read_only(description.gravity)
         self.lengths = read_only([b.length for b in bodies])  # l_i (1 for revolute joints)
         prismatic = np.array([b.joint_type == "prismatic" for b in bodies], dtype=float)
@@ -197,6 +203,15 @@ class TreeRobot:
         self._coms = np.array([b.com for b in bodies])
         self._gravity_hat = forms.hat(np.concatenate([np.zeros(3), -description.gravity]))
         self._gravity_hat = self._gravity_hat.reshape(16)  # hat(a_0), a_0 = (0, -g)
+        # Named frames: the root, every body, and the description's frames fixed on a body
+        # (URDF links merged through fixed joints): name -> (body index or -1, origin, R).
+        self.root_name = description.root_name
+        self._fixed_frames = {
+            self.root_name: (-1, np.zeros(3), np.eye(3)),
+            **{f.name: (f.parent, f.origin, f.rotation) for f in description.frames},
+        }
+        self.frame_names = (self.root_name,) + self.body_names
+        self.frame_names += tuple(f.name for f in description.frames)
         self._cached = (None, None)  # (q bytes, _Kinematics): one attribute, swapped at once
 
     def __repr__(self) -> str:
@@ -236,18 +251,47 @@ class TreeRobot:
     def _q(self, q):
         return fast_vector(q, self.n, "q")
 
-    def point(self, q, body, offset) -> np.ndarray:
-        """Base-frame position of the point at ``offset`` (body frame) on ``body``, (3,)."""
-        kinematics = self._kinematics(self._q(q))
-        i = body_index(body, self.body_names)
+    def _locate(self, body, offset):
+        """(body index or -1 for the root, offset in that body's frame) of a point given on a
+        body or on any named frame (``frame_names``), offset in that frame."""
         offset = fast_vector(offset, 3, "offset")
+        if isinstance(body, str) and body not in self.body_names:
+            if body not in self._fixed_frames:
+                raise ValueError(
+                    f"unknown body or frame {body!r}; frames are {list(self.frame_names)}"
+                )
+            parent, origin, rotation = self._fixed_frames[body]
+            return parent, origin + rotation @ offset
+        return body_index(body, self.body_names), offset
+
+    def frame_transform(self, q, frame) -> np.ndarray:
+        """4x4 placement in the base frame of a body or named frame (``frame_names``)."""
+        kinematics = self._kinematics(self._q(q))
+        if isinstance(frame, str) and frame in self._fixed_frames:
+            i, origin, rotation = self._fixed_frames[frame]
+        else:
+            i, origin, rotation = body_index(frame, self.body_names), np.zeros(3), np.eye(3)
+        local = np.eye(4)
+        local[:3, :3], local[:3, 3] = rotation, origin
+        return local if i < 0 else kinematics.transform[i] @ local
+
+    def point(self, q, body, offset) -> np.ndarray:
+        """Base-frame position of the point at ``offset`` (frame axes) on ``body``, (3,).
+
+        ``body``: a body name or index, the root, or a named frame fixed on a body (URDF links
+        merged through fixed joints); see ``frame_names``."""
+        kinematics = self._kinematics(self._q(q))
+        i, offset = self._locate(body, offset)
+        if i < 0:
+            return offset.copy()
         return kinematics.origin[i] + kinematics.rotation[i] @ offset
 
     def point_jacobian(self, q, body, offset) -> np.ndarray:
         """d point / dq, (3, n): column j = E_ji (omega_j x point + v_j) from s_j."""
         kinematics = self._kinematics(self._q(q))
-        i = body_index(body, self.body_names)
-        offset = fast_vector(offset, 3, "offset")
+        i, offset = self._locate(body, offset)
+        if i < 0:
+            return np.zeros((3, self.n))
         point = kinematics.origin[i] + kinematics.rotation[i] @ offset
         motion = kinematics.motion
         columns = np.cross(motion[:, :3], point) + motion[:, 3:]
@@ -366,6 +410,25 @@ class TreeRobot:
         return -float(self._masses @ (centres @ self.gravity_vector))
 
 
-def load_robot(path) -> TreeRobot:
-    """Read, validate and build the TreeRobot of a YAML description (schema: docs/MODEL.md)."""
+def load_robot(path, **urdf_options) -> TreeRobot:
+    """Read, validate and build the TreeRobot of a YAML description or a ``.urdf`` file.
+
+    ``urdf_options`` (URDF only): ``gravity`` (default (0, 0, -9.81), root link frame) and
+    ``mimic`` ("refuse", the default, or "fixed"); see ``rhothetaphi_model.urdf``.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".xacro":
+        raise RobotDescriptionError(
+            f"{path}: an unexpanded xacro file; expand it first (xacro {path.name} > robot.urdf)"
+        )
+    if suffix == ".urdf":
+        return TreeRobot(read_urdf_description(path, **urdf_options))
+    if urdf_options:
+        raise TypeError(f"{sorted(urdf_options)}: options of URDF files only (got {path})")
     return TreeRobot(read_robot_description(path))
+
+
+def robot_from_urdf(text: str, source: str = "<urdf>", **urdf_options) -> TreeRobot:
+    """The TreeRobot of a URDF document given as a string (as ``load_robot`` builds it)."""
+    return TreeRobot(urdf_description(text, source=source, **urdf_options))
