@@ -3,7 +3,9 @@
     .venv/bin/python benchmarks/bench_model.py [--block-ms B] [--repeats R] [--quick]
 
 Models: RHOTHETAPHI (closed form and generic TreeRobot from config/robots/rhothetaphi.yaml)
-and random serial chains of 3, 7, 12 and 30 joints (revolute and prismatic, non-unit l).
+random serial chains of 3, 7, 12 and 30 joints (revolute and prismatic, non-unit l), and the
+Franka Panda URDF of example-robot-data (7 arm joints + one finger, the mimic finger locked:
+load_robot(..., mimic="fixed")) against pin.buildModelFromUrdf of the same file.
 Each function is called on a pool of different states (so no per-q cache helps) and the best
 of R repeats of B ms is reported, ours and Pinocchio's repeats alternating.  References:
 Pinocchio crba (inertia), rnea (coriolis, gravity), aba (forward_dynamics) on the same model,
@@ -11,6 +13,7 @@ same states.
 """
 
 import argparse
+import importlib.metadata
 import platform
 import sys
 import timeit
@@ -27,6 +30,28 @@ from model_trees import PinocchioTwin, random_tree  # noqa: E402
 from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot  # noqa: E402
 
 POOL = 64
+PANDA = "cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+
+
+class UrdfTwin:
+    """Pinocchio's own URDF model of the same file, joints matched by name (no continuous
+    joints here, so q, v and tau only need the index map; the mimic finger is locked at 0)."""
+
+    scale = 1.0
+
+    def __init__(self, path, robot, locked=()):
+        model = pin.buildModelFromUrdf(str(path))
+        ids = [model.getJointId(name) for name in locked]
+        self.model = pin.buildReducedModel(model, ids, pin.neutral(model))
+        self.data = self.model.createData()
+        joints = [self.model.joints[self.model.getJointId(name)] for name in robot.joint_names]
+        assert self.model.nq == self.model.nv == robot.n and all(j.nq == 1 for j in joints)
+        self.index = np.array([joint.idx_v for joint in joints])
+
+    def to_pin(self, x):
+        out = np.zeros(self.model.nv)
+        out[self.index] = x
+        return out
 
 
 def per_call_us(functions, state_lists, block_seconds, repeats):
@@ -116,6 +141,9 @@ def main(argv=None):
     for n in (3, 7, 12, 30):
         chain = random_tree(n, 100 + n, serial=True, prismatic_share=0.3)
         cases.append((f"serial chain {n}", chain, PinocchioTwin(chain)))
+    panda_path = importlib.metadata.distribution("example-robot-data").locate_file(PANDA)
+    panda = load_robot(panda_path, mimic="fixed")
+    cases.append(("Panda (URDF)", panda, UrdfTwin(panda_path, panda, ["panda_finger_joint2"])))
     print(
         f"python {platform.python_version()}, numpy {np.__version__}, pinocchio "
         f"{pin.__version__}, {platform.machine()}"
