@@ -28,6 +28,12 @@
 #       inertia: {ixx, iyy, izz, ixy, ixz, iyz}   kg m^2, about the centre of mass, body frame
 #                                     axes (ixy, ixz, iyz optional, default 0); or a 3x3 list.
 #                                     Must be symmetric PSD and obey the triangle inequality.
+#   frames:                           optional list of named frames fixed on a body or the root:
+#     - {name, parent: <body>, origin: [x, y, z], rpy: [r, p, y]}   (rpy optional); point tasks
+#                                     may name them (URDF links merged by fixed joints are these)
+#   Optional joint fields damping: <num >= 0>, friction: <num >= 0> (default 0) are kept as
+#   robot.joint_damping / joint_friction and not applied by the model.  .urdf files are read too
+#   (docs/MODEL.md, "URDF").
 #   The motion of joint i: T_parent_body(q_i) = Trans(origin) Rot(rpy) M(q_i), with
 #   M = rotation by q_i about axis (revolute) or translation by l q_i along axis (prismatic).
 #
