@@ -16,6 +16,7 @@ import yaml
 from rhothetaphi_model.description import matrix_rpy, rpy_matrix
 
 from rhothetaphi_model import (
+    CoupledRobot,
     RobotDescriptionError,
     default_robot_file,
     load_robot,
@@ -45,8 +46,9 @@ class UrdfTwin:
     locks at their offset (mimic="fixed"), are locked the same way with pin.buildReducedModel.
     """
 
-    def __init__(self, path, robot, locked=()):
-        model = pin.buildModelFromUrdf(str(path))
+    def __init__(self, path, robot, locked=(), mimic=False):
+        model = pin.buildModelFromUrdf(str(path), mimic=mimic)
+        self.mimic = mimic  # Pinocchio's mimic joints: crba and rnea support them, aba not
         if locked:
             ids = [model.getJointId(name) for name in locked]
             model = pin.buildReducedModel(model, ids, pin.neutral(model))  # offsets are 0 here
@@ -85,28 +87,64 @@ class UrdfTwin:
         return tau[self.v]
 
     def christoffel(self, q):
-        """b[l, j, k] by polarising the quadratic form coriolis(q, qd) = b qd qd (exact)."""
-        n = len(self.v)
-        unit = np.eye(n)
-        single = [self.coriolis(q, unit[j]) for j in range(n)]
-        b = np.zeros((n, n, n))
-        for j in range(n):
-            b[:, j, j] = single[j]
-            for k in range(j + 1, n):
-                both = self.coriolis(q, unit[j] + unit[k])
-                b[:, j, k] = b[:, k, j] = 0.5 * (both - single[j] - single[k])
-        return b
+        return polarised(self.coriolis, q, len(self.v))
 
     def gravity(self, q):
         return pin.computeGeneralizedGravity(self.model, self.data, self.q(q))[self.v]
 
     def forward_dynamics(self, q, qd, tau):
+        if self.mimic:
+            q_pin, v = self.q(q), self.vector(qd)
+            A = pin.crba(self.model, self.data, q_pin)
+            A = np.triu(A) + np.triu(A, 1).T
+            bias = pin.nonLinearEffects(self.model, self.data, q_pin, v)
+            return np.linalg.solve(A, self.vector(tau) - bias)[self.v]
         qdd = pin.aba(self.model, self.data, self.q(q), self.vector(qd), self.vector(tau))
         return qdd[self.v]
 
     def frame(self, q, name):
         pin.framesForwardKinematics(self.model, self.data, self.q(q))
         return self.data.oMf[self.model.getFrameId(name, pin.FrameType.BODY)].homogeneous
+
+
+def polarised(coriolis, q, n):
+    """b[l, j, k] by polarising the quadratic form coriolis(q, qd) = b qd qd (exact)."""
+    unit = np.eye(n)
+    single = [coriolis(q, unit[j]) for j in range(n)]
+    b = np.zeros((n, n, n))
+    for j in range(n):
+        b[:, j, j] = single[j]
+        for k in range(j + 1, n):
+            both = coriolis(q, unit[j] + unit[k])
+            b[:, j, k] = b[:, k, j] = 0.5 * (both - single[j] - single[k])
+    return b
+
+
+class ReducedTwin:
+    """Pinocchio's model with every joint independent, reduced by hand: q_full = G q + b,
+    A' = G^T A G, forces G^T f (for couplings Pinocchio's own mimic joints cannot load)."""
+
+    def __init__(self, full_twin, G, b):
+        self.full, self.G, self.b = full_twin, np.asarray(G), np.asarray(b)
+
+    def inertia(self, q):
+        return self.G.T @ self.full.inertia(self.G @ q + self.b) @ self.G
+
+    def coriolis(self, q, qd):
+        return self.G.T @ self.full.coriolis(self.G @ q + self.b, self.G @ qd)
+
+    def christoffel(self, q):
+        return polarised(self.coriolis, q, self.G.shape[1])
+
+    def gravity(self, q):
+        return self.G.T @ self.full.gravity(self.G @ q + self.b)
+
+    def forward_dynamics(self, q, qd, tau):
+        bias = self.coriolis(q, qd) + self.gravity(q)
+        return np.linalg.solve(self.inertia(q), tau - bias)
+
+    def frame(self, q, name):
+        return self.full.frame(self.G @ q + self.b, name)
 
 
 def random_states(robot, seed, count=3):
@@ -162,13 +200,91 @@ def test_baxter_tree_matches_pinocchio():
     """A tree: head and two 7-joint arms with grippers on one torso (37 fixed joints)."""
     mimics = ["l_gripper_r_finger_joint", "r_gripper_r_finger_joint"]
     with pytest.raises(RobotDescriptionError) as info:
-        load_robot(BAXTER)
+        load_robot(BAXTER, mimic="refuse")
     assert all(repr(name) in str(info.value) for name in mimics)  # every mimic joint named
     robot = load_robot(BAXTER, mimic="fixed")
     assert robot.n == 17
     leaves = (robot.ancestors.sum(axis=1) == 1).sum()
     assert leaves == 3  # head_pan and the two grippers: a branching tree
     check_against_pinocchio(robot, UrdfTwin(BAXTER, robot, locked=mimics), seed=3)
+
+
+TALOS_ARM = ROBOTS / "talos_data/robots/talos_left_arm.urdf"
+
+
+def talos_gripper(tmp_path):
+    """Talos' left arm with its 6 gripper joints that mimic gripper_left_joint (fixed in this
+    file, multipliers +-1, in two branches) made revolute, as in the full Talos."""
+    text, count = re.subn(
+        r'(<joint name="[^"]*" type=")fixed("(?:(?!</joint>).)*<mimic )',
+        r"\1revolute\2",
+        TALOS_ARM.read_text(),
+        flags=re.DOTALL,
+    )
+    assert count == 6
+    path = tmp_path / "talos_left_arm_gripper.urdf"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("which", ["panda", "baxter", "talos"])
+def test_mimic_couplings_match_pinocchio(which, tmp_path):
+    """mimic='couple' (the default) against Pinocchio's mimic joints (mimic=True): Panda's
+    second finger, Baxter's two right fingers (multiplier -1), Talos' gripper (6 followers of
+    one joint, multipliers +-1, on two branches)."""
+    path = {"panda": PANDA, "baxter": BAXTER}.get(which) or talos_gripper(tmp_path)
+    robot = load_robot(path)
+    assert isinstance(robot, CoupledRobot) and robot.mimic_joint_names
+    assert robot.full.n == robot.n + len(robot.mimic_joint_names)
+    if which == "talos":
+        # Pinocchio refuses this file with mimic=True ("The parent joint of the mimic joint is
+        # not in the kinematic tree": its depth-first order meets a follower before the
+        # leader), so its all-independent model is reduced by hand; G is checked on its own.
+        G = robot.coupling
+        leader = robot.full.joint_names.index("gripper_left_joint")
+        column = robot.joint_names.index("gripper_left_joint")
+        signs = {"gripper_left_inner_double_joint": 1.0}  # the 5 others: -1 (the file)
+        for i, name in enumerate(robot.full.joint_names):
+            if name in robot.mimic_joint_names:
+                assert G[i, column] == signs.get(name, -1.0) and np.abs(G[i]).sum() == 1.0
+        assert G[leader, column] == 1.0 and not robot.coupling_offset.any()
+        twin = ReducedTwin(UrdfTwin(path, robot.full), G, robot.coupling_offset)
+        check_against_pinocchio(robot, twin, seed=6)
+        return
+    twin = UrdfTwin(path, robot, mimic=True)
+    check_against_pinocchio(robot, twin, seed=6)
+    for q, qd, tau in random_states(robot, seed=7, count=2):
+        assert_relative(
+            robot.inverse_dynamics(q, qd, tau),
+            pin.rnea(twin.model, twin.data, twin.q(q), twin.vector(qd), twin.vector(tau))[twin.v],
+        )
+
+
+def test_coupled_model_invariants(tmp_path):
+    """Christoffel = finite differences of A'; T + U conserved by the coupled equations."""
+    from rhothetaphi_model.integration import integrate_step
+
+    robot = load_robot(talos_gripper(tmp_path))
+    assert len(robot.mimic_joint_names) == 6
+    rng = np.random.default_rng(9)
+    q = rng.uniform(-1, 1, robot.n)
+    step = 1e-6
+    dA = np.stack(
+        [
+            (robot.inertia(q + step * e) - robot.inertia(q - step * e)) / (2 * step)
+            for e in np.eye(robot.n)
+        ],
+        axis=-1,
+    )
+    np.testing.assert_allclose(robot.inertia_derivative(q), dA, atol=1e-7)
+    assert np.linalg.eigvalsh(robot.inertia(q)).min() > 0
+    qd = rng.normal(size=robot.n) * 0.5
+    energy = robot.kinetic_energy(q, qd) + robot.potential_energy(q)
+    for _ in range(200):
+        q, qd = integrate_step(robot, q, qd, np.zeros(robot.n), 1e-3, enforce_limits=False)
+    assert robot.kinetic_energy(q, qd) + robot.potential_energy(q) == pytest.approx(
+        energy, rel=1e-9, abs=1e-9
+    )
 
 
 def test_distorted_panda_matches_pinocchio(tmp_path):
@@ -480,11 +596,21 @@ def test_doctype_and_entities_are_refused(prolog):
     refusal(prolog + ARM.replace('name="arm"', 'name="&b;"'), "DOCTYPE/ENTITY")
 
 
-def test_mimic_joints_are_refused_unless_fixed():
+def test_mimic_joints_coupled_fixed_or_refused():
     text = ARM.replace(
         '<axis xyz="1 0 0"/>', '<axis xyz="1 0 0"/><mimic joint="j1" multiplier="2" offset="0.5"/>'
     )
-    refusal(text, "joint 'j2'", "field 'mimic'", "'j2' (follows 'j1')", "mimic='fixed'")
+    refusal(
+        text, "joint 'j2'", "field 'mimic'", "'j2' (follows 'j1')", "mimic='fixed'", mimic="refuse"
+    )
+    coupled = robot_from_urdf(text)  # default: couple
+    assert isinstance(coupled, CoupledRobot) and coupled.joint_names == ("j1",)
+    assert coupled.mimic_joint_names == ("j2",)
+    np.testing.assert_array_equal(coupled.coupling, [[1.0], [2.0]])
+    np.testing.assert_array_equal(coupled.coupling_offset, [0.0, 0.5])
+    # j1 turns 0.3 rad about z; j2 slides 2 * 0.3 + 0.5 along l1's x
+    expected = 1.1 * np.array([math.cos(0.3), math.sin(0.3), 0.0])
+    np.testing.assert_allclose(coupled.frame_transform([0.3], "l2")[:3, 3], expected)
     robot = robot_from_urdf(text, mimic="fixed")
     assert robot.joint_names == ("j1",)
     np.testing.assert_allclose(robot.frame_transform([0.0], "l2")[:3, 3], [0.5, 0.0, 0.0])
@@ -566,3 +692,30 @@ def test_yaml_frames_are_validated(tmp_path):
 def test_urdf_options_are_for_urdf_files_only():
     with pytest.raises(TypeError, match="URDF files only"):
         load_robot(default_robot_file(), mimic="fixed")
+
+
+def test_yaml_mimic_is_validated(tmp_path):
+    """The YAML schema's joint.mimic {joint, multiplier, offset}: the same CoupledRobot."""
+    data = yaml.safe_load(MERGE_YAML)
+    second = copy.deepcopy(data["bodies"][1])
+    second.update(name="arm2", parent="arm")
+    second["joint"] = dict(second["joint"], name="hinge2", mimic={"joint": "hinge"})
+    data["bodies"].append(second)
+    data["frames"] = []
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data))
+    robot = load_robot(path)
+    assert isinstance(robot, CoupledRobot) and robot.joint_names == ("hinge",)
+    np.testing.assert_array_equal(robot.coupling, [[1.0], [1.0]])
+    for mimic, parts in [
+        ({"joint": "nowhere"}, ("body 'arm2'", "'joint.mimic.joint'", "unknown joint")),
+        ({"joint": "hinge2"}, ("body 'arm2'", "mimic cycle: hinge2 -> hinge2")),
+        ({"joint": "hinge", "gain": 2}, ("body 'arm2'", "'joint.mimic.gain'", "unknown field")),
+        ({"joint": "hinge", "offset": "x"}, ("'joint.mimic.offset'", "must be a number")),
+    ]:
+        second["joint"]["mimic"] = mimic
+        path.write_text(yaml.safe_dump(data))
+        with pytest.raises(RobotDescriptionError) as info:
+            load_robot(path)
+        for part in (str(path),) + parts:
+            assert part in str(info.value), (part, str(info.value))

@@ -2,7 +2,8 @@
 
 - ``load_robot(path)`` -> TreeRobot, the generic model of any tree of rigid bodies described by
   a YAML file (schema in config/robots/rhothetaphi.yaml and docs/MODEL.md) or a ``.urdf`` file;
-  ``robot_from_urdf(text)`` builds it from a URDF string (``rhothetaphi_model.urdf``).
+  ``robot_from_urdf(text)`` builds it from a URDF string (``rhothetaphi_model.urdf``); with
+  mimic joints, a ``CoupledRobot`` (same API on the independent joints).
 - ``RhothetaphiClosedForm`` : the paper's eqs. (12)-(13) (with errata) plus gravity.
 - ``default_robot_file()`` : path of config/robots/rhothetaphi.yaml.
 - ``rhothetaphi_model.integration.integrate_step`` : RK4 / semi-implicit Euler with effort
@@ -10,6 +11,7 @@
 """
 
 from .closed_form import L_PRIME, RhothetaphiClosedForm
+from .coupled import CoupledRobot, build_robot
 from .description import (
     RobotDescription,
     RobotDescriptionError,
@@ -20,6 +22,8 @@ from .paths import default_robot_file
 from .tree_robot import TreeRobot, load_robot, robot_from_urdf
 
 __all__ = [
+    "CoupledRobot",
+    "build_robot",
     "L_PRIME",
     "RhothetaphiClosedForm",
     "RobotDescription",

@@ -21,7 +21,9 @@ _FRAME_OPTIONAL = {"rpy"}
 _ROOT_FIELDS = {"name", "parent"}
 _BODY_FIELDS = {"name", "parent", "joint", "mass", "com", "inertia"}
 _JOINT_REQUIRED = {"name", "type", "axis", "origin", "lower", "upper", "velocity", "effort"}
-_JOINT_OPTIONAL = {"rpy", "length", "damping", "friction"}
+_JOINT_OPTIONAL = {"rpy", "length", "damping", "friction", "mimic"}
+_MIMIC_FIELDS = {"joint"}
+_MIMIC_OPTIONAL = {"multiplier", "offset"}
 _INERTIA_REQUIRED = ("ixx", "iyy", "izz")
 _INERTIA_OPTIONAL = ("ixy", "ixz", "iyz")
 
@@ -56,6 +58,8 @@ class BodyDescription:
     inertia: np.ndarray
     damping: float = 0.0  # viscous joint damping (N m s/rad or per unit q/s), kept only
     friction: float = 0.0  # Coulomb joint friction (N m or per unit q), kept only
+    # (leader joint name, multiplier, offset): q_i = multiplier q_leader + offset, or None
+    mimic: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -253,6 +257,17 @@ def _joint(context: _Context, joint, body) -> dict:
         limits[key] = context.number(joint.get(key, 0.0), body, f"joint.{key}")
         if limits[key] < 0.0:
             raise context.error(f"must be >= 0, got {limits[key]}", body, f"joint.{key}")
+    if "mimic" in joint:
+        mimic = joint["mimic"]
+        context.fields(mimic, _MIMIC_FIELDS, _MIMIC_OPTIONAL, body, "joint.mimic")
+        leader = mimic["joint"]
+        if not isinstance(leader, str) or not leader:
+            raise context.error(f"must be a joint name, got {leader!r}", body, "joint.mimic.joint")
+        limits["mimic"] = (
+            leader,
+            context.number(mimic.get("multiplier", 1.0), body, "joint.mimic.multiplier"),
+            context.number(mimic.get("offset", 0.0), body, "joint.mimic.offset"),
+        )
     return dict(
         joint_name=name,
         joint_type=joint_type,
@@ -355,6 +370,7 @@ def parse_robot_description(data, source: str = "<memory>") -> RobotDescription:
         )
     if not parsed:
         raise context.error("no moving body (the tree has only its root)", field="bodies")
+    _check_mimics(context, parsed)
     frames = _frames(context, data.get("frames", []), names, root_name, moving_names)
     return RobotDescription(
         name=name,
@@ -364,6 +380,23 @@ def parse_robot_description(data, source: str = "<memory>") -> RobotDescription:
         source=str(source),
         frames=frames,
     )
+
+
+def _check_mimics(context: _Context, bodies) -> None:
+    """Every mimic leader is another joint; chains of mimics end at an independent joint."""
+    leaders = {b.joint_name: (b.mimic[0] if b.mimic else None) for b in bodies}
+    for b in bodies:
+        if b.mimic is None:
+            continue
+        if b.mimic[0] not in leaders:
+            raise context.error(f"unknown joint {b.mimic[0]!r}", b.name, "joint.mimic.joint")
+        chain = [b.joint_name]
+        while leaders[chain[-1]] is not None:
+            chain.append(leaders[chain[-1]])
+            if chain[-1] in chain[:-1]:
+                raise context.error(
+                    f"mimic cycle: {' -> '.join(chain)}", b.name, "joint.mimic.joint"
+                )
 
 
 def _frames(context: _Context, frames, body_names, root_name, moving_names) -> tuple:

@@ -410,12 +410,15 @@ class TreeRobot:
         return -float(self._masses @ (centres @ self.gravity_vector))
 
 
-def load_robot(path, **urdf_options) -> TreeRobot:
+def load_robot(path, **urdf_options):
     """Read, validate and build the TreeRobot of a YAML description or a ``.urdf`` file.
 
     ``urdf_options`` (URDF only): ``gravity`` (default (0, 0, -9.81), root link frame) and
-    ``mimic`` ("refuse", the default, or "fixed"); see ``rhothetaphi_model.urdf``.
+    ``mimic`` ("couple", the default, "fixed" or "refuse"); see ``rhothetaphi_model.urdf``.
+    A description with mimic joints gives a ``CoupledRobot`` (same API, independent joints).
     """
+    from .coupled import build_robot  # coupled builds on TreeRobot
+
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".xacro":
@@ -423,12 +426,14 @@ def load_robot(path, **urdf_options) -> TreeRobot:
             f"{path}: an unexpanded xacro file; expand it first (xacro {path.name} > robot.urdf)"
         )
     if suffix == ".urdf":
-        return TreeRobot(read_urdf_description(path, **urdf_options))
+        return build_robot(read_urdf_description(path, **urdf_options))
     if urdf_options:
         raise TypeError(f"{sorted(urdf_options)}: options of URDF files only (got {path})")
-    return TreeRobot(read_robot_description(path))
+    return build_robot(read_robot_description(path))
 
 
-def robot_from_urdf(text: str, source: str = "<urdf>", **urdf_options) -> TreeRobot:
-    """The TreeRobot of a URDF document given as a string (as ``load_robot`` builds it)."""
-    return TreeRobot(urdf_description(text, source=source, **urdf_options))
+def robot_from_urdf(text: str, source: str = "<urdf>", **urdf_options):
+    """The model of a URDF document given as a string (as ``load_robot`` builds it)."""
+    from .coupled import build_robot
+
+    return build_robot(urdf_description(text, source=source, **urdf_options))

@@ -15,12 +15,17 @@ URDF adds is resolved here:
 * ``<dynamics damping friction>`` is kept (``TreeRobot.joint_damping``, ``joint_friction``);
 * prismatic joints get the normalisation l = 1 m (q is the displacement in metres).
 
+Mimic joints (``mimic=``): "couple" (the default) keeps them as joints with
+``mimic: {joint, multiplier, offset}`` in the description, and ``load_robot`` /
+``robot_from_urdf`` then build a ``CoupledRobot`` (q_i = multiplier q_leader + offset, the
+model reduced to the independent joints, ``rhothetaphi_model.coupled``); "fixed" turns each
+into a fixed joint at its ``offset`` (where it is with its leader at 0); "refuse" raises an
+error naming every mimic joint.
+
 Refused, with an error naming the file, the link or joint and the field: ``floating`` and
 ``planar`` joints, unexpanded xacro (``xacro:`` elements or attributes, ``$(...)``,
-``${...}``), a DOCTYPE or ENTITY declaration (no entity expansion at all), ``<mimic>`` joints
-unless ``mimic="fixed"`` (then each mimic joint is a fixed joint at its ``offset``, i.e. where it
-is with its leader at 0), and every tree error (two roots, a link with two parent joints, an
-unknown link, a cycle).
+``${...}``), a DOCTYPE or ENTITY declaration (no entity expansion at all), and every tree error
+(two roots, a link with two parent joints, an unknown link, a cycle).
 
 Joint order: depth first from the root link, children in document order (parents before
 children).  Gravity is not part of URDF: ``gravity`` (default (0, 0, -9.81)) is in the root
@@ -47,7 +52,7 @@ from .description import (
 )
 
 DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
-MIMIC_OPTIONS = ("refuse", "fixed")
+MIMIC_OPTIONS = ("couple", "fixed", "refuse")
 _MOVING = {"revolute": "revolute", "continuous": "revolute", "prismatic": "prismatic"}
 _REFUSED_TYPES = {
     "floating": "a floating joint (6 DOF free body) is not a joint of a fixed-base tree",
@@ -222,7 +227,7 @@ def _limits(where: _Where, joint, name, urdf_type):
 
 
 def urdf_description(
-    text: str, source: str = "<urdf>", gravity=DEFAULT_GRAVITY, mimic: str = "refuse"
+    text: str, source: str = "<urdf>", gravity=DEFAULT_GRAVITY, mimic: str = "couple"
 ) -> RobotDescription:
     """Parse and validate a URDF document into a RobotDescription (or raise)."""
     where = _Where(str(source))
@@ -289,8 +294,8 @@ def urdf_description(
     if mimics:
         listed = ", ".join(f"{name!r} (follows {leader!r})" for name, leader in mimics)
         raise where.error(
-            f"mimic joints {listed}: couplings are not modelled; pass mimic='fixed' to lock "
-            "each at its offset (a fixed joint where it is with its leader at 0)",
+            f"mimic joints {listed} refused (mimic='refuse'); mimic='couple' (the default) "
+            "models the coupling, mimic='fixed' locks each at its offset",
             "joint",
             mimics[0][0],
             "mimic",
@@ -316,7 +321,7 @@ def urdf_description(
         mass, com, inertia = _link_inertia(where, links[child])
         urdf_type = joint.get("type")
         mimic_element = joint.find("mimic")
-        if urdf_type != "fixed" and mimic_element is not None:  # mimic="fixed"
+        if urdf_type != "fixed" and mimic_element is not None and mimic == "fixed":
             offset = where.number(mimic_element, "offset", 0.0, "joint", name, "mimic offset")
             placement = placement @ _joint_motion(where, joint, name, urdf_type, offset)
             urdf_type = "fixed"
@@ -358,6 +363,14 @@ def urdf_description(
         }
         if urdf_type == "prismatic":
             description["length"] = 1.0
+        if mimic_element is not None:  # mimic="couple": q = multiplier q_leader + offset
+            description["mimic"] = {
+                "joint": mimic_element.get("joint"),
+                "multiplier": where.number(
+                    mimic_element, "multiplier", 1.0, "joint", name, "mimic multiplier"
+                ),
+                "offset": where.number(mimic_element, "offset", 0.0, "joint", name, "mimic offset"),
+            }
         bodies.append({"name": child, "parent": body, "joint": description})
     unreached = [name for name in links if name not in host]
     if unreached:
@@ -392,7 +405,7 @@ def _joint_motion(where: _Where, joint, name, urdf_type, q) -> np.ndarray:
     return motion
 
 
-def read_urdf_description(path, gravity=DEFAULT_GRAVITY, mimic: str = "refuse"):
+def read_urdf_description(path, gravity=DEFAULT_GRAVITY, mimic: str = "couple"):
     """Read and validate a URDF file (see ``urdf_description``)."""
     path = Path(path)
     try:

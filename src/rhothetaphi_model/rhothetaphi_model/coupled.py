@@ -1,0 +1,150 @@
+"""Linear joint couplings (URDF mimic joints): the tree model reduced to independent joints.
+
+A mimic joint i follows its leader: q_i = multiplier q_leader + offset (chains resolved), so
+all m joint coordinates of the tree are an affine function of the n independent ones,
+
+    q_full = G q + b,   qd_full = G qd,   qdd_full = G qdd          (G: m x n, b: m)
+
+and, since G and b are constant, the Lagrangian of the constrained tree is exactly
+T = 1/2 qd^T (G^T A G) qd, U(G q + b).  Its equations of motion are those of the tree
+projected by G^T (the coupling forces do no work along the allowed motions):
+
+    A'(q) = G^T A(q_full) G
+    b'^{l,jk} = sum_{a,c,d} G_al G_cj G_dk b^{a,cd}(q_full)
+    coriolis'(q, qd) = G^T coriolis(q_full, G qd),  gravity'(q) = G^T gravity(q_full)
+    tau' = G^T tau_full (a generalised force on independent joint j acts on all its followers)
+
+``CoupledRobot`` has the model API of TreeRobot on the independent joints (names, limits,
+damping and friction of the independent joints; the followers' own limits are not enforced)
+and its bodies and frames are the whole tree's.  ``build_robot`` returns a plain TreeRobot
+when no joint mimics another.
+"""
+
+import numpy as np
+from scipy.linalg import cho_factor, cho_solve
+
+from .description import RobotDescription
+from .tree_robot import TreeRobot
+from .validation import as_vector, read_only
+
+
+class CoupledRobot:
+    """TreeRobot of the whole tree with its mimic joints eliminated: q_full = G q + b."""
+
+    def __init__(self, description: RobotDescription):
+        full = TreeRobot(description)
+        bodies = description.bodies
+        index = {b.joint_name: i for i, b in enumerate(bodies)}
+        independent = [i for i, b in enumerate(bodies) if b.mimic is None]
+        m, n = full.n, len(independent)
+        G, b = np.full((m, n), np.nan), np.full(m, np.nan)
+        for column, i in enumerate(independent):
+            G[i], b[i] = np.eye(n)[column], 0.0
+
+        def resolve(i):  # chains checked acyclic by parse_robot_description
+            if np.isnan(b[i]):
+                leader, multiplier, offset = bodies[i].mimic
+                j = resolve(index[leader])
+                G[i], b[i] = multiplier * G[j], multiplier * b[j] + offset
+            return i
+
+        for i in range(m):
+            resolve(i)
+        self.full = full
+        self.description = description
+        self.name = full.name
+        self.n = n
+        self.coupling = read_only(G)  # G, (m, n)
+        self.coupling_offset = read_only(b)  # b, (m,)
+        self._G, self._Gt, self._b = np.array(G), np.ascontiguousarray(G.T), np.array(b)
+        pick = np.array(independent)
+        self.joint_names = tuple(full.joint_names[i] for i in independent)
+        self.mimic_joint_names = tuple(bodies[i].joint_name for i in range(m) if i not in pick)
+        self.joint_types = tuple(full.joint_types[i] for i in independent)
+        for name in (
+            "lower_limits",
+            "upper_limits",
+            "velocity_limits",
+            "effort_limits",
+            "joint_damping",
+            "joint_friction",
+            "lengths",
+            "lambdas",
+        ):
+            setattr(self, name, read_only(getattr(full, name)[pick]))
+        self.gravity_vector = full.gravity_vector
+        self.body_names = full.body_names
+        self.frame_names = full.frame_names
+        self.root_name = full.root_name
+
+    def __repr__(self) -> str:
+        return (
+            f"CoupledRobot({self.name!r}, n={self.n}, joints={list(self.joint_names)}, "
+            f"mimic={list(self.mimic_joint_names)})"
+        )
+
+    def full_state(self, q, qd=None):
+        """q_full = G q + b (and qd_full = G qd) of the whole tree."""
+        q_full = self._G @ as_vector(q, self.n, "q") + self._b
+        if qd is None:
+            return q_full
+        return q_full, self._G @ as_vector(qd, self.n, "qd")
+
+    def inertia(self, q) -> np.ndarray:
+        return self._Gt @ self.full.inertia(self.full_state(q)) @ self._G
+
+    def christoffel(self, q) -> np.ndarray:
+        b = self.full.christoffel(self.full_state(q))
+        return np.einsum("al,bj,ck,abc->ljk", self._G, self._G, self._G, b, optimize=True)
+
+    def inertia_derivative(self, q) -> np.ndarray:
+        b = self.christoffel(q)
+        return b + b.transpose(1, 0, 2)
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        return self._Gt @ self.full.coriolis(*self.full_state(q, qd))
+
+    def gravity(self, q) -> np.ndarray:
+        return self._Gt @ self.full.gravity(self.full_state(q))
+
+    def forward_dynamics(self, q, qd, tau) -> np.ndarray:
+        q_full, qd_full = self.full_state(q, qd)
+        tau = as_vector(tau, self.n, "tau")
+        # bias = coriolis + gravity of the tree: its inverse dynamics at qdd_full = 0
+        bias = self.full.inverse_dynamics(q_full, qd_full, np.zeros(self.full.n))
+        inertia = self._Gt @ self.full.inertia(q_full) @ self._G
+        try:
+            factor = cho_factor(inertia, check_finite=False)
+        except np.linalg.LinAlgError:
+            raise np.linalg.LinAlgError(
+                f"{self.name}: inertia matrix A is not positive definite at q = "
+                f"{np.asarray(q).tolist()}"
+            ) from None
+        return cho_solve(factor, tau - self._Gt @ bias, check_finite=False)
+
+    def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
+        q_full, qd_full = self.full_state(q, qd)
+        qdd_full = self._G @ as_vector(qdd, self.n, "qdd")
+        return self._Gt @ self.full.inverse_dynamics(q_full, qd_full, qdd_full)
+
+    def kinetic_energy(self, q, qd) -> float:
+        return self.full.kinetic_energy(*self.full_state(q, qd))
+
+    def potential_energy(self, q) -> float:
+        return self.full.potential_energy(self.full_state(q))
+
+    def point(self, q, body, offset) -> np.ndarray:
+        return self.full.point(self.full_state(q), body, offset)
+
+    def point_jacobian(self, q, body, offset) -> np.ndarray:
+        return self.full.point_jacobian(self.full_state(q), body, offset) @ self._G
+
+    def frame_transform(self, q, frame) -> np.ndarray:
+        return self.full.frame_transform(self.full_state(q), frame)
+
+
+def build_robot(description: RobotDescription):
+    """TreeRobot, or CoupledRobot when some joint mimics another."""
+    if any(b.mimic is not None for b in description.bodies):
+        return CoupledRobot(description)
+    return TreeRobot(description)
