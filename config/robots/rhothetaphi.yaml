@@ -32,10 +32,9 @@
 #     - {name, parent: <body>, origin: [x, y, z], rpy: [r, p, y]}   (rpy optional); point tasks
 #                                     may name them (URDF links merged by fixed joints are these)
 #   Optional joint fields damping: <num >= 0>, friction: <num >= 0> (default 0) are kept as
-#   robot.joint_damping / joint_friction and not applied by the model.  .urdf files are read too
-#   Optional joint field mimic: {joint: <leader>, multiplier: 1, offset: 0} couples q_i =
-#   multiplier q_leader + offset (the model then has the independent joints only).
-#   (docs/MODEL.md, "URDF").
+#   robot.joint_damping / joint_friction and not applied by the model.  Optional joint field
+#   mimic: {joint: <leader>, multiplier: 1, offset: 0} couples q_i = multiplier q_leader + offset
+#   (the model then has the independent joints only).  .urdf files are read too (docs/MODEL.md).
 #   The motion of joint i: T_parent_body(q_i) = Trans(origin) Rot(rpy) M(q_i), with
 #   M = rotation by q_i about axis (revolute) or translation by l q_i along axis (prismatic).
 #
