@@ -24,5 +24,5 @@ controller:
       floor_frequency: 0.1
     control_rate: 500.0                 # Hz; 1/(control_rate dt) must be a whole number
     convergence_tolerance: 1.0e-4
-    realtime_priority: 50               # SCHED_FIFO priority of every thread; 0 = normal scheduling
-    lock_memory: true                   # mlockall at start (warns and goes on if not permitted)
+    # Node parameters (docs/NODES.md) keep their defaults: realtime_priority 50 (SCHED_FIFO,
+    # 0 = normal scheduling), lock_memory true, state_timeout 0.1 s, loop_qos best_effort.
