@@ -190,11 +190,11 @@ def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
             subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
         )
         started = time.monotonic()
-        code, message = set_parameters("/simulator", hold_at="1.0")  # answered under flood
+        successful, message = set_parameters("/simulator", hold_at="1.0")  # under the flood
         answered_in = time.monotonic() - started
-        assert code == 0, message
+        assert successful, message
         assert answered_in < 5.0, answered_in
-        assert set_parameters("/simulator", hold_at="-1.0")[0] == 0
+        assert set_parameters("/simulator", hold_at="-1.0").successful
         statistics = final_statistics(simulator, timeout=90)
         observer.wait_for_joint_state(
             lambda r: r[0] == round(duration * 1e9),

@@ -207,6 +207,10 @@ def run_node(node, realtime_priority: int, ready: dict, memory_lock: bool = True
     try:
         node.run(executor)
     finally:
+        # Stopping: a further SIGINT/SIGTERM (a supervisor's second signal while the last
+        # messages are acknowledged) must not kill the process mid-teardown (exit -2).
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         node.flush_publishers()
         print(json.dumps(node.statistics()), flush=True)
         executor.shutdown(timeout_sec=1.0)

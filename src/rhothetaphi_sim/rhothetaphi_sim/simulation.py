@@ -158,9 +158,10 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
         "realtime_priority",
         50,
         "integer",
-        "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal "
-        "scheduling; needs an rtprio limit or CAP_SYS_NICE (without: one warning, "
-        "normal scheduling).",
+        "SCHED_FIFO priority (1-99) for every thread of the node in realtime mode, "
+        "0 = normal scheduling; needs an rtprio limit or CAP_SYS_NICE (without: one "
+        "warning, normal scheduling).  Lockstep always runs with normal scheduling (it "
+        "does not depend on timing, and its flat-out loop would starve the machine).",
         minimum=0,
         maximum=99,
     ),

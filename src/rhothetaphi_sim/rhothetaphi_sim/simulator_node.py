@@ -467,9 +467,12 @@ def main(args=None) -> int:
         return 2
 
     settings = node.settings
+    # Lockstep does not depend on timing, and it runs flat out: under SCHED_FIFO its loop
+    # would leave the rest of the machine (a recorder, a test) only the kernel's 5 %.
+    priority = settings.realtime_priority if settings.mode == "realtime" else 0
     return run_node(
         node,
-        settings.realtime_priority,
+        priority,
         {
             "mode": settings.mode,
             "publish_rate": settings.publish_rate,
