@@ -38,6 +38,7 @@ help:
 	@echo "make plot BAG=runs/<run>/bag - draw transient.png from any rosbag2 bag"
 	@echo "make bench  - every benchmark, report in docs/PERFORMANCE.md"
 	@echo "make bench-model | bench-controller | bench-loop | study-control"
+	@echo "make bench-soak - the realtime loop for 10 minutes: RSS growth, missed ticks"
 	@echo "make clean  - remove build/, install/, log/"
 
 $(STAMP): $(REQUIREMENTS)
@@ -92,6 +93,9 @@ bench-controller: build
 
 bench-loop: build
 	@$(WITH_ENV) python benchmarks/bench_loop.py $(BENCH_ARGS)
+
+bench-soak: build
+	@$(WITH_ENV) python benchmarks/bench_soak.py $(BENCH_ARGS)
 
 study-control: build
 	@$(WITH_ENV) python benchmarks/study_control.py $(BENCH_ARGS)

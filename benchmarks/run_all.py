@@ -136,6 +136,12 @@ def main(argv: list[str] | None = None) -> int:
             "",
         ]
     args.output.parent.mkdir(parents=True, exist_ok=True)
+    # The soak section (`make bench-soak`, 10 minutes) is kept from the previous report.
+    from bench_soak import BEGIN, END
+
+    previous = args.output.read_text() if args.output.exists() else ""
+    if BEGIN in previous and END in previous:
+        sections += [BEGIN + previous.split(BEGIN, 1)[1].split(END, 1)[0] + END, ""]
     args.output.write_text("\n".join(sections) + "\n")
     print(f"wrote {args.output}")
     return status
