@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from rhothetaphi_control.command_tag import format_answer_tag, parse_answer_tag
+from rhothetaphi_control.command_tag import INVALID_TAG, format_answer_tag, parse_answer_tag
 from rhothetaphi_model.integration import integrate_step
 from rhothetaphi_sim.simulation import (
     CommandRejectedError,
@@ -194,6 +194,37 @@ def test_answer_tags_round_trip_between_controller_and_simulator(sec, nanosec):
     assert parse_answer_tag(format_answer_tag(sec, nanosec)) == sec * 1_000_000_000 + nanosec
 
 
-@pytest.mark.parametrize("label", ["", "joints", "answers:1.5", "answers:x.000000000"])
+@pytest.mark.parametrize("label", ["", "joints", "answer:1.000000000", " answers:1.000000000"])
 def test_other_labels_are_not_tags(label):
     assert parse_answer_tag(label) is None
+
+
+@pytest.mark.parametrize(
+    "label",
+    [
+        "answers:1.5",
+        "answers:x.000000000",
+        "answers:\u00b2.000000000",  # '²'.isdigit() is True, int('²') raises
+        "answers:1.00000000\u00b2",
+        "answers:\u0661.000000000",  # ARABIC-INDIC DIGIT ONE: int() accepts it, ASCII does not
+        "answers:" + "9" * 5000 + ".000000000",  # int() refuses more than 4300 digits
+        f"answers:{2**31}.000000000",  # seconds beyond builtin_interfaces/Time's int32
+        "answers:-1.000000000",
+        "answers:+1.000000000",
+        "answers: 1.000000000",
+        "answers:1.0000000001",
+        "answers:1.000000000.5",
+        "answers:",
+        "answers:.000000000",
+    ],
+)
+def test_malformed_answer_tags_are_invalid_not_untagged(label):
+    assert parse_answer_tag(label) == INVALID_TAG
+
+
+def test_lockstep_gate_never_takes_an_invalid_tag_as_the_answer():
+    gate = LockstepGate(resend_period=0.5)
+    gate.published(2_000_000, now=1.0)
+    assert not gate.offer(INVALID_TAG) and gate.stale == 1
+    assert gate.awaiting == 2_000_000  # still waiting for the real answer
+    assert gate.offer(None)

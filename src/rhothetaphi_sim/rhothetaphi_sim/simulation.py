@@ -468,7 +468,8 @@ class LockstepGate:
     """Which published state a command answers, and when to publish a state again.
 
     After a state with stamp s is published, a command tagged with s (or carrying no tag) is
-    its answer; a command tagged with another stamp answers an older state and is stale.
+    its answer; a command tagged with another stamp answers an older state and is stale, and so
+    is one with a malformed tag (command_tag.INVALID_TAG, never a stamp).
     """
 
     def __init__(self, resend_period: float):

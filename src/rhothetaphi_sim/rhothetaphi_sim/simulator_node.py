@@ -41,7 +41,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rhothetaphi_control.command_tag import command_answer_tag
+from rhothetaphi_control.command_tag import INVALID_TAG, command_answer_tag
 from rhothetaphi_control.node_runtime import run_node
 from rhothetaphi_control.ros_parameters import warn_undeclared_overrides
 from rosgraph_msgs.msg import Clock
@@ -164,7 +164,13 @@ class SimulatorNode(Node):
         self.first_publish: float | None = None
         self.next_hint = time.monotonic() + NO_DATA_HINT
         self.last_publish: float | None = None
-        self.counts = {"published": 0, "accepted": 0, "wrong_length": 0, "non_finite": 0}
+        self.counts = {
+            "published": 0,
+            "accepted": 0,
+            "wrong_length": 0,
+            "non_finite": 0,
+            "invalid_tag": 0,
+        }
 
         self.state_msg = JointState()
         self.state_msg.name = list(robot.joint_names)
@@ -219,6 +225,13 @@ class SimulatorNode(Node):
             return
         self.counts["accepted"] += 1
         tag = command_answer_tag(msg.layout)
+        if tag == INVALID_TAG:  # lockstep: stale, never the answer; realtime: tags unused
+            self.counts["invalid_tag"] += 1
+            self.get_logger().warning(
+                f"command on {COMMAND_TOPIC} has a malformed answer tag "
+                f"{msg.layout.dim[0].label[:40]!r} ({self.counts['invalid_tag']} so far)",
+                throttle_duration_sec=LOG_THROTTLE,
+            )
         self.latency.answered(tag, now)
         if self.watchdog.command_arrived(now):
             self.get_logger().info(f"commands resumed on {COMMAND_TOPIC}")
