@@ -10,6 +10,7 @@ pytest.importorskip("rhothetaphi_msgs")
 
 from rosutil import (  # noqa: E402
     Observer,
+    start_controller,
     start_simulator,
     stop_cleanly,
 )
@@ -72,3 +73,61 @@ def test_malformed_answer_tags_neither_kill_the_simulator_nor_answer_lockstep(mo
     if mode == "lockstep":
         assert statistics["stale"] >= len(BAD_TAGS)
     assert "malformed answer tag" in simulator.output()
+
+
+def call_service(observer, srv_type, name, request, timeout=10.0):
+    client = observer.node.create_client(srv_type, name)
+    try:
+        assert client.wait_for_service(timeout_sec=timeout), f"no service {name}"
+        future = client.call_async(request)
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert future.done(), f"{name}: no response within {timeout} s"
+        return future.result()
+    finally:
+        observer.node.destroy_client(client)
+
+
+def test_unknown_parameter_type_codes_are_refused_and_both_nodes_keep_running():
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters, SetParametersAtomically
+
+    observer = Observer()
+    simulator = start_simulator()
+    controller = start_controller()
+    try:
+        for node, name, good in (
+            ("/simulator", "command_timeout", 0.06),
+            ("/controller", "state_timeout", 0.2),
+        ):
+            bad = Parameter(name=name, value=ParameterValue(type=99))
+            response = call_service(
+                observer,
+                SetParameters,
+                f"{node}/set_parameters",
+                SetParameters.Request(parameters=[bad]),
+            )
+            (result,) = response.results
+            assert not result.successful and repr(name) in result.reason
+            assert "99" in result.reason, result.reason
+            response = call_service(
+                observer,
+                SetParametersAtomically,
+                f"{node}/set_parameters_atomically",
+                SetParametersAtomically.Request(parameters=[bad]),
+            )
+            assert not response.result.successful and "99" in response.result.reason
+            value = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=good)
+            response = call_service(
+                observer,
+                SetParameters,
+                f"{node}/set_parameters",
+                SetParameters.Request(parameters=[Parameter(name=name, value=value)]),
+            )
+            assert response.results[0].successful, response.results[0].reason
+        assert simulator.proc.poll() is None and controller.proc.poll() is None
+    finally:
+        observer.close()
+        stop_cleanly(controller)
+        stop_cleanly(simulator)

@@ -51,6 +51,7 @@ from rhothetaphi_control.ros_parameters import (
     LOOP_QOS_CHOICES,
     NODE_PARAMETERS,
     declare,
+    guard_parameter_services,
     plain_value,
     warn_undeclared_overrides,
 )
@@ -122,6 +123,7 @@ class ControllerNode(Node):
             JointState, STATE_TOPIC, self._on_joint_state, loop_qos(own["loop_qos"])
         )
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        guard_parameter_services(self)  # a malformed request is answered, never fatal
         warn_undeclared_overrides(self)
 
     # ---- control -------------------------------------------------------------------------

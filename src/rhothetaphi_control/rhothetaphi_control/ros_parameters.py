@@ -4,7 +4,8 @@ The control core (parameters.py) owns names, defaults, descriptions and validati
 module turns a ParameterDescription into an rcl_interfaces ParameterDescriptor (type,
 description, read_only, FloatingPointRange for bounded doubles) and ROS parameter values into
 the plain Python values ControllerParameters reads.  NODE_PARAMETERS are the node's own
-(timing and QoS), declared the same way.
+(timing and QoS), declared the same way.  guard_parameter_services makes both nodes'
+SetParameters services answer every request (see there).
 """
 
 from __future__ import annotations
@@ -16,8 +17,14 @@ from rcl_interfaces.msg import (
     IntegerRange,
     ParameterDescriptor,
     ParameterType,
+    SetParametersResult,
 )
-from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rcl_interfaces.srv import SetParameters, SetParametersAtomically
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterNotDeclaredException,
+)
 from rclpy.parameter import Parameter
 
 from .parameters import ParameterDescription, ParameterError
@@ -153,4 +160,78 @@ def warn_undeclared_overrides(node) -> None:
         node.get_logger().warning(
             f"ignoring parameter{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}: "
             f"not a parameter of {node.get_fully_qualified_name()} (a typo?)"
+        )
+
+
+_TYPE_CODES = frozenset(t.value for t in Parameter.Type)
+
+
+def parameter_from_message(message) -> Parameter:
+    """An rcl_interfaces/msg/Parameter as an rclpy Parameter; ParameterError naming it if its
+    ParameterValue has a type code rclpy does not know (Parameter.Type(99) raises)."""
+    code = message.value.type
+    if code not in _TYPE_CODES:
+        raise ParameterError(
+            message.name,
+            f"unknown parameter type {code} in the request "
+            f"(rcl_interfaces/msg/ParameterType is {min(_TYPE_CODES)}-{max(_TYPE_CODES)})",
+        )
+    return Parameter.from_parameter_msg(message)
+
+
+def _failed(reason: str) -> SetParametersResult:
+    return SetParametersResult(successful=False, reason=reason)
+
+
+def _set_atomically(node, messages) -> SetParametersResult:
+    """node.set_parameters_atomically for request messages; never raises."""
+    try:
+        parameters = [parameter_from_message(m) for m in messages]
+    except ParameterError as error:
+        node.get_logger().warning(f"parameter change rejected: {error}")
+        return _failed(str(error))
+    try:
+        return node.set_parameters_atomically(parameters)
+    except ParameterNotDeclaredException as error:
+        return _failed(str(error))
+    except Exception as error:  # a bug in a callback must not kill the node: answer, log
+        names = ", ".join(repr(p.name) for p in parameters)
+        reason = f"parameter {names}: setting failed with {type(error).__name__}: {error}"
+        node.get_logger().error(f"parameter change rejected: {reason}")
+        return _failed(reason)
+
+
+def guard_parameter_services(node) -> None:
+    """Make `node`'s set_parameters and set_parameters_atomically services answer every
+    request: call once the node is created (both nodes do).
+
+    rclpy's ParameterService turns each request entry into a Parameter outside any try, so a
+    ParameterValue with an unknown type code (e.g. 99) raises in the executor and kills the
+    node; it also lets any error of an on-set callback through.  The services' callbacks are
+    replaced by ones that answer such a request with a failed result whose reason names the
+    parameter (and the type code), and keep the node running.  Undeclared names are refused as
+    by rclpy.
+    """
+
+    def set_parameters(request, response):
+        response.results = [_set_atomically(node, [m]) for m in request.parameters]
+        return response
+
+    def set_parameters_atomically(request, response):
+        response.result = _set_atomically(node, request.parameters)
+        return response
+
+    callbacks = {
+        SetParameters: set_parameters,
+        SetParametersAtomically: set_parameters_atomically,
+    }
+    replaced = set()
+    for service in node.services:
+        if service.srv_type in callbacks and service.srv_name.startswith(node.get_name() + "/"):
+            service.callback = callbacks[service.srv_type]
+            replaced.add(service.srv_type)
+    if replaced != callbacks.keys():
+        raise RuntimeError(
+            f"{node.get_fully_qualified_name()}: no parameter services to guard "
+            f"(created with start_parameter_services=False?)"
         )

@@ -43,7 +43,10 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_control.command_tag import INVALID_TAG, command_answer_tag
 from rhothetaphi_control.node_runtime import run_node
-from rhothetaphi_control.ros_parameters import warn_undeclared_overrides
+from rhothetaphi_control.ros_parameters import (
+    guard_parameter_services,
+    warn_undeclared_overrides,
+)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -182,6 +185,7 @@ class SimulatorNode(Node):
         )
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        guard_parameter_services(self)  # a malformed request is answered, never fatal
         warn_undeclared_overrides(self)
 
     # ---- publishing ------------------------------------------------------------------------
