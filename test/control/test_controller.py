@@ -142,3 +142,75 @@ def test_null_space_projector_is_dynamically_consistent(robot):
         kept = A @ np.cross(J[0], J[1])  # J A^-1 kept = 0
         np.testing.assert_allclose(N_T @ kept, kept, atol=tolerance * np.abs(kept).max())
     np.testing.assert_array_equal(null_space_projector(np.zeros((0, 3)), A), np.eye(3))
+
+
+SLIDER = """
+name: slider
+gravity: [0.0, 0.0, -9.81]
+bodies:
+  - name: base
+    parent: null
+  - name: turret
+    parent: base
+    joint: {name: j1, type: revolute, axis: [0, 0, 1], origin: [0, 0, 0], lower: -3.0,
+            upper: 3.0, velocity: 3.0, effort: 50.0}
+    mass: 0.0
+    com: [0, 0, 0]
+    inertia: {ixx: 0.0, iyy: 0.0, izz: 0.0}
+  - name: slide
+    parent: turret
+    joint: {name: j2, type: prismatic, axis: [1, 0, 0], origin: [0, 0, 0], length: 1.0,
+            lower: 0.2, upper: 1.0, velocity: 3.0, effort: 50.0}
+    mass: 1.0
+    com: [0, 0, 0]
+    inertia: {ixx: 0.0, iyy: 0.0, izz: 0.0}
+"""
+#: Slider parameters: A(q) = diag(m j2^2, m) is singular at j2 = 0, outside the joint range
+#: (a finite state the reader accepts, where the critical damping's eigenproblem fails).
+SLIDER_PARAMETERS = {
+    "y_tasks": ["joint j2"],
+    "z_tasks": ["joint j1"],
+    "y_goal": [0.5],
+    "z_goal": [0.0],
+    "y_weights": [10.0],
+    "z_weights": [10.0],
+    "damping.gains": [1.0, 2.0],
+}
+
+
+def test_fallback_effort_brakes_against_gravity_and_is_always_finite(
+    robot, unlimited_robot, paper_parameters
+):
+    controller = Controller(robot, paper_parameters)
+    q, qd = np.array([-1.2, 0.3, 0.55]), np.array([0.2, -0.1, 0.05])
+    expected = robot.gravity(q) - paper_parameters.damping_gains * qd
+    np.testing.assert_allclose(controller.fallback_effort(q, qd), expected, atol=1e-14)
+    huge = controller.fallback_effort(q, np.array([1e308, -1e308, 1e308]))
+    assert huge.tolist() == [-60.0, 80.0, -80.0]  # clamped to the effort limits
+    free = Controller(
+        unlimited_robot, ControllerParameters.from_dict(unlimited_robot, paper_parameters.as_dict())
+    )
+    effort = free.fallback_effort(q, np.array([1e308, 0.0, 0.0]))  # -4e308: inf, unclamped
+    assert effort[0] == 0.0 and np.isfinite(effort).all()
+
+
+def test_a_control_law_failure_raises_and_the_fallback_holds(tmp_path):
+    from rhothetaphi_model import load_robot
+
+    path = tmp_path / "slider.yaml"
+    path.write_text(SLIDER)
+    slider = load_robot(path)
+    controller = Controller(slider, ControllerParameters.from_dict(slider, SLIDER_PARAMETERS))
+    controller.compute(np.array([0.0, 0.5]), np.zeros(2))
+    with pytest.raises(np.linalg.LinAlgError):
+        controller.compute(np.array([0.0, 0.0]), np.array([0.5, 0.0]))
+    assert controller.fallback_effort(np.zeros(2), np.array([0.5, 0.0])).tolist() == [-0.5, 0.0]
+
+
+def test_a_non_finite_effort_is_a_control_law_error(robot, paper_parameters, monkeypatch):
+    from rhothetaphi_control.controller import ControlLawError
+
+    controller = Controller(robot, paper_parameters)
+    monkeypatch.setattr(robot, "gravity", lambda q: np.array([np.nan, 0.0, 0.0]))
+    with pytest.raises(ControlLawError, match="not finite"):
+        controller.compute(np.array([-1.2, 0.3, 0.55]), np.zeros(3))

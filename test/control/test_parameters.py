@@ -216,3 +216,51 @@ def test_a_goal_variable_needs_a_positive_weight(robot):
         ControllerParameters.from_dict(robot, {"y_weights": [0.0]})
     assert raised.value.parameter == "y_weights"
     assert ControllerParameters.from_dict(robot, {"z_weights": [0.0, 50.0]}).z_weights[0] == 0.0
+
+
+UNUSABLE = [
+    ("y_weights", [1e308], r"must be <= 1e\+12"),
+    ("z_weights", [10.0, 1e13], r"must be <= 1e\+12"),
+    ("damping.gains", [4.0, 1e300, 4.0], r"must be <= 1e\+12"),
+    ("y_tasks", ["point telescope y 0.0 1e300 0.0"], "offset"),
+]
+
+
+@pytest.mark.parametrize(("name", "value", "message"), UNUSABLE)
+def test_values_whose_products_overflow_are_refused(robot, name, value, message):
+    """y_weights [1e308] used to be accepted; every step then failed in the eigenproblem."""
+    with pytest.raises(ParameterError, match=message) as raised:
+        ControllerParameters.from_dict(robot, {name: value})
+    assert raised.value.parameter == name
+
+
+def test_weight_and_gain_bounds_are_inclusive_and_documented(robot):
+    from rhothetaphi_control.parameters import MAX_GAIN, MAX_WEIGHT
+
+    ControllerParameters.from_dict(
+        robot, {"y_weights": [MAX_WEIGHT], "damping.gains": [MAX_GAIN, 0.0, 1.0]}
+    )
+    for name in ("y_weights", "z_weights", "damping.gains"):
+        assert "1e+12" in PARAMETER_DESCRIPTIONS[name].description
+
+
+def test_a_goal_of_an_unbounded_task_is_bounded(robot):
+    from rhothetaphi_control.parameters import MAX_GOAL
+    from rhothetaphi_model.closed_form import RhothetaphiClosedForm
+
+    free = RhothetaphiClosedForm(upper_limits=(math.pi, math.pi, math.inf))
+    ControllerParameters.from_dict(free, {"z_goal": [0.7, MAX_GOAL]})
+    with pytest.raises(ParameterError, match="usable magnitude") as raised:
+        ControllerParameters.from_dict(free, {"z_goal": [0.7, 1e300]})
+    assert raised.value.parameter == "z_goal"
+
+
+def test_a_task_whose_stiffness_overflows_is_refused(robot):
+    """Bounded weights, a huge arm: K = J^T W J is not finite at the reference configuration."""
+    from rhothetaphi_model.closed_form import RhothetaphiClosedForm
+
+    huge = RhothetaphiClosedForm(l=1e154)
+    with pytest.raises(ParameterError, match="not finite") as raised:
+        ControllerParameters.from_dict(huge, {"y_goal": [0.0]})
+    assert raised.value.parameter == "y_weights"
+    assert "point telescope y" in str(raised.value)

@@ -10,6 +10,7 @@ pytest.importorskip("rhothetaphi_msgs")
 
 from rosutil import (  # noqa: E402
     Observer,
+    set_parameters,
     start_controller,
     start_simulator,
     stop_cleanly,
@@ -131,3 +132,86 @@ def test_unknown_parameter_type_codes_are_refused_and_both_nodes_keep_running():
         observer.close()
         stop_cleanly(controller)
         stop_cleanly(simulator)
+
+
+#: A(q) = diag(m j2^2, m): singular at j2 = 0, outside the joint range [0.2, 1].
+SLIDER = """
+name: slider
+gravity: [0.0, 0.0, -9.81]
+bodies:
+  - {name: base, parent: null}
+  - name: turret
+    parent: base
+    joint: {name: j1, type: revolute, axis: [0, 0, 1], origin: [0, 0, 0], lower: -3.0,
+            upper: 3.0, velocity: 3.0, effort: 50.0}
+    mass: 0.0
+    com: [0, 0, 0]
+    inertia: {ixx: 0.0, iyy: 0.0, izz: 0.0}
+  - name: slide
+    parent: turret
+    joint: {name: j2, type: prismatic, axis: [1, 0, 0], origin: [0, 0, 0], length: 1.0,
+            lower: 0.2, upper: 1.0, velocity: 3.0, effort: 50.0}
+    mass: 1.0
+    com: [0, 0, 0]
+    inertia: {ixx: 0.0, iyy: 0.0, izz: 0.0}
+"""
+SLIDER_OVERRIDES = {
+    "y_tasks": "['joint j2']",
+    "z_tasks": "['joint j1']",
+    "y_goal": "[0.5]",
+    "z_goal": "[0.0]",
+    "y_weights": "[10.0]",
+    "z_weights": "[10.0]",
+    "damping.gains": "[1.0, 2.0]",
+}
+
+
+def test_a_control_law_failure_is_reported_as_such_and_the_loop_goes_on(tmp_path):
+    """A state the reader accepts where the control law fails (A(q) singular): the controller
+    says the control law failed (not 'rejected joint state'), sends the fallback effort tagged
+    as the answer, and computes normally again for the next state; y_weights [1e308] is
+    refused when set."""
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+
+    path = tmp_path / "slider.yaml"
+    path.write_text(SLIDER)
+    observer = Observer()
+    commands = []
+    observer.node.create_subscription(
+        Float64MultiArray,
+        "/effort_controller/commands",
+        lambda msg: commands.append((msg.layout.dim[0].label, list(msg.data))),
+        10,
+    )
+    states = observer.node.create_publisher(JointState, "/joint_states", 10)
+    controller = start_controller(robot_description_file=str(path), **SLIDER_OVERRIDES)
+    try:
+        observer.wait_connected(
+            publishers={"/effort_controller/commands": 1}, subscribers={"/joint_states": 1}
+        )
+
+        def answer(sec, position, velocity):
+            msg = JointState(name=["j1", "j2"], position=position, velocity=velocity)
+            msg.header.stamp.sec = sec
+            tag = f"answers:{sec}.000000000"
+            deadline = time.monotonic() + 10
+            while time.monotonic() < deadline:
+                states.publish(msg)
+                time.sleep(0.1)
+                for label, data in list(commands):
+                    if label == tag:
+                        return data
+            raise TimeoutError(f"no command {tag}\n{controller.output()}")
+
+        assert answer(1, [0.0, 0.0], [0.5, 0.0]) == [-0.5, 0.0]  # fallback: braking
+        controller.wait_for_line(lambda line: "control law failed" in line, timeout=10)
+        code, message = set_parameters("/controller", y_weights="[1.0e+308]")
+        assert code == 1 and "y_weights" in message and "1e+12" in message, message
+        assert answer(2, [0.0, 0.5], [0.0, 0.0]) == [0.0, 0.0]  # at the goal: computed again
+    finally:
+        observer.close()
+        stop_cleanly(controller)
+    assert "rejected joint state" not in "\n".join(controller.lines)
+    statistics = controller.last_json(lambda r: r.get("event") == "stopped")
+    assert statistics["control_failures"] >= 1 and statistics["samples"] >= 1

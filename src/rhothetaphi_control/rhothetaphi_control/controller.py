@@ -7,11 +7,15 @@
 
 Controller.compute is a pure function of (q, qd) and the parameter set in force: it keeps no
 state between calls, so a node and the offline loop that feed it the same states get the same
-efforts bit for bit.
+efforts bit for bit.  If it fails for a valid state (e.g. A(q) singular: LinAlgError, or an
+effort that is not finite: ControlLawError), Controller.fallback_effort is the effort to send
+instead: gravity compensation and braking -diag(damping.gains) qd, clamped, always finite.
 """
 
 from __future__ import annotations
 
+import contextlib
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +25,10 @@ from .damping import critical_damping, diagonal_damping
 from .parameters import ControllerParameters
 from .potential import Potential
 from .prioritized import prioritized_force
+
+
+class ControlLawError(ArithmeticError):
+    """The control law produced no usable effort for a valid state (the state is not to blame)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,6 +95,22 @@ class Controller:
         force_scale = max(float(row_norms.max(initial=0.0)), 1e-300)
         return bool(np.abs(effort_potential).max() <= tolerance * force_scale)
 
+    def fallback_effort(self, q, qd) -> np.ndarray:
+        """The effort to hold when compute fails for a valid state: gravity compensation (when
+        enabled) and braking -diag(damping.gains) qd, clamped to the effort limits; an entry
+        that is still not finite (an unlimited joint) is 0.  Never raises for finite q, qd."""
+        p = self._parameters
+        with np.errstate(all="ignore"):
+            effort = -(p.damping_gains * np.asarray(qd, dtype=float))
+            # no gravity compensation if even that fails
+            with contextlib.suppress(ValueError, ArithmeticError):
+                if p.gravity_compensation:
+                    effort = effort + np.asarray(self.robot.gravity(q), dtype=float)
+            limits = self._effort_limits
+            effort = np.minimum(np.maximum(effort, -limits), limits)
+        effort[~np.isfinite(effort)] = 0.0
+        return effort
+
     def compute(self, q, qd) -> ControlOutput:
         """Efforts and diagnostics at the state (q, qd).
 
@@ -127,6 +151,13 @@ class Controller:
             effort_gravity = np.zeros(robot.n)
 
         total = effort_potential + effort_damping + effort_gravity
+        # total @ total is finite for every finite total below ~1e154: one cheap test.
+        if not (math.isfinite(total @ total) or np.isfinite(total).all()):
+            raise ControlLawError(
+                f"control law effort is not finite: {total.tolist()} (potential "
+                f"{effort_potential.tolist()}, damping {effort_damping.tolist()}, gravity "
+                f"{effort_gravity.tolist()})"
+            )
         limits = self._effort_limits
         effort = np.minimum(np.maximum(total, -limits), limits)
         saturated = np.abs(total) > limits

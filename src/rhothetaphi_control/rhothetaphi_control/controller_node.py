@@ -106,7 +106,13 @@ class ControllerNode(Node):
         self.held_effort = np.zeros(robot.n)
         self.last_tag = format_answer_tag(0, 0)
         self.stop_requested = False
-        self.counts = {"states": 0, "samples": 0, "rejected": 0, "timeouts": 0}
+        self.counts = {
+            "states": 0,
+            "samples": 0,
+            "rejected": 0,
+            "timeouts": 0,
+            "control_failures": 0,
+        }
 
         n = robot.n
         self.command_msg = Float64MultiArray()
@@ -135,6 +141,19 @@ class ControllerNode(Node):
             throttle_duration_sec=LOG_THROTTLE,
         )
 
+    def _control_law_failed(self, stamp_ns: int, q, qd, error: Exception) -> None:
+        """Hold the fallback effort (gravity compensation and braking, Controller.fallback_effort)
+        for this sample and say so; the command still goes out (the loop keeps running)."""
+        self.held_effort = self.controller.fallback_effort(q, qd)
+        self.counts["control_failures"] += 1
+        self.get_logger().error(
+            f"control law failed at t = {stamp_ns * 1e-9:.6f} s for q = {q.tolist()}, "
+            f"qd = {qd.tolist()}: {type(error).__name__}: {error}; sending the fallback effort "
+            f"{self.held_effort.tolist()} (gravity compensation and braking with damping.gains) "
+            f"({self.counts['control_failures']} so far)",
+            throttle_duration_sec=LOG_THROTTLE,
+        )
+
     def _on_joint_state(self, msg: JointState) -> None:
         try:
             q, qd = self.reader.read(msg.name, msg.position, msg.velocity)
@@ -146,13 +165,13 @@ class ControllerNode(Node):
         if self.sample_hold.due(stamp_ns):
             try:
                 out = self.controller.compute(q, qd)
-            except ValueError as error:
-                self._reject(str(error))
-                return
-            self.held_effort = out.effort
-            if self.counts["samples"] % self.state_publish_divider == 0:
-                self._publish_state(msg.header, out)
-            self.counts["samples"] += 1
+            except Exception as error:  # the state is valid: the control law failed
+                self._control_law_failed(stamp_ns, q, qd, error)
+            else:
+                self.held_effort = out.effort
+                if self.counts["samples"] % self.state_publish_divider == 0:
+                    self._publish_state(msg.header, out)
+                self.counts["samples"] += 1
         self.counts["states"] += 1
         if self.watchdog.state_arrived(time.monotonic()):
             self.get_logger().info(f"joint states resumed on {STATE_TOPIC}: control resumes")

@@ -26,6 +26,11 @@ from .damping import DAMPING_MODES
 from .tasks import REACH_TOLERANCE, TaskDefinitionError, TaskSet, parse_task
 
 TASK_MODES = ("weighted_sum", "prioritized")
+#: Usable magnitudes.  Larger values overflow the control law's products (V = w e^2,
+#: K = J^T W J, D qd) or make it meaningless; they are refused when set, not at the first step.
+MAX_WEIGHT = 1e12  # y_weights, z_weights, J per unit^2 of the task
+MAX_GAIN = 1e12  # damping.gains
+MAX_GOAL = 1e6  # |Y^f|, |Z^f| in the task's unit, for tasks whose reach is unbounded
 
 
 class ParameterError(ValueError):
@@ -46,8 +51,8 @@ class ParameterDescription:
     type: str  # "bool" | "double" | "string" | "double_array" | "string_array"
     description: str
     read_only: bool = False
-    minimum: float | None = None  # inclusive bounds for a "double" (None = unbounded)
-    maximum: float | None = None
+    minimum: float | None = None  # inclusive bounds for a "double" or each entry of a
+    maximum: float | None = None  # "double_array" (None = unbounded; ROS enforces doubles only)
 
 
 def _description(name, default, kind, text, read_only=False, minimum=None, maximum=None):
@@ -84,25 +89,32 @@ PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
                 "y_goal",
                 (0.5,),
                 "double_array",
-                "Goal values Y^f, one per y task, inside the task's reach (unit of the task).",
+                "Goal values Y^f, one per y task, inside the task's reach (unit of the task) "
+                "and |Y^f| <= 1e+06.",
             ),
             _description(
                 "z_goal",
                 (math.pi / 4.0, 0.634),
                 "double_array",
-                "Constraint values Z^f, one per z task, inside the task's reach.",
+                "Constraint values Z^f, one per z task, inside the task's reach and "
+                "|Z^f| <= 1e+06.",
             ),
             _description(
                 "y_weights",
                 (10.0,),
                 "double_array",
-                "Weights alpha_j of eq. (8), J per unit^2 of the task, > 0.",
+                "Weights alpha_j of eq. (8), J per unit^2 of the task, > 0 and <= 1e+12 (and "
+                "the task's stiffness 2 alpha |J|^2 must be finite).",
+                minimum=0.0,
+                maximum=MAX_WEIGHT,
             ),
             _description(
                 "z_weights",
                 (10.0, 50.0),
                 "double_array",
-                "Weights beta_k of eq. (8), J per unit^2 of the task, >= 0.",
+                "Weights beta_k of eq. (8), J per unit^2 of the task, >= 0 and <= 1e+12.",
+                minimum=0.0,
+                maximum=MAX_WEIGHT,
             ),
             _description(
                 "task_mode",
@@ -130,9 +142,12 @@ PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
                 "damping.gains",
                 (4.0, 5.6, 4.0),
                 "double_array",
-                "Per-joint damping gains of diagonal mode, >= 0 (N m s/rad for revolute, "
-                "N s per unit of x for prismatic joints); the default is the best of the grid "
-                "search on the paper's experiment (docs/CONTROL.md).",
+                "Per-joint damping gains of diagonal mode, >= 0 and <= 1e+12 (N m s/rad for "
+                "revolute, N s per unit of x for prismatic joints); the default is the best of "
+                "the grid search on the paper's experiment (docs/CONTROL.md).  Also the braking "
+                "gains of the fallback effort when the control law fails.",
+                minimum=0.0,
+                maximum=MAX_GAIN,
             ),
             _description(
                 "damping.floor_ratio",
@@ -292,6 +307,12 @@ def _parse_tasks(robot, name, definitions) -> TaskSet:
 
 def _check_goal_reach(name, goal: np.ndarray, tasks: TaskSet):
     for i, (value, task) in enumerate(zip(goal, tasks.tasks, strict=True)):
+        if abs(value) > MAX_GOAL:
+            raise ParameterError(
+                name,
+                f"entry {i} = {value} exceeds the usable magnitude {MAX_GOAL:g} "
+                f"(task '{task.describe()}')",
+            )
         lower, upper = task.reach
         if not lower - REACH_TOLERANCE <= value <= upper + REACH_TOLERANCE:
             raise ParameterError(
@@ -307,6 +328,54 @@ def _check_weights(name, weights: np.ndarray):
         raise ParameterError(
             name,
             f"entry {int(negative[0])} is negative ({weights[negative[0]]}); weights must be >= 0",
+        )
+    maximum = PARAMETER_DESCRIPTIONS[name].maximum
+    large = np.flatnonzero(weights > maximum)
+    if large.size:
+        raise ParameterError(
+            name,
+            f"entry {int(large[0])} = {weights[large[0]]} must be <= {maximum:g} (larger "
+            f"values overflow the control law)",
+        )
+
+
+def _check_usable(robot, y_tasks, z_tasks, y_goal, z_goal, y_weights, z_weights):
+    """Every task term finite at the reference configuration (zero clamped into the joint
+    ranges): its value, its energy w e^2 and its stiffness 2 w |J|^2 (the rows of K)."""
+    from .potential import Potential
+
+    lower = np.asarray(robot.lower_limits, dtype=float)
+    upper = np.asarray(robot.upper_limits, dtype=float)
+    q = np.clip(np.zeros(robot.n), lower, upper)
+    potential = Potential(y_tasks, z_tasks, y_goal, z_goal, y_weights, z_weights)
+    with np.errstate(all="ignore"):
+        try:
+            terms = potential.evaluate(robot, q)
+        except (ValueError, ArithmeticError) as error:
+            raise ParameterError(
+                "y_tasks", f"cannot evaluate the tasks at q = {q.tolist()}: {error}"
+            ) from error
+        energy = 0.5 * terms.weights2 * terms.error * terms.error
+        stiffness = terms.weights2 * (terms.jacobian * terms.jacobian).sum(axis=1)
+        usable = (
+            np.isfinite(terms.values)
+            & np.isfinite(terms.jacobian).all(axis=1)
+            & np.isfinite(energy)
+            & np.isfinite(stiffness)
+        )
+        total = np.isfinite(terms.gauss_newton_hessian()).all() and np.isfinite(terms.force).all()
+    bad = np.flatnonzero(~usable)
+    if bad.size or not total:
+        i = int(bad[0]) if bad.size else int(np.argmax(stiffness))
+        m = len(y_tasks)
+        name, k = ("y_weights", i) if i < m else ("z_weights", i - m)
+        task = potential.tasks.tasks[i]
+        raise ParameterError(
+            name,
+            f"entry {k}: the term of task '{task.describe()}' is not finite at the reference "
+            f"configuration q = {q.tolist()} (value {terms.values[i]:g}, energy w e^2 = "
+            f"{energy[i]:g}, stiffness 2 w |J|^2 = {stiffness[i]:g}): the weight, the goal or "
+            f"the task's size is too large to use",
         )
 
 
@@ -429,6 +498,7 @@ class ControllerParameters:
         zeta = _read_positive("damping.zeta", read("damping.zeta"))
         gains = _read_array("damping.gains", read("damping.gains"), robot.n, "one per joint")
         _check_weights("damping.gains", gains)
+        _check_usable(robot, y_tasks, z_tasks, y_goal, z_goal, y_weights, z_weights)
         floor_ratio = _read_positive("damping.floor_ratio", read("damping.floor_ratio"))
         floor_frequency = _read_positive("damping.floor_frequency", read("damping.floor_frequency"))
         gravity = _read_bool("gravity_compensation", read("gravity_compensation"))

@@ -36,6 +36,7 @@ AXES = {"x": 0, "y": 1, "z": 2}
 TASK_KINDS = ("joint", "point", "limit_margin")
 REACH_SAMPLES = 2048
 REACH_TOLERANCE = 1e-6
+MAX_OFFSET = 1e6  # m, |ox|, |oy|, |oz| of a point task (larger ones overflow the potential)
 
 
 class TaskDefinitionError(ValueError):
@@ -217,6 +218,10 @@ def parse_task(robot, entry: str) -> Task:
             raise TaskDefinitionError(f"{entry!r}: offset must be three numbers") from error
         if not all(math.isfinite(c) for c in offset):
             raise TaskDefinitionError(f"{entry!r}: offset must be finite")
+        if not all(abs(c) <= MAX_OFFSET for c in offset):
+            raise TaskDefinitionError(
+                f"{entry!r}: offset components must be at most {MAX_OFFSET:g} m in magnitude"
+            )
         axis = AXES[axis_name]
         reach = point_coordinate_reach(robot, body, axis, offset)
         return PointTask(body, axis, offset, reach)
