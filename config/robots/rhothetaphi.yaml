@@ -30,6 +30,9 @@
 #                                     Must be symmetric PSD and obey the triangle inequality.
 #   The motion of joint i: T_parent_body(q_i) = Trans(origin) Rot(rpy) M(q_i), with
 #   M = rotation by q_i about axis (revolute) or translation by l q_i along axis (prismatic).
+#   Usable magnitudes: lengths (origin, com, length) <= 1e4 m, mass <= 1e6 kg, inertia entries
+#   <= 1e9, gravity <= 1e3, finite limits <= 1e6 (positions) / 1e12 (velocity, effort); A(q)
+#   must be positive definite at q = 0 clamped into the ranges (docs/MODEL.md).
 #
 # Modelling choices (the paper gives inertia coefficients only, no masses or gravity data):
 # - Base frame z up, gravity (0, 0, -9.81) m/s^2. The gimbal centre is the base origin.

@@ -1,6 +1,7 @@
 """No input crashes a node or silently stops control (issue 9, item 5): hostile answer tags,
 parameter requests with unknown type codes, control-law failures, unusable descriptions."""
 
+import math
 import time
 
 import pytest
@@ -215,3 +216,83 @@ def test_a_control_law_failure_is_reported_as_such_and_the_loop_goes_on(tmp_path
     assert "rejected joint state" not in "\n".join(controller.lines)
     statistics = controller.last_json(lambda r: r.get("event") == "stopped")
     assert statistics["control_failures"] >= 1 and statistics["samples"] >= 1
+
+
+def robot_file(tmp_path, name, modify):
+    import copy
+
+    import yaml
+
+    from rhothetaphi_model import default_robot_file
+
+    data = yaml.safe_load(default_robot_file().read_text())
+    data = copy.deepcopy(data)
+    modify({b["name"]: b for b in data["bodies"]})
+    path = tmp_path / name
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def refused_at_start(module, path):
+    from procutil import python_process
+
+    process = python_process(
+        ["-m", module, "--ros-args", "-p", f"robot_description_file:={path}"],
+        name=module.rsplit(".", 1)[-1],
+    )
+    code = process.proc.wait(timeout=60)
+    process.stop()
+    return code, process.output()
+
+
+def test_descriptions_that_cannot_be_simulated_are_refused_at_start(tmp_path):
+    heavy = robot_file(tmp_path, "heavy.yaml", lambda b: b["telescope"].update(mass=1e308))
+    deep = tmp_path / "deep.yaml"
+    deep.write_text("name: " + "[" * 100_000 + "]" * 100_000 + "\n")
+    for module, path, words in (
+        ("rhothetaphi_sim.simulator_node", heavy, "body 'telescope': field 'mass'"),
+        ("rhothetaphi_sim.simulator_node", deep, "nested too deeply"),
+        ("rhothetaphi_control.controller_node", heavy, "body 'telescope': field 'mass'"),
+    ):
+        code, output = refused_at_start(module, path)
+        name = module.rsplit(".", 1)[-1].removesuffix("_node")
+        assert code == 2, output
+        assert f"{name}: error: {path}: " in output and words in output, output
+        assert "Traceback" not in output and '"ready"' not in output, output
+
+
+def test_an_unclamped_huge_command_brakes_the_plant_and_never_publishes_nan(tmp_path):
+    def unlimited(bodies):
+        for b in bodies.values():
+            if "joint" in b:
+                b["joint"]["effort"] = float("inf")
+
+    path = robot_file(tmp_path, "unlimited.yaml", unlimited)
+    observer = Observer()
+    simulator = start_simulator(robot_description_file=str(path), plant_model="description")
+    try:
+        publisher = command_publisher(observer)
+        observer.wait_connected(
+            publishers={"/joint_states": 1}, subscribers={"/effort_controller/commands": 1}
+        )
+        for _ in range(5):
+            send_command(observer, publisher, [1e300, 1e300, 1e300])
+            time.sleep(0.05)
+        simulator.wait_for_line(lambda line: "plant: step refused" in line, timeout=10)
+        record = observer.wait_for_joint_state(
+            lambda record: True, timeout=10, what="states after the fault"
+        )
+        assert simulator.proc.poll() is None, simulator.output()
+    finally:
+        observer.close()
+        stop_cleanly(simulator)
+    with observer.lock:
+        states = list(observer.joint_states)
+    assert record in states
+    assert all(
+        math.isfinite(v)
+        for _, position, velocity, effort in states
+        for v in (*position, *velocity, *effort)
+    )
+    statistics = simulator.last_json(lambda r: r.get("event") == "stopped")
+    assert statistics["plant_faults"] >= 1

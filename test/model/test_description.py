@@ -222,16 +222,117 @@ def test_model_arrays_cannot_be_mutated_by_callers():
     assert robot.inertia(q)[2, 2] == pytest.approx(0.772)
 
 
+def massless_telescope(data):
+    body(data, "telescope").update(
+        mass=0.0, inertia={"ixx": 0.0, "iyy": 0.0, "izz": 0.0}, com=[0.0, 0.0, 0.0]
+    )
+
+
 def test_singular_inertia_gives_a_clear_error_for_any_sequence_type(tmp_path):
     """A massless, inertia-free telescope makes A singular: forward_dynamics names the problem
-    (LinAlgError) whether q is an array or a plain list."""
+    (LinAlgError) whether q is an array or a plain list (load_robot refuses such a file; the
+    model built without that check still fails clearly)."""
+    from rhothetaphi_model import parse_robot_description
 
-    def massless_telescope(data):
-        body(data, "telescope").update(
-            mass=0.0, inertia={"ixx": 0.0, "iyy": 0.0, "izz": 0.0}, com=[0.0, 0.0, 0.0]
-        )
-
-    _, robot = load_modified(tmp_path, massless_telescope)
+    data = copy.deepcopy(BASE)
+    massless_telescope(data)
+    robot = TreeRobot(parse_robot_description(data))
     for q in ([0.1, 0.2, 0.3], np.array([0.1, 0.2, 0.3])):
         with pytest.raises(np.linalg.LinAlgError, match="not positive definite at q"):
             robot.forward_dynamics(q, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
+
+
+def zero_masses(data):
+    for b in data["bodies"][1:]:
+        b.update(mass=0.0, inertia={"ixx": 0.0, "iyy": 0.0, "izz": 0.0})
+
+
+UNUSABLE = [
+    # (modification, body, field, problem): descriptions that passed validation but could not
+    # be simulated (overflow, A singular)
+    (lambda d: body(d, "telescope").update(mass=1e308), "telescope", "mass", "must be <= 1e+06"),
+    (
+        lambda d: body(d, "elevation")["joint"].update(axis=[1e308, 1e308, 0.0]),
+        "elevation",
+        "joint.axis",
+        "overflow",
+    ),
+    (
+        lambda d: body(d, "elevation")["joint"].update(axis=[1e-200, 0.0, 0.0]),
+        "elevation",
+        "joint.axis",
+        "zero joint axis",
+    ),
+    (
+        lambda d: body(d, "elevation")["joint"].update(origin=[1e200, 0.0, 0.0]),
+        "elevation",
+        "joint.origin[0]",
+        "must be <= 10000",
+    ),
+    (
+        lambda d: body(d, "azimuth").update(com=[0.0, -1e5, 0.0]),
+        "azimuth",
+        "com[1]",
+        "must be <= 10000",
+    ),
+    (
+        lambda d: body(d, "elevation")["inertia"].update(ixx=1e300, izz=1e300),
+        "elevation",
+        "inertia.ixx",
+        "must be <= 1e+09",
+    ),
+    (
+        lambda d: body(d, "telescope")["joint"].update(length=1e300),
+        "telescope",
+        "joint.length",
+        "must be <= 10000",
+    ),
+    (
+        lambda d: body(d, "telescope")["joint"].update(upper=1e300),
+        "telescope",
+        "joint.upper",
+        "must be <= 1e+06",
+    ),
+    (
+        lambda d: body(d, "telescope")["joint"].update(effort=1e300),
+        "telescope",
+        "joint.effort",
+        "must be <= 1e+12 in magnitude or .inf",
+    ),
+    (
+        lambda d: d.update(gravity=[0.0, 0.0, -1e300]),
+        None,
+        "gravity[2]",
+        "must be <= 1000 in magnitude",
+    ),
+    (lambda d: body(d, "telescope").update(mass=10**400), "telescope", "mass", "too large"),
+    (zero_masses, "azimuth", "inertia", "singular"),
+    (massless_telescope, "telescope", "mass", "singular"),
+]
+
+
+@pytest.mark.parametrize(("modify", "body_name", "field", "problem"), UNUSABLE)
+def test_descriptions_that_cannot_be_simulated_are_refused(
+    tmp_path, modify, body_name, field, problem
+):
+    expect_error(tmp_path, modify, body_name, field, problem)
+
+
+def test_bounds_are_inclusive(tmp_path):
+    from rhothetaphi_model.description import MAX_LENGTH, MAX_MASS
+
+    load_modified(tmp_path, lambda d: body(d, "telescope").update(mass=MAX_MASS))
+    load_modified(
+        tmp_path, lambda d: body(d, "elevation")["joint"].update(origin=[MAX_LENGTH, 0.0, 0.0])
+    )
+
+
+def test_deeply_nested_and_huge_yaml_are_refused(tmp_path):
+    deep = tmp_path / "deep.yaml"
+    deep.write_text("name: " + "[" * 100_000 + "]" * 100_000 + "\n")
+    with pytest.raises(RobotDescriptionError, match="deep.yaml: .*nested too deeply"):
+        load_robot(deep)
+    digits = tmp_path / "digits.yaml"
+    digits.write_text("name: x\ngravity: [0, 0, " + "9" * 5000 + "]\nbodies: []\n")
+    with pytest.raises(RobotDescriptionError, match="digits.yaml: "):
+        load_robot(digits)

@@ -228,3 +228,67 @@ def test_lockstep_gate_never_takes_an_invalid_tag_as_the_answer():
     assert not gate.offer(INVALID_TAG) and gate.stale == 1
     assert gate.awaiting == 2_000_000  # still waiting for the real answer
     assert gate.offer(None)
+
+
+def test_a_step_that_would_be_non_finite_brakes_the_plant_instead_of_raising():
+    """effort: .inf (no clamp) and a 1e300 command: the plant refuses the step, stops the
+    joints where they are, drops the command and reports the fault; its state stays finite."""
+    free = RhothetaphiClosedForm(effort_limits=(math.inf, math.inf, math.inf))
+    plant = Plant(free, SimulatorSettings.from_dict(free, {"initial_positions": START}))
+    faults = []
+    plant.on_fault = faults.append
+    plant.hold(np.full(3, 1e300))
+    plant.advance(5)
+    assert plant.steps == 5 and plant.faults >= 1 and faults
+    assert "non-finite" in faults[0]
+    assert np.isfinite(plant.q).all() and np.isfinite(plant.qd).all()
+    assert plant.held_effort.tolist() == [0.0, 0.0, 0.0]
+    assert plant.applied_effort.tolist() == [0.0, 0.0, 0.0]
+    plant.hold(np.zeros(3))
+    plant.advance(1)  # a usable command integrates again
+    assert np.isfinite(plant.q).all()
+
+
+def test_initial_positions_where_the_inertia_is_singular_are_refused():
+    from rhothetaphi_model import TreeRobot, parse_robot_description
+
+    # A thin boom: at alpha2 = pi/2 nothing resists a rotation about the vertical axis.
+    bodies = [
+        {"name": "base", "parent": None},
+        {
+            "name": "azimuth",
+            "parent": "base",
+            "joint": joint("alpha1", "revolute", [0, 0, 1]),
+            "mass": 1.0,
+            "com": [0, 0, 0],
+            "inertia": {"ixx": 0.0, "iyy": 0.0, "izz": 0.0},
+        },
+        {
+            "name": "elevation",
+            "parent": "azimuth",
+            "joint": joint("alpha2", "revolute", [1, 0, 0]),
+            "mass": 2.0,
+            "com": [0, 0, 0],
+            "inertia": {"ixx": 0.65, "iyy": 0.0, "izz": 0.65},
+        },
+    ]
+    thin = TreeRobot(
+        parse_robot_description({"name": "thin", "gravity": [0, 0, 0], "bodies": bodies})
+    )
+    SimulatorSettings.from_dict(thin, {"initial_positions": [0.0, 0.3]})
+    with pytest.raises(SimulatorParameterError, match="singular") as raised:
+        SimulatorSettings.from_dict(thin, {"initial_positions": [0.0, math.pi / 2]})
+    assert raised.value.parameter == "initial_positions"
+
+
+def joint(name, kind, axis):
+    return {
+        "name": name,
+        "type": kind,
+        "axis": axis,
+        "origin": [0, 0, 0],
+        "lower": -3.2,
+        "upper": 3.2,
+        "velocity": 3.0,
+        "effort": 50.0,
+    }

@@ -342,11 +342,11 @@ def _check_weights(name, weights: np.ndarray):
 def _check_usable(robot, y_tasks, z_tasks, y_goal, z_goal, y_weights, z_weights):
     """Every task term finite at the reference configuration (zero clamped into the joint
     ranges): its value, its energy w e^2 and its stiffness 2 w |J|^2 (the rows of K)."""
+    from rhothetaphi_model.validation import reference_configuration
+
     from .potential import Potential
 
-    lower = np.asarray(robot.lower_limits, dtype=float)
-    upper = np.asarray(robot.upper_limits, dtype=float)
-    q = np.clip(np.zeros(robot.n), lower, upper)
+    q = reference_configuration(robot)
     potential = Potential(y_tasks, z_tasks, y_goal, z_goal, y_weights, z_weights)
     with np.errstate(all="ignore"):
         try:

@@ -2,7 +2,10 @@
 
 The schema is documented at the top of config/robots/rhothetaphi.yaml and in docs/MODEL.md.
 ``parse_robot_description`` checks everything before building anything and raises
-RobotDescriptionError (a ValueError) naming the file, the body and the field.
+RobotDescriptionError (a ValueError) naming the file, the body and the field.  Magnitudes are
+bounded to usable ranges (MAX_*: larger values overflow the dynamics' products); load_robot
+(tree_robot.py) also refuses a description whose inertia matrix is singular at the reference
+configuration.
 """
 
 import math
@@ -20,6 +23,16 @@ _JOINT_REQUIRED = {"name", "type", "axis", "origin", "lower", "upper", "velocity
 _JOINT_OPTIONAL = {"rpy", "length"}
 _INERTIA_REQUIRED = ("ixx", "iyy", "izz")
 _INERTIA_OPTIONAL = ("ixy", "ixz", "iyz")
+
+#: Usable magnitudes (inclusive); anything larger overflows A(q), the gravity forces or the
+#: integrator long before it means anything physical.
+MAX_LENGTH = 1e4  # m: joint origins, centres of mass, prismatic lengths
+MAX_MASS = 1e6  # kg
+MAX_INERTIA = 1e9  # kg m^2, every inertia tensor entry
+MAX_GRAVITY = 1e3  # m/s^2, every component
+MAX_POSITION = 1e6  # finite joint limits (rad, or units of x for prismatic joints)
+MAX_LIMIT_RATE = 1e12  # finite velocity and effort limits (.inf = unlimited)
+MAX_AXIS = 1e6  # joint axis components (a direction: larger ones overflow its norm)
 
 
 class RobotDescriptionError(ValueError):
@@ -97,18 +110,31 @@ class _Context:
             where.append(f"field {field!r}")
         return RobotDescriptionError(": ".join(where) + ": " + problem)
 
-    def number(self, value, body, field, allow_inf=False) -> float:
+    def number(self, value, body, field, allow_inf=False, maximum=None) -> float:
+        """A float; finite (or +-inf if allow_inf) and |value| <= maximum when finite."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.error(f"must be a number, got {value!r}", body, field)
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:
+            raise self.error(
+                f"number too large ({len(str(abs(value)))} digits)", body, field
+            ) from None
         if math.isnan(value) or (math.isinf(value) and not allow_inf):
             raise self.error(f"must be finite, got {value}", body, field)
+        if maximum is not None and math.isfinite(value) and abs(value) > maximum:
+            unlimited = " or .inf" if allow_inf else ""
+            raise self.error(
+                f"must be <= {maximum:g} in magnitude{unlimited}, got {value}", body, field
+            )
         return value
 
-    def vector3(self, value, body, field) -> np.ndarray:
+    def vector3(self, value, body, field, maximum=None) -> np.ndarray:
         if not isinstance(value, (list, tuple)) or len(value) != 3:
             raise self.error(f"must be a list of 3 numbers, got {value!r}", body, field)
-        return np.array([self.number(v, body, f"{field}[{i}]") for i, v in enumerate(value)])
+        return np.array(
+            [self.number(v, body, f"{field}[{i}]", maximum=maximum) for i, v in enumerate(value)]
+        )
 
     def fields(self, mapping, required, optional, body, field=None):
         what = "body" if field is None else field
@@ -126,7 +152,7 @@ def _inertia(context: _Context, value, body) -> np.ndarray:
     if isinstance(value, dict):
         context.fields(value, set(_INERTIA_REQUIRED), set(_INERTIA_OPTIONAL), body, field)
         get = {
-            key: context.number(value.get(key, 0.0), body, f"{field}.{key}")
+            key: context.number(value.get(key, 0.0), body, f"{field}.{key}", maximum=MAX_INERTIA)
             for key in _INERTIA_REQUIRED + _INERTIA_OPTIONAL
         }
         matrix = np.array(
@@ -141,7 +167,12 @@ def _inertia(context: _Context, value, body) -> np.ndarray:
         for r, row in enumerate(value):
             if not isinstance(row, (list, tuple)) or len(row) != 3:
                 raise context.error(f"row {r} must be 3 numbers, got {row!r}", body, field)
-            rows.append([context.number(v, body, f"{field}[{r}][{c}]") for c, v in enumerate(row)])
+            rows.append(
+                [
+                    context.number(v, body, f"{field}[{r}][{c}]", maximum=MAX_INERTIA)
+                    for c, v in enumerate(row)
+                ]
+            )
         matrix = np.array(rows)
     else:
         raise context.error(
@@ -184,30 +215,43 @@ def _joint(context: _Context, joint, body) -> dict:
             "joint.type",
         )
     axis = context.vector3(joint["axis"], body, "joint.axis")
+    if np.abs(axis).max() > MAX_AXIS:
+        raise context.error(
+            f"components must be <= {MAX_AXIS:g} in magnitude (a direction; larger ones "
+            f"overflow its norm), got {axis.tolist()}",
+            body,
+            "joint.axis",
+        )
     norm = float(np.linalg.norm(axis))
     if norm < 1e-12:
         raise context.error("zero joint axis", body, "joint.axis")
-    origin = context.vector3(joint["origin"], body, "joint.origin")
+    origin = context.vector3(joint["origin"], body, "joint.origin", maximum=MAX_LENGTH)
     rpy = context.vector3(joint.get("rpy", [0.0, 0.0, 0.0]), body, "joint.rpy")
     if joint_type == "prismatic":
         if "length" not in joint:
             raise context.error("missing field (prismatic normalisation l)", body, "joint.length")
-        length = context.number(joint["length"], body, "joint.length")
+        length = context.number(joint["length"], body, "joint.length", maximum=MAX_LENGTH)
         if length <= 0.0:
             raise context.error(f"must be > 0, got {length}", body, "joint.length")
     else:
         if "length" in joint:
             raise context.error("only prismatic joints have a length", body, "joint.length")
         length = 1.0
-    lower = context.number(joint["lower"], body, "joint.lower", allow_inf=True)
-    upper = context.number(joint["upper"], body, "joint.upper", allow_inf=True)
+    lower = context.number(
+        joint["lower"], body, "joint.lower", allow_inf=True, maximum=MAX_POSITION
+    )
+    upper = context.number(
+        joint["upper"], body, "joint.upper", allow_inf=True, maximum=MAX_POSITION
+    )
     if lower > upper:
         raise context.error(f"lower limit {lower} > upper limit {upper}", body, "joint.lower")
     if lower == math.inf or upper == -math.inf:
         raise context.error("empty joint range", body, "joint.lower")
     limits = {}
     for key in ("velocity", "effort"):
-        limits[key] = context.number(joint[key], body, f"joint.{key}", allow_inf=True)
+        limits[key] = context.number(
+            joint[key], body, f"joint.{key}", allow_inf=True, maximum=MAX_LIMIT_RATE
+        )
         if limits[key] <= 0.0:
             raise context.error(f"must be > 0, got {limits[key]}", body, f"joint.{key}")
     return dict(
@@ -232,7 +276,7 @@ def parse_robot_description(data, source: str = "<memory>") -> RobotDescription:
     name = data["name"]
     if not isinstance(name, str) or not name:
         raise context.error(f"must be a non-empty string, got {name!r}", field="name")
-    gravity = context.vector3(data["gravity"], None, "gravity")
+    gravity = context.vector3(data["gravity"], None, "gravity", maximum=MAX_GRAVITY)
     bodies = data["bodies"]
     if not isinstance(bodies, list) or not bodies:
         raise context.error("must be a non-empty list of bodies", field="bodies")
@@ -296,7 +340,7 @@ def parse_robot_description(data, source: str = "<memory>") -> RobotDescription:
                 f"duplicate joint name {joint['joint_name']!r}", body_name, "joint.name"
             )
         joint_names.add(joint["joint_name"])
-        mass = context.number(body["mass"], body_name, "mass")
+        mass = context.number(body["mass"], body_name, "mass", maximum=MAX_MASS)
         if mass < 0.0:
             raise context.error(f"negative mass {mass}", body_name, "mass")
         parent = body["parent"]
@@ -305,7 +349,7 @@ def parse_robot_description(data, source: str = "<memory>") -> RobotDescription:
                 name=body_name,
                 parent=-1 if parent == root_name else moving_names.index(parent),
                 mass=mass,
-                com=context.vector3(body["com"], body_name, "com"),
+                com=context.vector3(body["com"], body_name, "com", maximum=MAX_LENGTH),
                 inertia=_inertia(context, body["inertia"], body_name),
                 **joint,
             )
@@ -327,5 +371,9 @@ def read_robot_description(path) -> RobotDescription:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
+        raise RobotDescriptionError(f"{path}: invalid YAML: {error}") from None
+    except RecursionError:
+        raise RobotDescriptionError(f"{path}: invalid YAML: nested too deeply") from None
+    except ValueError as error:  # e.g. an integer of more than 4300 digits
         raise RobotDescriptionError(f"{path}: invalid YAML: {error}") from None
     return parse_robot_description(data, source=str(path))

@@ -49,8 +49,14 @@ import numpy as np
 from scipy.linalg.lapack import dposv
 
 from . import _homogeneous_forms as forms
-from .description import RobotDescription, read_robot_description
-from .validation import body_index, fast_vector, read_only
+from .description import RobotDescription, _Context, read_robot_description
+from .validation import (
+    body_index,
+    fast_vector,
+    inertia_problem,
+    read_only,
+    reference_configuration,
+)
 
 _EPS = forms.EPSILON
 # Spatial cross product as a bilinear tensor: (m1 x m2)_i = CROSS_MOTION[i, j, k] m1_j m2_k,
@@ -367,5 +373,22 @@ class TreeRobot:
 
 
 def load_robot(path) -> TreeRobot:
-    """Read, validate and build the TreeRobot of a YAML description (schema: docs/MODEL.md)."""
-    return TreeRobot(read_robot_description(path))
+    """Read, validate and build the TreeRobot of a YAML description (schema: docs/MODEL.md).
+
+    Also refuses (RobotDescriptionError naming the body and field) a description whose A(q) is
+    singular or not finite at the reference configuration (q = 0 clamped into the ranges).
+    """
+    description = read_robot_description(path)
+    robot = TreeRobot(description)
+    problem = inertia_problem(robot, reference_configuration(robot))
+    if problem is not None:
+        joint, text = problem
+        body = description.bodies[joint]
+        field = "mass" if body.joint_type == "prismatic" else "inertia"
+        raise _Context(description.source).error(
+            f"{text}; joint {body.joint_name!r} moves too little mass or inertia (give body "
+            f"{body.name!r} or the bodies it carries mass / inertia)",
+            body.name,
+            field,
+        )
+    return robot

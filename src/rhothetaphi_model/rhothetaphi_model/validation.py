@@ -62,3 +62,43 @@ def fast_vector(value, n: int, name: str) -> np.ndarray:
             return value
         raise ValueError(f"{name} must be finite, got {value.tolist()}")
     return as_vector(value, n, name)
+
+
+#: A(q) counts as singular when its smallest eigenvalue is below this fraction of its largest.
+INERTIA_RCOND = 1e-12
+
+
+def reference_configuration(robot) -> np.ndarray:
+    """q = 0 clamped into the joint ranges: where descriptions and parameter sets are checked
+    (the simulator's and the offline loop's default initial state)."""
+    lower = np.asarray(robot.lower_limits, dtype=float)
+    upper = np.asarray(robot.upper_limits, dtype=float)
+    return np.clip(np.zeros(robot.n), lower, upper)
+
+
+def inertia_problem(robot, q) -> tuple[int, str] | None:
+    """None if A(q) and the gravity forces of `robot` at q are finite and A(q) is positive
+    definite (eigenvalues within 1/INERTIA_RCOND of each other); else (index of the joint most
+    involved, what is wrong).  One 3x3-ish eigvalsh: cheap enough for every load."""
+    q = np.asarray(q, dtype=float)
+    with np.errstate(all="ignore"):
+        try:
+            inertia = np.asarray(robot.inertia(q), dtype=float)
+            gravity = np.asarray(robot.gravity(q), dtype=float)
+        except (ValueError, ArithmeticError) as error:
+            return 0, f"the dynamics cannot be evaluated at q = {q.tolist()}: {error}"
+        if not np.isfinite(inertia).all():
+            joint = int(np.argwhere(~np.isfinite(inertia))[0][0])
+            return joint, f"the inertia matrix A(q) at q = {q.tolist()} is not finite"
+        if not np.isfinite(gravity).all():
+            joint = int(np.flatnonzero(~np.isfinite(gravity))[0])
+            return joint, f"the gravity forces at q = {q.tolist()} are not finite"
+        eigenvalues, vectors = np.linalg.eigh(0.5 * (inertia + inertia.T))
+    if eigenvalues[-1] <= 0.0 or eigenvalues[0] <= INERTIA_RCOND * eigenvalues[-1]:
+        joint = int(np.argmax(np.abs(vectors[:, 0])))
+        return joint, (
+            f"the inertia matrix A(q) at q = {q.tolist()} is singular (eigenvalues "
+            f"{eigenvalues.tolist()}, smallest / largest < {INERTIA_RCOND:g}): it cannot be "
+            f"simulated or controlled there"
+        )
+    return None

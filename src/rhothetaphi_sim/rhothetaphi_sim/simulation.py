@@ -8,6 +8,10 @@ decides what is integrated lives here and is unit-tested without ROS.
   ``steps * dt`` (an integer step count, no accumulated sums); a state is published every
   ``steps_per_publish = 1 / (publish_rate dt)`` steps.
 - Zero-order hold: the latest accepted command is applied until the next one arrives.
+- A step whose result would not be finite (an unclamped huge command: ``effort: .inf``) or
+  that meets a singular A(q) is refused: the plant brakes (joints stop where they are, the
+  held command is dropped for zero effort), counts a fault and reports it through on_fault;
+  its published state is never NaN and the simulator never dies of it.
 - A command is accepted only if it has one finite value per joint; anything else is rejected
   (counted per reason) and never reaches the integrator.
 - CommandWatchdog: no accepted command for ``command_timeout`` -> zero effort until commands
@@ -232,6 +236,7 @@ class SimulatorSettings:
     def from_dict(cls, robot, params: Mapping) -> SimulatorSettings:
         """Validate flat parameters (missing names take their default; others are ignored)."""
         from rhothetaphi_model.integration import INTEGRATORS
+        from rhothetaphi_model.validation import inertia_problem
 
         values = {p.name: p.default for p in SIMULATOR_PARAMETERS}
         values.update(params)
@@ -263,6 +268,9 @@ class SimulatorSettings:
                 f"entry {i} ({robot.joint_names[i]}) = {q0[i]} is outside "
                 f"the joint range [{lower[i]}, {upper[i]}]",
             )
+        problem = inertia_problem(robot, q0)
+        if problem is not None:
+            raise SimulatorParameterError("initial_positions", problem[1])
         qd0 = _joint_vector(
             "initial_velocities", values["initial_velocities"], robot, np.zeros(robot.n)
         )
@@ -389,13 +397,21 @@ class Plant:
     """The simulated robot: state, step count and the effort held by the zero-order hold."""
 
     def __init__(self, robot, settings: SimulatorSettings):
-        from rhothetaphi_model.integration import clamp_effort, integrate_step
+        from rhothetaphi_model.integration import (
+            NonFiniteStateError,
+            clamp_effort,
+            integrate_step,
+        )
 
         self.robot = robot
         self.settings = settings
         self._integrate_step = integrate_step
         self._clamp_effort = clamp_effort
+        self._step_errors = (NonFiniteStateError, np.linalg.LinAlgError)
         self.steps = 0
+        self.faults = 0  # steps refused (non-finite result or singular A): the plant braked
+        #: called with the reason of every refused step (the node logs it, throttled)
+        self.on_fault = None
         self.reset()
 
     def reset(self) -> None:
@@ -426,10 +442,25 @@ class Plant:
         effort = self.held_effort
         q, qd = self.q, self.qd
         for _ in range(steps):
-            q, qd = self._integrate_step(self.robot, q, qd, effort, s.dt, s.integrator)
+            try:
+                q, qd = self._integrate_step(self.robot, q, qd, effort, s.dt, s.integrator)
+            except self._step_errors as error:
+                q, qd, effort = self._brake(q, error)
         self.q, self.qd = q, qd
         self.steps += steps
         self.applied_effort = self._clamp_effort(self.robot, effort)
+
+    def _brake(self, q, error):
+        """A refused step: stay at q at rest and drop the held command (zero effort)."""
+        self.faults += 1
+        self.held_effort = np.zeros(self.robot.n)
+        if self.on_fault is not None:
+            self.on_fault(
+                f"step refused at t = {self.time:.6f} s ({error}); braked: joints stopped at "
+                f"q = {q.tolist()}, the held command dropped for zero effort "
+                f"({self.faults} so far)"
+            )
+        return q, np.zeros(self.robot.n), self.held_effort
 
 
 def is_held(hold_at: float, time: float, dt: float) -> bool:

@@ -156,6 +156,7 @@ class SimulatorNode(Node):
         self.settings = settings = SimulatorSettings.from_dict(robot, values)
         self.robot = robot
         self.plant = Plant(robot, settings)
+        self.plant.on_fault = self._on_plant_fault
         self.lockstep = settings.mode == "lockstep"
         self.watchdog = CommandWatchdog(settings.command_timeout)
         self.gate = LockstepGate(settings.lockstep_resend_period)
@@ -213,6 +214,9 @@ class SimulatorNode(Node):
             self.stop_requested = True
 
     # ---- callbacks ---------------------------------------------------------------------------
+
+    def _on_plant_fault(self, reason: str) -> None:
+        self.get_logger().error(f"plant: {reason}", throttle_duration_sec=LOG_THROTTLE)
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         now = time.monotonic()
@@ -375,6 +379,7 @@ class SimulatorNode(Node):
             "stale": self.gate.stale,
             "resends": self.gate.resends,
             "timeouts": self.watchdog.timeouts,
+            "plant_faults": self.plant.faults,
             "latency": self.latency.summary(),
             "wall_time": (
                 self.last_publish - self.first_publish if self.first_publish is not None else 0.0
