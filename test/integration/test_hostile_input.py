@@ -171,7 +171,7 @@ def test_a_control_law_failure_is_reported_as_such_and_the_loop_goes_on(tmp_path
     """A state the reader accepts where the control law fails (A(q) singular): the controller
     says the control law failed (not 'rejected joint state'), sends the fallback effort tagged
     as the answer, and computes normally again for the next state; y_weights [1e308] is
-    refused when set."""
+    refused when set; resting on a hard stop away from the goal is warned about."""
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
 
@@ -210,6 +210,10 @@ def test_a_control_law_failure_is_reported_as_such_and_the_loop_goes_on(tmp_path
         code, message = set_parameters("/controller", y_weights="[1.0e+308]")
         assert code == 1 and "y_weights" in message and "1e+12" in message, message
         assert answer(2, [0.0, 0.5], [0.0, 0.0]) == [0.0, 0.0]  # at the goal: computed again
+        # At rest on the j2 stop (0.2), 0.3 off the goal, for more than 2 s of state time.
+        for sec in (10, 11, 13):
+            answer(sec, [0.0, 0.2], [0.0, 0.0])
+        controller.wait_for_line(lambda line: "rested on a hard stop" in line, timeout=10)
     finally:
         observer.close()
         stop_cleanly(controller)

@@ -7,6 +7,9 @@
 - SampleHold: whether a state stamped t starts a new control period of 1/control_rate (the
   effort is held in between, as the offline loop's sample-and-hold).
 - StateWatchdog: no joint state for state_timeout -> zero effort once, until data resumes.
+- HardStopMonitor: the arm has rested on a hard stop away from the goal for a while (e.g. a
+  disturbance pins a joint at its stop): one warning per such episode, since control goes on
+  but will not reach the goal by itself.
 """
 
 from __future__ import annotations
@@ -122,3 +125,82 @@ class StateWatchdog:
         if self.timed_out or self.last_state is None:
             return math.inf
         return max(self.last_state + self.timeout - now, 0.0)
+
+
+class HardStopMonitor:
+    """Say once per episode that the arm rests on a hard stop away from the goal.
+
+    An episode: at every sample, every |qd_i| <= rest_velocity, at least one joint within
+    stop_tolerance of a finite joint limit, and some |y_j - y_j^f| > goal_tolerance.  After
+    hold_time seconds of state time (stamps, so lockstep and realtime agree) update returns
+    the warning once; the episode ends when any condition fails, on reset() (a new goal) or
+    when the stamps go backwards.
+    """
+
+    HOLD_TIME = 2.0  # s
+    REST_VELOCITY = 1e-3  # rad/s or 1/s
+    STOP_TOLERANCE = 1e-6  # rad or units of q
+
+    def __init__(
+        self,
+        joint_names,
+        lower_limits,
+        upper_limits,
+        goal_tolerance: float,
+        hold_time: float = HOLD_TIME,
+        rest_velocity: float = REST_VELOCITY,
+        stop_tolerance: float = STOP_TOLERANCE,
+    ):
+        self.joint_names = tuple(joint_names)
+        self.lower = np.asarray(lower_limits, dtype=float)
+        self.upper = np.asarray(upper_limits, dtype=float)
+        self.goal_tolerance = goal_tolerance
+        self.hold_ns = round(hold_time * 1e9)
+        self.rest_velocity = rest_velocity
+        self.stop_tolerance = stop_tolerance
+        self.warnings = 0
+        self.reset()
+
+    def reset(self) -> None:
+        """End the episode (the next one may warn again)."""
+        self.since_ns: int | None = None
+        self.warned = False
+        self.last_ns: int | None = None
+
+    def update(self, stamp_ns: int, q, qd, goal_error) -> str | None:
+        """The warning text when an episode has lasted hold_time (once), else None."""
+        if self.last_ns is not None and stamp_ns < self.last_ns:
+            self.reset()
+        self.last_ns = stamp_ns
+        q = np.asarray(q, dtype=float)
+        error = np.abs(np.asarray(goal_error, dtype=float))
+        at_lower = q <= self.lower + self.stop_tolerance
+        at_upper = q >= self.upper - self.stop_tolerance
+        if (
+            not (at_lower.any() or at_upper.any())
+            or np.abs(qd).max(initial=0.0) > self.rest_velocity
+            or error.max(initial=0.0) <= self.goal_tolerance
+        ):
+            self.since_ns = None
+            self.warned = False
+            return None
+        if self.since_ns is None:
+            self.since_ns = stamp_ns
+        if self.warned or stamp_ns - self.since_ns < self.hold_ns:
+            return None
+        self.warned = True
+        self.warnings += 1
+        stops = ", ".join(
+            f"{name} on its {'lower' if low else 'upper'} stop "
+            f"({self.lower[i] if low else self.upper[i]:.6g})"
+            for i, (name, low, high) in enumerate(
+                zip(self.joint_names, at_lower, at_upper, strict=True)
+            )
+            if low or high
+        )
+        return (
+            f"the arm has rested on a hard stop for {(stamp_ns - self.since_ns) * 1e-9:.1f} s "
+            f"away from the goal: {stops}; goal error |y - Y^f| = "
+            f"{[round(float(e), 6) for e in error]} (tolerance {self.goal_tolerance:g}); the "
+            f"potential does not pull it off (a disturbance, or a goal the stops forbid?)"
+        )

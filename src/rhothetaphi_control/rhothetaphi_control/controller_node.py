@@ -34,6 +34,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from rhothetaphi_control.command_tag import format_answer_tag
 from rhothetaphi_control.control_loop import (
+    HardStopMonitor,
     JointStateReader,
     SampleHold,
     StateRejectedError,
@@ -101,6 +102,12 @@ class ControllerNode(Node):
         self.reader = JointStateReader(robot.joint_names)
         self.sample_hold = SampleHold(self.controller.parameters.control_rate)
         self.watchdog = StateWatchdog(own["state_timeout"])
+        self.stop_monitor = HardStopMonitor(
+            robot.joint_names,
+            robot.lower_limits,
+            robot.upper_limits,
+            self.controller.parameters.convergence_tolerance,
+        )
         self.realtime_priority = int(own["realtime_priority"])
         self.state_publish_divider = int(own["state_publish_divider"])
         self.held_effort = np.zeros(robot.n)
@@ -169,6 +176,9 @@ class ControllerNode(Node):
                 self._control_law_failed(stamp_ns, q, qd, error)
             else:
                 self.held_effort = out.effort
+                stuck = self.stop_monitor.update(stamp_ns, q, qd, out.y - out.y_goal)
+                if stuck is not None:
+                    self.get_logger().warning(stuck)
                 if self.counts["samples"] % self.state_publish_divider == 0:
                     self._publish_state(msg.header, out)
                 self.counts["samples"] += 1
@@ -228,6 +238,8 @@ class ControllerNode(Node):
                 self.state_publish_divider = int(parameter.value)
         if updated is not None:
             self.controller.set_parameters(updated)
+            self.stop_monitor.goal_tolerance = updated.convergence_tolerance
+            self.stop_monitor.reset()  # a new goal: a new episode
             self.get_logger().info(
                 "parameters in force: " + ", ".join(f"{name} = {changes[name]}" for name in changes)
             )
