@@ -216,7 +216,10 @@ class SimulatorNode(Node):
     # ---- callbacks ---------------------------------------------------------------------------
 
     def _on_plant_fault(self, reason: str) -> None:
-        self.get_logger().error(f"plant: {reason}", throttle_duration_sec=LOG_THROTTLE)
+        self.get_logger().error(
+            f"plant: {reason} (the command came from {COMMAND_TOPIC})",
+            throttle_duration_sec=LOG_THROTTLE,
+        )
 
     def _on_command(self, msg: Float64MultiArray) -> None:
         now = time.monotonic()
