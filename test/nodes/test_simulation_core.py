@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from rhothetaphi_control.command_tag import format_answer_tag, parse_answer_tag
+from rhothetaphi_control.command_tag import INVALID_TAG, format_answer_tag, parse_answer_tag
 from rhothetaphi_model.integration import integrate_step
 from rhothetaphi_sim.simulation import (
     CommandRejectedError,
@@ -194,7 +194,7 @@ def test_answer_tags_round_trip_between_controller_and_simulator(sec, nanosec):
     assert parse_answer_tag(format_answer_tag(sec, nanosec)) == sec * 1_000_000_000 + nanosec
 
 
-@pytest.mark.parametrize("label", ["", "joints", "answers:1.5", "answers:x.000000000"])
+@pytest.mark.parametrize("label", ["", "joints", "answer:1.000000000", " answers:1.000000000"])
 def test_other_labels_are_not_tags(label):
     assert parse_answer_tag(label) is None
 
@@ -252,3 +252,98 @@ def test_real_time_scheduling_and_memory_lock_are_on_by_default():
     assert s.realtime_priority == 50 and s.lock_memory is True
     with pytest.raises(SimulatorParameterError, match="expected true or false"):
         settings(lock_memory="yes")
+
+
+@pytest.mark.parametrize(
+    "label",
+    [
+        "answers:1.5",
+        "answers:x.000000000",
+        "answers:\u00b2.000000000",  # '²'.isdigit() is True, int('²') raises
+        "answers:1.00000000\u00b2",
+        "answers:\u0661.000000000",  # ARABIC-INDIC DIGIT ONE: int() accepts it, ASCII does not
+        "answers:" + "9" * 5000 + ".000000000",  # int() refuses more than 4300 digits
+        f"answers:{2**31}.000000000",  # seconds beyond builtin_interfaces/Time's int32
+        "answers:-1.000000000",
+        "answers:+1.000000000",
+        "answers: 1.000000000",
+        "answers:1.0000000001",
+        "answers:1.000000000.5",
+        "answers:",
+        "answers:.000000000",
+    ],
+)
+def test_malformed_answer_tags_are_invalid_not_untagged(label):
+    assert parse_answer_tag(label) == INVALID_TAG
+
+
+def test_lockstep_gate_never_takes_an_invalid_tag_as_the_answer():
+    gate = LockstepGate(resend_period=0.5)
+    gate.published(2_000_000, now=1.0)
+    assert not gate.offer(INVALID_TAG) and gate.stale == 1
+    assert gate.awaiting == 2_000_000  # still waiting for the real answer
+    assert gate.offer(None)
+
+
+def test_a_step_that_would_be_non_finite_brakes_the_plant_instead_of_raising():
+    """effort: .inf (no clamp) and a 1e300 command: the plant refuses the step, stops the
+    joints where they are, drops the command and reports the fault; its state stays finite."""
+    free = RhothetaphiClosedForm(effort_limits=(math.inf, math.inf, math.inf))
+    plant = Plant(free, SimulatorSettings.from_dict(free, {"initial_positions": START}))
+    faults = []
+    plant.on_fault = faults.append
+    plant.hold(np.full(3, 1e300))
+    plant.advance(5)
+    assert plant.steps == 5 and plant.faults >= 1 and faults
+    assert "non-finite" in faults[0]
+    assert np.isfinite(plant.q).all() and np.isfinite(plant.qd).all()
+    assert plant.held_effort.tolist() == [0.0, 0.0, 0.0]
+    assert plant.applied_effort.tolist() == [0.0, 0.0, 0.0]
+    plant.hold(np.zeros(3))
+    plant.advance(1)  # a usable command integrates again
+    assert np.isfinite(plant.q).all()
+
+
+def test_initial_positions_where_the_inertia_is_singular_are_refused():
+    from rhothetaphi_model import TreeRobot, parse_robot_description
+
+    # A thin boom: at alpha2 = pi/2 nothing resists a rotation about the vertical axis.
+    bodies = [
+        {"name": "base", "parent": None},
+        {
+            "name": "azimuth",
+            "parent": "base",
+            "joint": joint("alpha1", "revolute", [0, 0, 1]),
+            "mass": 1.0,
+            "com": [0, 0, 0],
+            "inertia": {"ixx": 0.0, "iyy": 0.0, "izz": 0.0},
+        },
+        {
+            "name": "elevation",
+            "parent": "azimuth",
+            "joint": joint("alpha2", "revolute", [1, 0, 0]),
+            "mass": 2.0,
+            "com": [0, 0, 0],
+            "inertia": {"ixx": 0.65, "iyy": 0.0, "izz": 0.65},
+        },
+    ]
+    thin = TreeRobot(
+        parse_robot_description({"name": "thin", "gravity": [0, 0, 0], "bodies": bodies})
+    )
+    SimulatorSettings.from_dict(thin, {"initial_positions": [0.0, 0.3]})
+    with pytest.raises(SimulatorParameterError, match="singular") as raised:
+        SimulatorSettings.from_dict(thin, {"initial_positions": [0.0, math.pi / 2]})
+    assert raised.value.parameter == "initial_positions"
+
+
+def joint(name, kind, axis):
+    return {
+        "name": name,
+        "type": kind,
+        "axis": axis,
+        "origin": [0, 0, 0],
+        "lower": -3.2,
+        "upper": 3.2,
+        "velocity": 3.0,
+        "effort": 50.0,
+    }

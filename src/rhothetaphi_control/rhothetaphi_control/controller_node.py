@@ -40,6 +40,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 from rhothetaphi_control.command_tag import format_answer_tag
 from rhothetaphi_control.control_loop import (
+    HardStopMonitor,
     JointStateReader,
     SampleHold,
     StateRejectedError,
@@ -57,6 +58,7 @@ from rhothetaphi_control.ros_parameters import (
     LOOP_QOS_CHOICES,
     NODE_PARAMETERS,
     declare,
+    guard_parameter_services,
     plain_value,
     warn_undeclared_overrides,
 )
@@ -104,12 +106,24 @@ class ControllerNode(Node):
         self.reader = JointStateReader(robot.joint_names)
         self.sample_hold = SampleHold(self.controller.parameters.control_rate)
         self.watchdog = StateWatchdog(own["state_timeout"])
+        self.stop_monitor = HardStopMonitor(
+            robot.joint_names,
+            robot.lower_limits,
+            robot.upper_limits,
+            self.controller.parameters.convergence_tolerance,
+        )
         self.realtime_priority = int(own["realtime_priority"])
         self.lock_memory = bool(own["lock_memory"])
         self.state_publish_divider = int(own["state_publish_divider"])
         self.held_effort = np.zeros(robot.n)
         self.stop_requested = False
-        self.counts = {"states": 0, "samples": 0, "rejected": 0, "timeouts": 0}
+        self.counts = {
+            "states": 0,
+            "samples": 0,
+            "rejected": 0,
+            "timeouts": 0,
+            "control_failures": 0,
+        }
         # Callback entry -> command published (the EventsExecutor of the Jazzy wheels cannot
         # hand over the DDS source timestamp, so the state's full age is measured by the
         # simulator: publication -> arrival of the command answering it).
@@ -130,6 +144,7 @@ class ControllerNode(Node):
             JointState, STATE_TOPIC, self._on_joint_state, loop_qos(own["loop_qos"])
         )
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        guard_parameter_services(self)  # a malformed request is answered, never fatal
         warn_undeclared_overrides(self)
 
     # ---- control -------------------------------------------------------------------------
@@ -138,6 +153,19 @@ class ControllerNode(Node):
         self.counts["rejected"] += 1
         self.get_logger().error(
             f"rejected joint state on {STATE_TOPIC}: {reason} ({self.counts['rejected']} so far)",
+            throttle_duration_sec=LOG_THROTTLE,
+        )
+
+    def _control_law_failed(self, stamp_ns: int, q, qd, error: Exception) -> None:
+        """Hold the fallback effort (gravity compensation and braking, Controller.fallback_effort)
+        for this sample and say so; the command still goes out (the loop keeps running)."""
+        self.held_effort = self.controller.fallback_effort(q, qd)
+        self.counts["control_failures"] += 1
+        self.get_logger().error(
+            f"control law failed at t = {stamp_ns * 1e-9:.6f} s for q = {q.tolist()}, "
+            f"qd = {qd.tolist()}: {type(error).__name__}: {error}; sending the fallback effort "
+            f"{self.held_effort.tolist()} (gravity compensation and braking with damping.gains) "
+            f"({self.counts['control_failures']} so far)",
             throttle_duration_sec=LOG_THROTTLE,
         )
 
@@ -153,13 +181,16 @@ class ControllerNode(Node):
         if self.sample_hold.due(stamp_ns):
             try:
                 out = self.controller.compute(q, qd)
-            except ValueError as error:
-                self._reject(str(error))
-                return
-            self.held_effort = out.effort
-            if self.counts["samples"] % self.state_publish_divider == 0:
-                self._publish_state(msg.header, out)
-            self.counts["samples"] += 1
+            except Exception as error:  # the state is valid: the control law failed
+                self._control_law_failed(stamp_ns, q, qd, error)
+            else:
+                self.held_effort = out.effort
+                stuck = self.stop_monitor.update(stamp_ns, q, qd, out.y - out.y_goal)
+                if stuck is not None:
+                    self.get_logger().warning(stuck)
+                if self.counts["samples"] % self.state_publish_divider == 0:
+                    self._publish_state(msg.header, out)
+                self.counts["samples"] += 1
         self.counts["states"] += 1
         if self.watchdog.state_arrived(time.monotonic()):
             self.get_logger().info(f"joint states resumed on {STATE_TOPIC}: control resumes")
@@ -216,6 +247,8 @@ class ControllerNode(Node):
                 self.state_publish_divider = int(parameter.value)
         if updated is not None:
             self.controller.set_parameters(updated)
+            self.stop_monitor.goal_tolerance = updated.convergence_tolerance
+            self.stop_monitor.reset()  # a new goal: a new episode
             self.get_logger().info(
                 "parameters in force: " + ", ".join(f"{name} = {changes[name]}" for name in changes)
             )

@@ -51,9 +51,20 @@ import numpy as np
 from scipy.linalg.lapack import dposv
 
 from . import _homogeneous_forms as forms
-from .description import RobotDescription, RobotDescriptionError, read_robot_description
+from .description import (
+    RobotDescription,
+    RobotDescriptionError,
+    _Context,
+    read_robot_description,
+)
 from .urdf import read_urdf_description, urdf_description
-from .validation import body_index, fast_vector, read_only
+from .validation import (
+    body_index,
+    fast_vector,
+    inertia_problem,
+    read_only,
+    reference_configuration,
+)
 
 _EPS = forms.EPSILON
 # Spatial cross product as a bilinear tensor: (m1 x m2)_i = CROSS_MOTION[i, j, k] m1_j m2_k,
@@ -410,12 +421,32 @@ class TreeRobot:
         return -float(self._masses @ (centres @ self.gravity_vector))
 
 
+def _usable(robot, description: RobotDescription):
+    """`robot`, unless its A(q) is singular or not finite at the reference configuration
+    (q = 0 clamped into the ranges): then RobotDescriptionError naming the body and field."""
+    problem = inertia_problem(robot, reference_configuration(robot))
+    if problem is None:
+        return robot
+    joint, text = problem
+    name = robot.joint_names[joint]
+    body = next(b for b in description.bodies if b.joint_name == name)
+    field = "mass" if body.joint_type == "prismatic" else "inertia"
+    raise _Context(description.source).error(
+        f"{text}; joint {body.joint_name!r} moves too little mass or inertia (give body "
+        f"{body.name!r} or the bodies it carries mass / inertia)",
+        body.name,
+        field,
+    )
+
+
 def load_robot(path, **urdf_options):
     """Read, validate and build the TreeRobot of a YAML description or a ``.urdf`` file.
 
     ``urdf_options`` (URDF only): ``gravity`` (default (0, 0, -9.81), root link frame) and
     ``mimic`` ("couple", the default, "fixed" or "refuse"); see ``rhothetaphi_model.urdf``.
     A description with mimic joints gives a ``CoupledRobot`` (same API, independent joints).
+    Also refuses (RobotDescriptionError naming the body and field) a description whose A(q)
+    is singular or not finite at the reference configuration (q = 0 clamped into the ranges).
     """
     from .coupled import build_robot  # coupled builds on TreeRobot
 
@@ -426,14 +457,17 @@ def load_robot(path, **urdf_options):
             f"{path}: an unexpanded xacro file; expand it first (xacro {path.name} > robot.urdf)"
         )
     if suffix == ".urdf":
-        return build_robot(read_urdf_description(path, **urdf_options))
-    if urdf_options:
+        description = read_urdf_description(path, **urdf_options)
+    elif urdf_options:
         raise TypeError(f"{sorted(urdf_options)}: options of URDF files only (got {path})")
-    return build_robot(read_robot_description(path))
+    else:
+        description = read_robot_description(path)
+    return _usable(build_robot(description), description)
 
 
 def robot_from_urdf(text: str, source: str = "<urdf>", **urdf_options):
     """The model of a URDF document given as a string (as ``load_robot`` builds it)."""
     from .coupled import build_robot
 
-    return build_robot(urdf_description(text, source=source, **urdf_options))
+    description = urdf_description(text, source=source, **urdf_options)
+    return _usable(build_robot(description), description)

@@ -8,7 +8,8 @@ std_msgs/Header header
 # command_timeout with command_timeout_action "brake"); false once commands resume.
 bool braked
 
-# What happened: "brake" (engaged), "release" (a valid command arrived), "zero_effort" or
-# "hold_last" (the timeout action when it is not the brake), "resume" (commands came back
-# after one of those), "reset".
+# What happened: "brake" (engaged on command_timeout), "fault" (a step that would not be
+# finite, or a singular A(q), was refused: braked too), "release" (a valid command arrived),
+# "zero_effort" or "hold_last" (the timeout action when it is not the brake), "resume"
+# (commands came back after one of those), "reset".
 string event

@@ -8,6 +8,10 @@ decides what is integrated lives here and is unit-tested without ROS.
   ``steps * dt`` (an integer step count, no accumulated sums); a state is published every
   ``steps_per_publish = 1 / (publish_rate dt)`` steps.
 - Zero-order hold: the latest accepted command is applied until the next one arrives.
+- A step whose result would not be finite (an unclamped huge command: ``effort: .inf``) or
+  that meets a singular A(q) is refused: the plant brakes (joints stop where they are, the
+  held command is dropped), counts a fault and reports it through on_fault;
+  its published state is never NaN and the simulator never dies of it.
 - A command is accepted only if it has one finite value per joint; anything else is rejected
   (counted per reason) and never reaches the integrator.
 - CommandWatchdog: no accepted command for ``command_timeout`` -> ``command_timeout_action``
@@ -257,6 +261,7 @@ class SimulatorSettings:
     def from_dict(cls, robot, params: Mapping) -> SimulatorSettings:
         """Validate flat parameters (missing names take their default; others are ignored)."""
         from rhothetaphi_model.integration import INTEGRATORS
+        from rhothetaphi_model.validation import inertia_problem
 
         values = {p.name: p.default for p in SIMULATOR_PARAMETERS}
         values.update(params)
@@ -291,6 +296,9 @@ class SimulatorSettings:
                 f"entry {i} ({robot.joint_names[i]}) = {q0[i]} is outside "
                 f"the joint range [{lower[i]}, {upper[i]}]",
             )
+        problem = inertia_problem(robot, q0)
+        if problem is not None:
+            raise SimulatorParameterError("initial_positions", problem[1])
         qd0 = _joint_vector(
             "initial_velocities", values["initial_velocities"], robot, np.zeros(robot.n)
         )
@@ -433,14 +441,22 @@ class Plant:
     """
 
     def __init__(self, robot, settings: SimulatorSettings):
-        from rhothetaphi_model.integration import clamp_effort, integrate_step
+        from rhothetaphi_model.integration import (
+            NonFiniteStateError,
+            clamp_effort,
+            integrate_step,
+        )
 
         self.robot = robot
         self.settings = settings
         self._integrate_step = integrate_step
         self._clamp_effort = clamp_effort
+        self._step_errors = (NonFiniteStateError, np.linalg.LinAlgError)
         self.steps = 0
         self.braked = False
+        self.faults = 0  # steps refused (non-finite result or singular A): the plant braked
+        #: called with the reason of every refused step (the node logs it, throttled)
+        self.on_fault = None
         self.reset()
 
     def reset(self) -> None:
@@ -482,7 +498,10 @@ class Plant:
             raise ValueError(f"unknown command_timeout_action {action!r}")
 
     def advance(self, steps: int) -> None:
-        """Integrate `steps` fixed steps under the held effort (braked: time only)."""
+        """Integrate `steps` fixed steps under the held effort (braked: time only).
+
+        A step that fails (a non-finite result, a singular A(q)) is refused: the plant brakes
+        where it was (the held command is dropped) until the next valid command."""
         if steps <= 0:
             return
         self.steps += steps
@@ -492,9 +511,24 @@ class Plant:
         effort = self.held_effort
         q, qd = self.q, self.qd
         for _ in range(steps):
-            q, qd = self._integrate_step(self.robot, q, qd, effort, s.dt, s.integrator)
+            try:
+                q, qd = self._integrate_step(self.robot, q, qd, effort, s.dt, s.integrator)
+            except self._step_errors as error:
+                self.q = q
+                self._fault(error)
+                return
         self.q, self.qd = q, qd
         self.applied_effort = self._clamp_effort(self.robot, effort)
+
+    def _fault(self, error) -> None:
+        """A refused step: brake at the last good q and say why (on_fault)."""
+        self.faults += 1
+        self.brake()
+        if self.on_fault is not None:
+            self.on_fault(
+                f"step refused at t = {self.time:.6f} s ({error}); braked: joints held at "
+                f"q = {self.q.tolist()} until the next valid command ({self.faults} so far)"
+            )
 
 
 def is_held(hold_at: float, time: float, dt: float) -> bool:
@@ -534,7 +568,8 @@ class LockstepGate:
     """Which published state a command answers, and when to publish a state again.
 
     After a state with stamp s is published, a command tagged with s (or carrying no tag) is
-    its answer; a command tagged with another stamp answers an older state and is stale.
+    its answer; a command tagged with another stamp answers an older state and is stale, and so
+    is one with a malformed tag (command_tag.INVALID_TAG, never a stamp).
     """
 
     def __init__(self, resend_period: float):

@@ -41,9 +41,12 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rhothetaphi_control.command_tag import command_answer_tag
+from rhothetaphi_control.command_tag import INVALID_TAG, command_answer_tag
 from rhothetaphi_control.node_runtime import flush_publishers, run_node
-from rhothetaphi_control.ros_parameters import warn_undeclared_overrides
+from rhothetaphi_control.ros_parameters import (
+    guard_parameter_services,
+    warn_undeclared_overrides,
+)
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -173,6 +176,7 @@ class SimulatorNode(Node):
         self.settings = settings = SimulatorSettings.from_dict(robot, values)
         self.robot = robot
         self.plant = Plant(robot, settings)
+        self.plant.on_fault = self._on_plant_fault
         self.lockstep = settings.mode == "lockstep"
         self.watchdog = CommandWatchdog(settings.command_timeout)
         self.gate = LockstepGate(settings.lockstep_resend_period)
@@ -193,6 +197,7 @@ class SimulatorNode(Node):
             "wrong_length": 0,
             "non_finite": 0,
             "late_answers": 0,
+            "invalid_tag": 0,
         }
 
         self.state_msg = JointState()
@@ -207,6 +212,7 @@ class SimulatorNode(Node):
         )
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        guard_parameter_services(self)  # a malformed request is answered, never fatal
         warn_undeclared_overrides(self)
 
     # ---- publishing ------------------------------------------------------------------------
@@ -242,6 +248,13 @@ class SimulatorNode(Node):
         msg.event = event
         self.status_pub.publish(msg)
 
+    def _on_plant_fault(self, reason: str) -> None:
+        self.publish_status("fault")
+        self.get_logger().error(
+            f"plant: {reason} (the command came from {COMMAND_TOPIC})",
+            throttle_duration_sec=LOG_THROTTLE,
+        )
+
     def _on_command(self, msg: Float64MultiArray) -> None:
         now = time.monotonic()
         try:
@@ -258,6 +271,13 @@ class SimulatorNode(Node):
             return
         self.counts["accepted"] += 1
         tag = command_answer_tag(msg.layout)
+        if tag == INVALID_TAG:  # lockstep: stale, never the answer; realtime: tags unused
+            self.counts["invalid_tag"] += 1
+            self.get_logger().warning(
+                f"command on {COMMAND_TOPIC} has a malformed answer tag "
+                f"{msg.layout.dim[0].label[:40]!r} ({self.counts['invalid_tag']} so far)",
+                throttle_duration_sec=LOG_THROTTLE,
+            )
         age = self.latency.answered(tag, now)
         if (
             age is not None
@@ -274,7 +294,10 @@ class SimulatorNode(Node):
         resumed = self.watchdog.command_arrived(now)
         if self.lockstep:
             if self.gate.offer(tag):
+                was_braked = self.plant.braked  # after a plant fault: this releases it
                 self.plant.hold(command)
+                if was_braked:
+                    self.publish_status("release")
                 self.plant.advance(self.settings.steps_per_publish)
                 self.pending = True
                 self.publish_unless_held()
@@ -289,6 +312,7 @@ class SimulatorNode(Node):
             self.get_logger().info(
                 f"commands resumed on {COMMAND_TOPIC}" + (": brake released" if was_braked else "")
             )
+        if was_braked or resumed:
             self.publish_status("release" if was_braked else "resume")
 
     def _on_reset(self, request, response):
@@ -437,6 +461,7 @@ class SimulatorNode(Node):
             "resends": self.gate.resends,
             "timeouts": self.watchdog.timeouts,
             "brakes": self.brakes,
+            "plant_faults": self.plant.faults,
             "latency": self.latency.summary(),
             "wall_time": (
                 self.last_publish - self.first_publish if self.first_publish is not None else 0.0
