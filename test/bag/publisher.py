@@ -1,11 +1,12 @@
 """Test helper process: publishes N JointState and N ControllerState messages at a fixed rate.
 
-Usage: python publisher.py --count N [--rate HZ] [--wait-subscribers S]
+Usage: python publisher.py --count N [--rate HZ] [--wait-subscribers S] [--progress]
 
 Waits until every publisher has a subscriber, publishes reliably (KEEP_LAST 1000) with fake
 but realistic data stamped at simulated time i / rate, waits until each reliable message is
 acknowledged, then prints one line per topic, ``published <count> <topic>``, and exits.
-Stops early (and still prints) on SIGINT/SIGTERM.
+Stops early (and still prints) on SIGINT/SIGTERM.  With ``--progress`` it also prints, every
+0.1 s, ``progress <messages published per topic so far> <time.time_ns()>``.
 """
 
 import argparse
@@ -57,6 +58,7 @@ def main() -> int:
     parser.add_argument("--count", type=int, required=True)
     parser.add_argument("--rate", type=float, default=500.0)
     parser.add_argument("--wait-subscribers", type=float, default=20.0)
+    parser.add_argument("--progress", action="store_true")
     args = parser.parse_args()
 
     stop = {"requested": False}
@@ -86,12 +88,16 @@ def main() -> int:
 
     period = 1.0 / args.rate
     start = time.monotonic()
+    next_progress = start
     for i in range(args.count):
         if stop["requested"]:
             break
         for topic, (publisher, make) in publishers.items():
             publisher.publish(make(i, args.rate))
             published[topic] += 1
+        if args.progress and time.monotonic() >= next_progress:
+            print(f"progress {i + 1} {time.time_ns()}", flush=True)
+            next_progress += 0.1
         pause = start + (i + 1) * period - time.monotonic()
         if pause > 0:
             time.sleep(pause)

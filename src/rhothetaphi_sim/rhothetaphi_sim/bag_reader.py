@@ -76,6 +76,14 @@ def read_topics(bag_path: Path | str, topics: list[str]) -> Iterator[tuple[str, 
         reader = Reader(bag_path)
         reader.open()
     except Exception as err:  # rosbags raises ReaderError and friends
+        from rhothetaphi_sim.bag_reindex import bag_damage
+
+        damage = bag_damage(bag_path)
+        if damage is not None:
+            raise BagError(
+                f"cannot open bag {bag_path}: {damage}; its recorder was probably killed: "
+                f"run `recorder --reindex {bag_path}` to make it readable"
+            ) from err
         raise BagError(f"cannot open bag {bag_path}: {err}") from err
     try:
         present = {c.topic for c in reader.connections}

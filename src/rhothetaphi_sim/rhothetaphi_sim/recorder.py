@@ -4,6 +4,7 @@ Command line like ``ros2 bag record``::
 
     recorder /joint_states /controller/state -o runs/bag      # named topics
     recorder --all --storage sqlite3 --duration 30            # every topic, also new ones
+    recorder --reindex BAG                                    # repair a bag after a crash
 
 Messages arrive as serialised CDR (``raw=True`` subscriptions) and are written as they are:
 nothing is decoded on the hot path.  Each topic is subscribed once a publisher exists, with a
@@ -14,6 +15,10 @@ every type's full definition (nested types included) so it is readable without t
 
 SIGINT and SIGTERM stop the recording: pending messages are drained, the bag is closed
 (MCAP summary or sqlite3 commit, metadata.yaml written) and the per-topic counts printed.
+Every CHECKPOINT_PERIOD (0.5 s) what was received is put on disk (MCAP: the chunk is closed
+and flushed; sqlite3: commit) and metadata.yaml rewritten, so a recorder killed by SIGKILL
+loses at most the last half second; ``recorder --reindex BAG`` then makes the bag readable
+(bag_reindex.py).
 """
 
 from __future__ import annotations
@@ -46,9 +51,11 @@ from rosbags.interfaces import (
     QosReliability,
     QosTime,
 )
-from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.rosbag2 import StoragePlugin
 
+from rhothetaphi_sim.bag_reindex import ReindexError, reindex
 from rhothetaphi_sim.bag_types import DefinitionResolver, TypeDefinitionError
+from rhothetaphi_sim.bag_writer import CHECKPOINT_PERIOD, RecordingWriter
 
 #: Queue depth of every recording subscription: ~2 s of a 500 Hz topic.
 RECORD_QUEUE_DEPTH = 1000
@@ -120,7 +127,7 @@ class RecorderNode(Node):
 
     def __init__(
         self,
-        writer: Writer,
+        writer: RecordingWriter,
         topics: list[str] | None,
         exclude: str | None = None,
         node_name: str = "recorder",
@@ -173,16 +180,19 @@ class RecorderNode(Node):
             self.get_logger().error(f"not recording {topic} ({msgtype}): {err}")
             self._ignored.add(topic)
             return
-        if any(h.startswith("RIHS01_") and h != rihs01 for h in graph_hashes):
+        announced = {h for h in graph_hashes if h.startswith("RIHS01_")}
+        if announced - {rihs01}:
             self.get_logger().warning(
                 f"{topic}: definition hash {rihs01} differs from the publisher's "
                 f"{graph_hashes}; the .msg found may not be the one the publisher was built with"
             )
+        # The hash the publishers announce (what rosbag2 records), else the computed one.
+        type_hash = announced.pop() if len(announced) == 1 else rihs01
         connection = self._writer.add_connection(
             topic,
             msgtype,
             msgdef=msgdef,
-            rihs01=rihs01,
+            rihs01=type_hash,
             offered_qos_profiles=[offered_qos(p) for p in offered],
         )
         self.counts[topic] = 0
@@ -216,6 +226,13 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
     )
     parser.add_argument("topics", nargs="*", help="topics to record")
     parser.add_argument(
+        "--reindex",
+        type=Path,
+        metavar="BAG",
+        help="do not record: rebuild BAG's metadata.yaml (and a readable MCAP file) after its "
+        "recorder died, like `ros2 bag reindex`",
+    )
+    parser.add_argument(
         "-a",
         "--all",
         action="store_true",
@@ -248,6 +265,10 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
     args = parser.parse_args(remove_ros_args(list(argv or [])))
     # Relative names resolve against the recorder's (root) namespace, as ros2 bag record does.
     args.topics = [t if t.startswith("/") else "/" + t for t in args.topics]
+    if args.reindex is not None:
+        if args.topics or args.all or args.output or args.duration or args.exclude:
+            parser.error("--reindex BAG takes no other option")
+        return args
     if bool(args.topics) == args.all:
         parser.error("name the topics to record, or give --all (not both)")
     if args.exclude and not args.all:
@@ -266,11 +287,19 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
     return args
 
 
-def _record_until_stopped(executor, node: RecorderNode, stop: dict, duration: float | None) -> None:
-    """Spin until a stop request or the duration, then drain what has already arrived."""
+def _record_until_stopped(
+    executor, node: RecorderNode, writer: RecordingWriter, stop: dict, duration: float | None
+) -> None:
+    """Spin until a stop request or the duration, checkpointing the bag every
+    CHECKPOINT_PERIOD; then drain what has already arrived."""
     deadline = None if duration is None else time.monotonic() + duration
+    next_checkpoint = time.monotonic() + CHECKPOINT_PERIOD
     while not stop["requested"] and (deadline is None or time.monotonic() < deadline):
         executor.spin_once(timeout_sec=0.1)
+        now = time.monotonic()
+        if now >= next_checkpoint:
+            writer.checkpoint()
+            next_checkpoint = max(next_checkpoint + CHECKPOINT_PERIOD, now)
     # Drain: keep spinning while a pass still brings new messages.
     drain_end = time.monotonic() + DRAIN_TIME
     total = -1
@@ -283,6 +312,8 @@ def _record_until_stopped(executor, node: RecorderNode, stop: dict, duration: fl
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``recorder`` executable; returns the process exit code."""
     args = _parse_args(sys.argv[1:] if argv is None else argv)
+    if args.reindex is not None:
+        return _reindex(args.reindex)
     stop = {"requested": False}
 
     def request_stop(signum, _frame) -> None:
@@ -294,7 +325,7 @@ def main(argv: list[str] | None = None) -> int:
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
 
-    writer = Writer(args.output, version=9, storage_plugin=_STORAGES[args.storage])
+    writer = RecordingWriter(args.output, _STORAGES[args.storage])
     writer.open()
     executor = _make_executor()
     node = None
@@ -302,7 +333,7 @@ def main(argv: list[str] | None = None) -> int:
         node = RecorderNode(writer, None if args.all else args.topics, args.exclude)
         executor.add_node(node)
         gc.freeze()
-        _record_until_stopped(executor, node, stop, args.duration)
+        _record_until_stopped(executor, node, writer, stop, args.duration)
     finally:
         if node is not None:
             executor.remove_node(node)
@@ -319,6 +350,17 @@ def main(argv: list[str] | None = None) -> int:
         f"({args.storage})",
         flush=True,
     )
+    return 0
+
+
+def _reindex(bag: Path) -> int:
+    try:
+        report = reindex(bag)
+    except (ReindexError, OSError) as err:
+        print(f"recorder: cannot reindex: {err}", file=sys.stderr, flush=True)
+        return 1
+    for line in report:
+        print(line, flush=True)
     return 0
 
 
