@@ -14,6 +14,7 @@ pytest.importorskip("rhothetaphi_msgs")
 
 import yaml  # noqa: E402
 from procutil import python_process  # noqa: E402
+from rhothetaphi_sim.bag_reindex import scan_mcap  # noqa: E402
 from rhothetaphi_sim.plot import main as plot_main  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 
@@ -94,6 +95,14 @@ def test_full_run_loses_nothing_and_closes_on_sigterm(tmp_path):
 
     metadata = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert metadata["version"] == 9 and metadata["storage_identifier"] == "mcap"
+    # As rosbag2 Jazzy writes it: the sourced distro, and each MCAP channel's type hash.
+    assert metadata["ros_distro"] == (os.environ.get("ROS_DISTRO") or "jazzy")
+    hashes = {
+        e["topic_metadata"]["name"]: e["topic_metadata"]["type_description_hash"]
+        for e in metadata["topics_with_message_count"]
+    }
+    channels = scan_mcap(bag / "bag.mcap").channels.values()
+    assert {c.topic: c.metadata["topic_type_hash"] for c in channels} == hashes
     for entry in metadata["topics_with_message_count"]:
         topic = entry["topic_metadata"]
         if topic["name"] in TOPICS:

@@ -285,8 +285,11 @@ def _reindex_sqlite3(path: Path, report: list[str]):
     journal = path.with_name(path.name + "-journal")
     interrupted = journal.exists()
     try:
-        connection = sqlite3.connect(path)  # read-write: rolls back a hot journal
+        connection = sqlite3.connect(path, timeout=0.0, isolation_level=None)
         try:
+            # The exclusive lock makes SQLite roll back a hot journal first, and fails while
+            # a writer still holds the database (a bag being recorded is not reindexed).
+            connection.execute("BEGIN EXCLUSIVE")
             columns = {row[1] for row in connection.execute("PRAGMA table_info(topics)")}
             qos = "offered_qos_profiles" if "offered_qos_profiles" in columns else "''"
             digest = "type_description_hash" if "type_description_hash" in columns else "''"
@@ -301,12 +304,19 @@ def _reindex_sqlite3(path: Path, report: list[str]):
                     "FROM messages GROUP BY topic_id"
                 )
             }
+            # A journal left now holds nothing to roll back (SQLite would have): drop it.
+            journal.unlink(missing_ok=True)
+            connection.execute("COMMIT")
         finally:
             connection.close()
+    except sqlite3.OperationalError as err:
+        if "locked" in str(err):
+            raise ReindexError(f"{path} is still open in another process: {err}") from err
+        raise ReindexError(f"{path} is not a readable sqlite3 bag: {err}") from err
     except sqlite3.DatabaseError as err:
         raise ReindexError(f"{path} is not a readable sqlite3 bag: {err}") from err
     if interrupted:
-        report.append(f"{path.name}: rolled back the transaction the writer left open")
+        report.append(f"{path.name}: discarded the transaction the writer left open (uncommitted)")
     connections = []
     for topic_id, name, msgtype, serialization, offered, type_hash in topics:
         connection = Connection(
