@@ -52,6 +52,7 @@ from rhothetaphi_control.ros_parameters import (
     NODE_PARAMETERS,
     declare,
     plain_value,
+    refuse_duplicate_node,
     warn_undeclared_overrides,
 )
 from rhothetaphi_msgs.msg import ControllerState
@@ -247,6 +248,7 @@ def main(args=None) -> int:
     )
     try:
         node = ControllerNode()
+        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
     except (ParameterError, ValueError, FileNotFoundError) as error:
         print(f"controller: error: {error}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()

@@ -9,6 +9,8 @@ the plain Python values ControllerParameters reads.  NODE_PARAMETERS are the nod
 
 from __future__ import annotations
 
+import os
+import time
 from array import array
 
 from rcl_interfaces.msg import (
@@ -154,3 +156,63 @@ def warn_undeclared_overrides(node) -> None:
             f"ignoring parameter{'s' if len(unknown) > 1 else ''} {', '.join(unknown)}: "
             f"not a parameter of {node.get_fully_qualified_name()} (a typo?)"
         )
+
+
+#: Seconds of graph discovery a starting node watches for another node of its name, unless
+#: $RHOTHETAPHI_DISCOVERY_WAIT says otherwise.  On this 2-core machine (localhost discovery,
+#: shared load) a running node showed up after 0.0-0.55 s, twice after 1-1.8 s (Fast DDS
+#: repeats its participant announcement every few seconds once the first ones are missed):
+#: the check is best effort.  Absence can only be concluded when the time is up, so this is what
+#: every node start costs.
+DUPLICATE_NODE_WAIT = 1.0
+
+
+class DuplicateNodeError(ValueError):
+    """Another node of this fully qualified name is on the graph (the message names it).
+
+    A ValueError like a bad parameter value: a launch-configuration mistake the nodes report
+    with exit code 2.
+    """
+
+
+def discovery_wait() -> float:
+    """$RHOTHETAPHI_DISCOVERY_WAIT seconds when set (a number >= 0), else DUPLICATE_NODE_WAIT."""
+    text = os.environ.get("RHOTHETAPHI_DISCOVERY_WAIT", "")
+    try:
+        value = float(text)
+    except ValueError:
+        return DUPLICATE_NODE_WAIT
+    return value if value >= 0.0 else DUPLICATE_NODE_WAIT
+
+
+def refuse_duplicate_node(node, wait: float | None = None) -> None:
+    """Raise DuplicateNodeError when another node named like ``node`` is on the graph.
+
+    ROS 2 lets two nodes share a name, but then their parameter services collide (a
+    ``param set`` reaches either one) and two runs on one domain mix their data.  Watches
+    the graph for ``wait`` (default :func:`discovery_wait`) seconds of discovery, sleeping
+    (no spinning needed: the graph cache fills in the background).  Best effort: a node
+    discovered later than that is not seen.  Two nodes started at the same instant both
+    refuse.
+    """
+    wait = discovery_wait() if wait is None else wait
+    name = node.get_fully_qualified_name()
+    start = time.monotonic()
+    while True:
+        same = [
+            (namespace, other)
+            for other, namespace in node.get_node_names_and_namespaces()
+            if f"{namespace.rstrip('/')}/{other}" == name
+        ]
+        seen_after = time.monotonic() - start
+        if len(same) > 1:
+            domain = node.context.get_domain_id()
+            raise DuplicateNodeError(
+                f"a node {name} is already running on ROS_DOMAIN_ID {domain} (seen after "
+                f"{seen_after:.2f} s of discovery): stop it, use another ROS_DOMAIN_ID, or "
+                f"rename this one (--ros-args -r __node:=NAME).  A node killed without a "
+                f"clean stop stays on the graph until its DDS lease expires (~10-20 s)."
+            )
+        if seen_after >= wait:
+            return
+        time.sleep(0.05)

@@ -43,7 +43,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_control.command_tag import command_answer_tag
 from rhothetaphi_control.node_runtime import run_node
-from rhothetaphi_control.ros_parameters import warn_undeclared_overrides
+from rhothetaphi_control.ros_parameters import refuse_duplicate_node, warn_undeclared_overrides
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -382,6 +382,7 @@ def main(args=None) -> int:
     node = None
     try:
         node = SimulatorNode()
+        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
     except (SimulatorParameterError, ValueError, FileNotFoundError) as error:
         print(f"simulator: error: {error}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()

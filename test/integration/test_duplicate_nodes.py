@@ -1,0 +1,62 @@
+"""Two nodes of one fully qualified name on one domain: the second refuses to start (exit 2)
+and names the one already on the graph (ROS 2 allows duplicates, but their parameter
+services collide and every `param set` may reach either)."""
+
+import pytest
+
+pytest.importorskip("rclpy")
+pytest.importorskip("rhothetaphi_msgs")
+
+from procutil import python_process  # noqa: E402
+from rosutil import (  # noqa: E402
+    CONTROLLER_YAML,
+    SIMULATOR_YAML,
+    start_controller,
+    start_simulator,
+    stop_cleanly,
+)
+
+#: Discovery under this shared machine's load once took over the nodes' default 1 s.
+DISCOVERY_WAIT = {"RHOTHETAPHI_DISCOVERY_WAIT": "5"}
+
+
+def second_instance(module: str, params_file: str, *extra: str):
+    process = python_process(
+        ["-m", module, "--ros-args", "--params-file", params_file, *extra],
+        name="second",
+        env=DISCOVERY_WAIT,
+    )
+    try:
+        process.proc.wait(timeout=30)
+    finally:
+        code = process.stop()
+        print(f"--- second {module} (exit {code}) ---\n{process.output()}")
+    return code, "\n".join(process.lines)
+
+
+@pytest.mark.parametrize(
+    "start_first, module, params_file, name",
+    [
+        (start_simulator, "rhothetaphi_sim.simulator_node", SIMULATOR_YAML, "/simulator"),
+        (start_controller, "rhothetaphi_control.controller_node", CONTROLLER_YAML, "/controller"),
+    ],
+)
+def test_second_node_of_the_same_name_exits_2_naming_the_first(
+    start_first, module, params_file, name
+):
+    first = start_first()
+    try:
+        code, output = second_instance(module, params_file)
+        assert code == 2, output
+        assert f"a node {name} is already running on ROS_DOMAIN_ID" in output, output
+        assert "Traceback" not in output, output
+        # The first one is untouched, and a second one under another name starts.
+        assert first.proc.poll() is None
+        renamed = python_process(
+            ["-m", module, "--ros-args", "--params-file", params_file, "-r", "__node:=twin"],
+            name="twin",
+        )
+        renamed.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
+        stop_cleanly(renamed)
+    finally:
+        stop_cleanly(first)
