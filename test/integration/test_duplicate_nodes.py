@@ -60,3 +60,27 @@ def test_second_node_of_the_same_name_exits_2_naming_the_first(
         stop_cleanly(renamed)
     finally:
         stop_cleanly(first)
+
+
+def test_a_killed_nodes_lingering_entry_does_not_block_its_replacement():
+    """SIGKILL leaves the node in the graph of the processes that knew it for the DDS lease
+    (20 s), but a new process never hears from it: a replacement starts at once."""
+    first = start_controller()
+    first.proc.kill()
+    first.stop()
+    replacement = python_process(
+        [
+            "-m",
+            "rhothetaphi_control.controller_node",
+            "--ros-args",
+            "--params-file",
+            CONTROLLER_YAML,
+        ],
+        name="replacement",
+        env=DISCOVERY_WAIT,
+    )
+    try:
+        replacement.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
+        assert not any("already running" in line for line in replacement.lines)
+    finally:
+        stop_cleanly(replacement)

@@ -193,7 +193,9 @@ def refuse_duplicate_node(node, wait: float | None = None) -> None:
     the graph for ``wait`` (default :func:`discovery_wait`) seconds of discovery, sleeping
     (no spinning needed: the graph cache fills in the background).  Best effort: a node
     discovered later than that is not seen.  Two nodes started at the same instant both
-    refuse.
+    refuse.  A killed node stays in the graph of the processes that knew it until its DDS
+    lease expires (20 s with Fast DDS), but a new process never hears from it, so a
+    replacement for a crashed node starts at once.
     """
     wait = discovery_wait() if wait is None else wait
     name = node.get_fully_qualified_name()
@@ -210,8 +212,7 @@ def refuse_duplicate_node(node, wait: float | None = None) -> None:
             raise DuplicateNodeError(
                 f"a node {name} is already running on ROS_DOMAIN_ID {domain} (seen after "
                 f"{seen_after:.2f} s of discovery): stop it, use another ROS_DOMAIN_ID, or "
-                f"rename this one (--ros-args -r __node:=NAME).  A node killed without a "
-                f"clean stop stays on the graph until its DDS lease expires (~10-20 s)."
+                f"rename this one (--ros-args -r __node:=NAME)"
             )
         if seen_after >= wait:
             return
