@@ -39,10 +39,16 @@ CLOCK_TOPIC = "/clock"
 RECORDED_TOPICS = (JOINT_TOPIC, COMMAND_TOPIC, STATE_TOPIC, CLOCK_TOPIC)
 SIMULATOR_NODE = "/simulator"
 CONTROLLER_NODE = "/controller"
+RECORDER_NODE = "/recorder"
+OBSERVER_NODE = "/demo_observer"
 
 
 class DemoError(RuntimeError):
     """The demo could not run; the message says which step failed."""
+
+
+class DomainInUseError(DemoError):
+    """Another run's nodes are on the demo's ROS domain (exit code 2)."""
 
 
 def executable(package: str, name: str) -> str:
@@ -171,6 +177,13 @@ class Observer:
         stamp = self.latest.header.stamp
         return stamp.sec + 1e-9 * stamp.nanosec
 
+    def nodes_on_graph(self) -> list[str]:
+        """Fully qualified names of the nodes discovered so far (this one included)."""
+        return [
+            f"{namespace.rstrip('/')}/{name}"
+            for name, namespace in self.node.get_node_names_and_namespaces()
+        ]
+
     def subscribers(self, topic: str) -> int:
         return self.node.count_subscribers(topic)
 
@@ -205,6 +218,47 @@ class Observer:
         self.executor.shutdown()
         self.node.destroy_node()
         self._rclpy.try_shutdown(context=self.context)
+
+
+def refuse_busy_domain(observer: Observer, domain: int, wait: float) -> None:
+    """DomainInUseError when, within ``wait`` s of graph discovery, the graph shows another
+    run: a simulator, controller or recorder, or a second demo observer.
+
+    ROS 2 would let a second demo start: both would exit 0 with each other's messages in
+    their bags and wrong numbers.  (The simulator and controller also refuse to start next
+    to a node of their name: ros_parameters.refuse_duplicate_node.)
+    """
+    deadline = time.monotonic() + wait
+    while True:
+        names = observer.nodes_on_graph()
+        found = [n for n in (SIMULATOR_NODE, CONTROLLER_NODE, RECORDER_NODE) if n in names]
+        if names.count(OBSERVER_NODE) > 1:
+            found.append(f"{OBSERVER_NODE} (another demo)")
+        if found:
+            raise DomainInUseError(
+                f"ROS_DOMAIN_ID {domain} is in use: {', '.join(found)} "
+                f"{'is' if len(found) == 1 else 'are'} already running; stop that run, or "
+                f"unset ROS_DOMAIN_ID (the demo then reserves a free domain)"
+            )
+        if time.monotonic() >= deadline:
+            return
+        observer.spin(0.05)
+
+
+def new_run_dir(out: Path, lockstep: bool, now: datetime | None = None) -> Path:
+    """Create and return ``out/<YYYYmmdd-HHMMSS>[-lockstep]``, suffixed -2, -3, ... when a
+    run started in the same second already has that folder (mkdir is the atomic test)."""
+    name = (now or datetime.now()).strftime("%Y%m%d-%H%M%S") + ("-lockstep" if lockstep else "")
+    out.mkdir(parents=True, exist_ok=True)
+    number = 1
+    while True:
+        run_dir = out / (name if number == 1 else f"{name}-{number}")
+        try:
+            run_dir.mkdir()
+        except FileExistsError:
+            number += 1
+            continue
+        return run_dir
 
 
 def start_processes(args: argparse.Namespace, bag: Path) -> dict[str, ManagedProcess]:
@@ -428,21 +482,20 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, RuntimeError) as error:
         print(f"demo: {error}", file=sys.stderr, flush=True)
         return 2
-    run_dir = args.out / datetime.now().strftime("%Y%m%d-%H%M%S")
-    if args.lockstep:
-        run_dir = run_dir.with_name(run_dir.name + "-lockstep")
-    run_dir.mkdir(parents=True, exist_ok=False)
-    bag = run_dir / "bag"
-    print(
-        f"demo: writing {run_dir} (ROS_DOMAIN_ID={domain}, discovery "
-        f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']})",
-        flush=True,
-    )
+    from rhothetaphi_control.ros_parameters import discovery_wait
 
     processes: dict[str, ManagedProcess] = {}
     observer = None
     try:
         observer = Observer()
+        refuse_busy_domain(observer, domain, discovery_wait())
+        run_dir = new_run_dir(args.out, args.lockstep)
+        bag = run_dir / "bag"
+        print(
+            f"demo: writing {run_dir} (ROS_DOMAIN_ID={domain}, discovery "
+            f"{os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE']})",
+            flush=True,
+        )
         processes = start_processes(args, bag)
         wait_until_connected(observer, processes, timeout=60.0)
         run_experiment(args, observer, processes)
@@ -453,7 +506,7 @@ def main(argv: list[str] | None = None) -> int:
     except DemoError as error:
         print(f"demo: {error}", file=sys.stderr, flush=True)
         stop_processes(processes)
-        return 1
+        return 2 if isinstance(error, DomainInUseError) else 1
     finally:
         if observer is not None:
             observer.close()
