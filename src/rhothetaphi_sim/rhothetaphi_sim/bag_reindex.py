@@ -135,43 +135,58 @@ def _records(data, pos: int, end: int):
         pos = body + length
 
 
+def _scan_record(data, op: int, body: int, body_end: int, scan: McapScan, top_level: bool):
+    cursor = _Cursor(data, body)
+    if op == _OP_SCHEMA:
+        schema_id = cursor.u16()
+        name, encoding = cursor.string(), cursor.string()
+        scan.schemas[schema_id] = (name, encoding, cursor.raw(cursor.u32()).decode())
+    elif op == _OP_CHANNEL:
+        channel_id, schema_id = cursor.u16(), cursor.u16()
+        topic, encoding = cursor.string(), cursor.string()
+        metadata_end = cursor.u32() + cursor.pos
+        metadata = {}
+        while cursor.pos < metadata_end:
+            key = cursor.string()
+            metadata[key] = cursor.string()
+        scan.channels[channel_id] = _Channel(topic, schema_id, encoding, metadata)
+    elif op == _OP_MESSAGE:
+        channel_id = cursor.u16()
+        cursor.u32()  # sequence
+        log_time = cursor.u64()
+        cursor.u64()  # publish time
+        scan.messages.append((channel_id, log_time, bytes(data[cursor.pos : body_end])))
+    elif op == _OP_CHUNK and top_level:
+        cursor.u64(), cursor.u64()  # message start and end time
+        size = cursor.u64()
+        cursor.u32()  # CRC of the uncompressed records (rosbags writes 0): not checked
+        compression = cursor.string()
+        payload = cursor.raw(cursor.u64())
+        if compression not in DECOMPRESSORS:
+            raise ReindexError(f"chunk compression {compression!r} is not supported")
+        inner = DECOMPRESSORS[compression](payload, size)
+        # A chunk is recovered whole or not at all (its records are parsed first).
+        part = McapScan()
+        if _scan_records(inner, 0, len(inner), part, top_level=False) != len(inner):
+            raise ValueError("chunk records overrun the chunk")
+        scan.schemas.update(part.schemas)
+        scan.channels.update(part.channels)
+        scan.messages.extend(part.messages)
+    elif op == _OP_FOOTER and top_level:
+        scan.intact = bytes(data[body_end : body_end + len(MCAP_MAGIC)]) == MCAP_MAGIC
+
+
 def _scan_records(data, start: int, end: int, scan: McapScan, top_level: bool) -> int:
-    """Collect schemas, channels and messages; return where the complete records end."""
+    """Collect schemas, channels and messages; return where the readable records end (at
+    the first incomplete or malformed one)."""
     valid = start
     for op, body, body_end in _records(data, start, end):
-        cursor = _Cursor(data, body)
-        if op == _OP_SCHEMA:
-            schema_id = cursor.u16()
-            name, encoding = cursor.string(), cursor.string()
-            scan.schemas[schema_id] = (name, encoding, cursor.raw(cursor.u32()).decode())
-        elif op == _OP_CHANNEL:
-            channel_id, schema_id = cursor.u16(), cursor.u16()
-            topic, encoding = cursor.string(), cursor.string()
-            metadata_end = cursor.u32() + cursor.pos
-            metadata = {}
-            while cursor.pos < metadata_end:
-                key = cursor.string()
-                metadata[key] = cursor.string()
-            scan.channels[channel_id] = _Channel(topic, schema_id, encoding, metadata)
-        elif op == _OP_MESSAGE:
-            channel_id = cursor.u16()
-            cursor.u32()  # sequence
-            log_time = cursor.u64()
-            cursor.u64()  # publish time
-            scan.messages.append((channel_id, log_time, bytes(data[cursor.pos : body_end])))
-        elif op == _OP_CHUNK and top_level:
-            cursor.u64(), cursor.u64()  # message start and end time
-            size = cursor.u64()
-            crc = cursor.u32()
-            compression = cursor.string()
-            payload = cursor.raw(cursor.u64())
-            if compression not in DECOMPRESSORS:
-                raise ReindexError(f"chunk compression {compression!r} is not supported")
-            inner = DECOMPRESSORS[compression](payload, size)
-            del crc  # rosbags writes 0 (no CRC)
-            _scan_records(inner, 0, len(inner), scan, top_level=False)
-        elif op == _OP_FOOTER and top_level:
-            scan.intact = bytes(data[body_end : body_end + len(MCAP_MAGIC)]) == MCAP_MAGIC
+        try:
+            _scan_record(data, op, body, body_end, scan, top_level)
+        except ReindexError:
+            raise
+        except Exception:  # struct.error, ValueError, UnicodeDecodeError, decompression
+            return valid
         valid = body_end
     return valid
 
