@@ -54,8 +54,10 @@ def test_a_demo_refuses_a_domain_where_a_simulator_runs(tmp_path):
             name="demo",
             env={"RHOTHETAPHI_DISCOVERY_WAIT": "5"},
         )
-        code = demo.proc.wait(timeout=60)
-        demo.stop()
+        try:
+            demo.proc.wait(timeout=60)
+        finally:
+            code = demo.stop()
     finally:
         squatter.stop()
     output = "\n".join(demo.lines)

@@ -56,8 +56,10 @@ def test_second_node_of_the_same_name_exits_2_naming_the_first(
             ["-m", module, "--ros-args", "--params-file", params_file, "-r", "__node:=twin"],
             name="twin",
         )
-        renamed.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
-        stop_cleanly(renamed)
+        try:
+            renamed.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
+        finally:
+            stop_cleanly(renamed)
     finally:
         stop_cleanly(first)
 
