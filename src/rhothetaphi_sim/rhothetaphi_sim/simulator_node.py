@@ -45,6 +45,7 @@ from rhothetaphi_control.command_tag import INVALID_TAG, command_answer_tag
 from rhothetaphi_control.node_runtime import flush_publishers, run_node
 from rhothetaphi_control.ros_parameters import (
     guard_parameter_services,
+    refuse_duplicate_node,
     warn_undeclared_overrides,
 )
 from rosgraph_msgs.msg import Clock
@@ -486,6 +487,7 @@ def main(args=None) -> int:
     node = None
     try:
         node = SimulatorNode()
+        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
     except (SimulatorParameterError, ValueError, FileNotFoundError) as error:
         print(f"simulator: error: {error}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()
