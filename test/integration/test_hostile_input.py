@@ -207,8 +207,8 @@ def test_a_control_law_failure_is_reported_as_such_and_the_loop_goes_on(tmp_path
 
         assert answer(1, [0.0, 0.0], [0.5, 0.0]) == [-0.5, 0.0]  # fallback: braking
         controller.wait_for_line(lambda line: "control law failed" in line, timeout=10)
-        code, message = set_parameters("/controller", y_weights="[1.0e+308]")
-        assert code == 1 and "y_weights" in message and "1e+12" in message, message
+        successful, message = set_parameters("/controller", y_weights="[1.0e+308]")
+        assert not successful and "y_weights" in message and "1e+12" in message, message
         assert answer(2, [0.0, 0.5], [0.0, 0.0]) == [0.0, 0.0]  # at the goal: computed again
         # At rest on the j2 stop (0.2), 0.3 off the goal, for more than 2 s of state time.
         for sec in (10, 11, 13):
