@@ -131,9 +131,7 @@ def set_realtime_priority(priority: int) -> SchedulingResult:
         for tid in threads:
             os.sched_setscheduler(tid, os.SCHED_FIFO, param)
     except OSError as error:
-        with contextlib.suppress(OSError):  # back to normal for the threads already changed
-            for tid in threads:
-                os.sched_setscheduler(tid, os.SCHED_OTHER, os.sched_param(0))
+        normal_scheduling()  # back to normal for the threads already changed
         return SchedulingResult(
             "normal scheduling",
             f"real-time scheduling SCHED_FIFO {priority} refused ({error.strerror or error}): "
@@ -141,6 +139,15 @@ def set_realtime_priority(priority: int) -> SchedulingResult:
             f"{RT_FIX_HINT}",
         )
     return SchedulingResult(f"SCHED_FIFO priority {priority} on {len(threads)} threads")
+
+
+def normal_scheduling() -> None:
+    """Back to SCHED_OTHER for every thread of this process (e.g. before heavy plotting)."""
+    if not hasattr(os, "sched_setscheduler"):
+        return
+    with contextlib.suppress(OSError):
+        for tid in os.listdir("/proc/self/task"):
+            os.sched_setscheduler(int(tid), os.SCHED_OTHER, os.sched_param(0))
 
 
 _MCL_CURRENT, _MCL_FUTURE = 1, 2

@@ -246,6 +246,8 @@ def guard_parameter_services(node) -> None:
             f"{node.get_fully_qualified_name()}: no parameter services to guard "
             f"(created with start_parameter_services=False?)"
         )
+
+
 #: Seconds of graph discovery a starting node watches for another node of its name, unless
 #: $RHOTHETAPHI_DISCOVERY_WAIT says otherwise.  On this 2-core machine (localhost discovery,
 #: shared load) a running node showed up after 0.0-0.55 s, twice after 1-1.8 s (Fast DDS

@@ -29,6 +29,8 @@ import time
 from datetime import datetime
 from pathlib import Path
 
+from rhothetaphi_control.node_runtime import normal_scheduling, set_realtime_priority
+
 from rhothetaphi_sim.processes import ManagedProcess
 from rhothetaphi_sim.ros_domain import ensure_domain
 
@@ -42,6 +44,10 @@ SIMULATOR_NODE = "/simulator"
 CONTROLLER_NODE = "/controller"
 RECORDER_NODE = "/recorder"
 OBSERVER_NODE = "/demo_observer"
+
+
+#: SCHED_FIFO priority of the demo process (the recorder has 40, the nodes 50).
+DEMO_PRIORITY = 40
 
 
 class DemoError(RuntimeError):
@@ -552,6 +558,11 @@ def main(argv: list[str] | None = None) -> int:
             flush=True,
         )
         processes = start_processes(args, bag)
+        # The demo's own loop (it re-targets on the state it sees) below the nodes' 50; set
+        # after the children started, so none of them inherits it.
+        demo_scheduling = set_realtime_priority(DEMO_PRIORITY)
+        if demo_scheduling.warning:
+            print(f"demo: {demo_scheduling.warning}", file=sys.stderr, flush=True)
         wait_until_connected(observer, processes, timeout=60.0)
         run_experiment(args, observer, processes)
     except KeyboardInterrupt:
@@ -566,6 +577,7 @@ def main(argv: list[str] | None = None) -> int:
         if observer is not None:
             observer.close()
     codes = stop_processes(processes)
+    normal_scheduling()  # the report and the plot are not real-time work
     failed = {name: code for name, code in codes.items() if code != 0}
     if failed:
         print(f"demo: unclean exit of {failed}", file=sys.stderr)

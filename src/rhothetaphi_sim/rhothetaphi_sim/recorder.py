@@ -43,6 +43,7 @@ from rclpy.qos import (
 )
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
+from rhothetaphi_control.node_runtime import set_realtime_priority
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -59,6 +60,8 @@ from rhothetaphi_sim.bag_writer import CHECKPOINT_PERIOD, RecordingWriter
 
 #: Queue depth of every recording subscription: ~2 s of a 500 Hz topic.
 RECORD_QUEUE_DEPTH = 1000
+#: SCHED_FIFO priority of the recorder: below the loop nodes (50).
+RECORDER_PRIORITY = 40
 #: How often (s) the graph is searched for the topics still to subscribe.
 DISCOVERY_PERIOD = 0.5
 #: Longest time (s) spent draining received messages after a stop request.
@@ -261,6 +264,15 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
         metavar="SECONDS",
         help="stop after this many seconds of wall time",
     )
+    parser.add_argument(
+        "--realtime-priority",
+        type=int,
+        default=RECORDER_PRIORITY,
+        metavar="N",
+        help=f"SCHED_FIFO priority 1-99, 0 = normal scheduling (default {RECORDER_PRIORITY}: "
+        "below the loop nodes' 50, so it never delays the loop but is not starved by a loaded "
+        "machine; without the privilege a warning and normal scheduling)",
+    )
     # ROS arguments (--ros-args ... [--]) are rclpy's; anything else unknown is an error.
     args = parser.parse_args(remove_ros_args(list(argv or [])))
     # Relative names resolve against the recorder's (root) namespace, as ros2 bag record does.
@@ -269,6 +281,8 @@ def _parse_args(argv: list[str] | None) -> argparse.Namespace:
         if args.topics or args.all or args.output or args.duration or args.exclude:
             parser.error("--reindex BAG takes no other option")
         return args
+    if not 0 <= args.realtime_priority <= 99:
+        parser.error(f"--realtime-priority must be 0-99, got {args.realtime_priority}")
     if bool(args.topics) == args.all:
         parser.error("name the topics to record, or give --all (not both)")
     if args.exclude and not args.all:
@@ -332,6 +346,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         node = RecorderNode(writer, None if args.all else args.topics, args.exclude)
         executor.add_node(node)
+        scheduling = set_realtime_priority(args.realtime_priority)
+        if scheduling.warning:
+            node.get_logger().warning(
+                scheduling.warning.replace("realtime_priority: 0", "--realtime-priority 0")
+            )
+        print(f"recorder: {scheduling.summary}", flush=True)
         gc.freeze()
         _record_until_stopped(executor, node, writer, stop, args.duration)
     finally:
