@@ -185,7 +185,7 @@ def draw_transient(
             ax.plot(tr.joint_time, tr.position[:, i], label=f"{tr.joint_names[i]} [{unit}]")
         ax.set_title(f"Joint trajectories, {kind}")
         ax.set_ylabel(f"position [{unit}]")
-        if columns or (tr.brake_intervals and ax is ax_rev):
+        if columns:
             ax.legend(loc="best")
         else:
             ax.text(0.5, 0.5, f"no {kind} joint", transform=ax.transAxes, ha="center")
@@ -229,6 +229,8 @@ def draw_transient(
         ax.set_xlabel("time [s]")
     for ax in (ax_y, ax_z, ax_energy):
         ax.legend(loc="best", fontsize="small", ncols=2)
+    if tr.brake_intervals:  # the revolute legend again, now with the brake's entry
+        ax_rev.legend(loc="best")
     fig.suptitle(title or "Transient of the potential-field controller", fontsize="x-large")
 
     output = Path(output)
