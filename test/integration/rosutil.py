@@ -73,26 +73,49 @@ def stamp_ns(header) -> int:
     return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
 
 
-class Observer:
+class TestNode:
+    """A node of the test process in a private rclpy context, spun by a background thread
+    (start_spinning once its entities exist; close when done)."""
+
+    def __init__(self, name: str):
+        import rclpy
+        import rclpy.executors
+
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node(name, context=self.context, start_parameter_services=False)
+        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+
+    def start_spinning(self):
+        self._running = True
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self):
+        while self._running:
+            self.executor.spin_once(timeout_sec=0.05)
+
+    def close(self):
+        self._running = False
+        self._thread.join(timeout=2.0)
+        self.executor.shutdown()
+        self.node.destroy_node()
+        self._rclpy.try_shutdown(context=self.context)
+
+
+class Observer(TestNode):
     """Records /joint_states and /controller/state; optional rogue command publisher."""
 
     def __init__(self, rogue_period: float | None = None):
-        import rclpy
-        import rclpy.executors
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
         from sensor_msgs.msg import JointState
         from std_msgs.msg import Float64MultiArray
 
         from rhothetaphi_msgs.msg import ControllerState
 
-        self._rclpy = rclpy
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node(
-            "test_observer", context=self.context, start_parameter_services=False
-        )
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        super().__init__("test_observer")
         deep = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=5000, reliability=ReliabilityPolicy.RELIABLE
         )
@@ -124,13 +147,7 @@ class Observer:
             )
             self._rogue_msg = Float64MultiArray()
             self.node.create_timer(rogue_period, self._send_rogue)
-        self._running = True
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self):
-        while self._running:
-            self.executor.spin_once(timeout_sec=0.05)
+        self.start_spinning()
 
     def _on_joint_state(self, msg):
         record = (stamp_ns(msg.header), tuple(msg.position), tuple(msg.velocity), tuple(msg.effort))
@@ -210,13 +227,6 @@ class Observer:
             time.sleep(0.01)
         return future.result()
 
-    def close(self):
-        self._running = False
-        self._thread.join(timeout=2.0)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self._rclpy.try_shutdown(context=self.context)
-
 
 def set_parameters(node_name: str, **values):
     """param_set's Outcome (successful, message) for name=value texts, the `ros2 param set` way."""
@@ -241,26 +251,17 @@ def release_lockstep_and_wait_for_end(observer, simulator, duration: float) -> d
     return statistics
 
 
-class CommandRelay:
+class CommandRelay(TestNode):
     """Forwards commands from `source` to /effort_controller/commands, dropping the first
     command whose answer tag names a stamp in `drop_stamps_ns` (a lost answer, on purpose)."""
 
     def __init__(self, source: str, drop_stamps_ns=()):
-        import rclpy
-        import rclpy.executors
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
         from rhothetaphi_control.command_tag import command_answer_tag
         from std_msgs.msg import Float64MultiArray
 
-        self._rclpy = rclpy
+        super().__init__("test_relay")
         self._tag = command_answer_tag
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node(
-            "test_relay", context=self.context, start_parameter_services=False
-        )
-        self.executor = rclpy.executors.SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
         qos = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE
         )
@@ -269,13 +270,7 @@ class CommandRelay:
         self.forwarded = 0
         self.pub = self.node.create_publisher(Float64MultiArray, "/effort_controller/commands", qos)
         self.node.create_subscription(Float64MultiArray, source, self._on_command, qos)
-        self._running = True
-        self._thread = threading.Thread(target=self._spin, daemon=True)
-        self._thread.start()
-
-    def _spin(self):
-        while self._running:
-            self.executor.spin_once(timeout_sec=0.05)
+        self.start_spinning()
 
     def _on_command(self, msg):
         tag = self._tag(msg.layout)
@@ -285,10 +280,3 @@ class CommandRelay:
             return
         self.pub.publish(msg)
         self.forwarded += 1
-
-    def close(self):
-        self._running = False
-        self._thread.join(timeout=2.0)
-        self.executor.shutdown()
-        self.node.destroy_node()
-        self._rclpy.try_shutdown(context=self.context)

@@ -134,14 +134,27 @@ def test_lockstep_runs_are_identical_ignore_rogue_commands_and_match_offline():
     assert np.abs(clean[-1, :3] - clean[0, :3]).max() > 0.1  # the arm did move
 
 
+def assert_equals_offline(joint_states, duration: float) -> None:
+    """Every state of a lockstep run (first copy of each stamp) equals the offline loop's."""
+    from rhothetaphi_control.offline import load_setup, run_closed_loop
+
+    states = {}
+    for stamp, position, velocity, effort in joint_states:
+        states.setdefault(stamp, np.array(position + velocity + effort))
+    record = np.array([states[s] for s in sorted(states)])
+    assert record.shape == (round(duration / 0.002) + 1, 9)
+    robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
+    offline = run_closed_loop(robot, parameters, settings, duration)
+    np.testing.assert_allclose(record[:, 0:3], offline.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(record[:, 3:6], offline.qd, rtol=0, atol=1e-9)
+
+
 def test_a_lost_answer_changes_nothing_in_a_lockstep_run():
     """The answer to the state at t = 1 s is lost on its way (a relay drops it).  The
     simulator publishes that state again after lockstep_resend_period; meanwhile the
     controller's state_timeout (0.1 s) has passed.  The run must still equal the offline loop
     (on main the controller's watchdog sent zero effort tagged with that very stamp and the
     simulator integrated a period with it)."""
-    from rhothetaphi_control.offline import load_setup, run_closed_loop
-
     duration = 2.0
     lost = 1_000_000_000
     observer = Observer()
@@ -159,15 +172,7 @@ def test_a_lost_answer_changes_nothing_in_a_lockstep_run():
         stop_cleanly(simulator)
     assert relay.dropped == [lost]
     assert statistics["resends"] >= 1
-    states = {}
-    for stamp, position, velocity, effort in observer.joint_states:
-        states.setdefault(stamp, np.array(position + velocity + effort))
-    record = np.array([states[s] for s in sorted(states)])
-    assert record.shape == (round(duration / 0.002) + 1, 9)
-    robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
-    offline = run_closed_loop(robot, parameters, settings, duration)
-    np.testing.assert_allclose(record[:, 0:3], offline.q, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(record[:, 3:6], offline.qd, rtol=0, atol=1e-9)
+    assert_equals_offline(observer.joint_states, duration)
 
 
 def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
@@ -176,13 +181,12 @@ def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
     service answers promptly during the flood (on main: 49 resends of 0.5 s, y1 off by 1e-6,
     and a second run stopped with '/simulator did not answer a parameter change in 10 s')."""
     from procutil import python_process
-    from rhothetaphi_control.offline import load_setup, run_closed_loop
 
     duration = 2.0
     observer = Observer()
     simulator = start_simulator(mode="lockstep", hold_at=0.0, duration=duration)
     controller = start_controller()
-    flood = python_process([str(Path(__file__).with_name("flood.py")), "60"], name="flood")
+    flood = python_process([str(Path(__file__).with_name("flood.py")), "20"], name="flood")
     try:
         flood.wait_for_line(lambda line: line == "flooding", timeout=30)
         observer.wait_connected(
@@ -209,12 +213,4 @@ def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
         stop_cleanly(simulator)
     print(f"flood: {flood.output()}; simulator: {statistics}; set_parameters {answered_in} s")
     assert statistics["wrong_length"] > 1000
-    states = {}
-    for stamp, position, velocity, effort in observer.joint_states:
-        states.setdefault(stamp, np.array(position + velocity + effort))
-    record = np.array([states[s] for s in sorted(states)])
-    assert record.shape == (round(duration / 0.002) + 1, 9)
-    robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
-    offline = run_closed_loop(robot, parameters, settings, duration)
-    np.testing.assert_allclose(record[:, 0:3], offline.q, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(record[:, 3:6], offline.qd, rtol=0, atol=1e-9)
+    assert_equals_offline(observer.joint_states, duration)

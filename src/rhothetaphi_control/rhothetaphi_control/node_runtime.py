@@ -66,17 +66,27 @@ def flush_publishers(publishers, timeout: float = FLUSH_TIMEOUT) -> None:
         publisher.wait_for_all_acked(Duration(seconds=remaining))
 
 
-def make_executor():
-    """rclpy.experimental.EventsExecutor where present, else the single-threaded executor.
+def make_executor(fair: bool = False):
+    """The executor of a node's loop.
 
-    Drive it with spin_once(timeout_sec=...) only: EventsExecutor.spin() without a timeout
+    `fair` False: rclpy.experimental.EventsExecutor where present (the cheapest per message).
+    It queues one event per arriving message, unbounded and first come first served, so a
+    flood on a subscription delays a service request queued behind it for as long as the flood
+    lasts (measured: the simulator's parameter service did not answer within 5 s).  `fair`
+    True: the wait-set SingleThreadedExecutor, which serves every ready entity once per wait,
+    so a service is answered within one round whatever a subscription receives, and the
+    backlog is bounded by the subscription's keep-last depth.
+
+    Drive either with spin_once(timeout_sec=...) only: EventsExecutor.spin() without a timeout
     spins at 100 % CPU and runs no callback.
     """
+    from rclpy.executors import SingleThreadedExecutor
+
+    if fair:
+        return SingleThreadedExecutor()
     try:
         from rclpy.experimental import EventsExecutor
     except ImportError:
-        from rclpy.executors import SingleThreadedExecutor
-
         return SingleThreadedExecutor()
     return EventsExecutor()
 
@@ -173,7 +183,9 @@ def lock_memory(enabled: bool = True) -> SchedulingResult:
     return SchedulingResult("memory locked")
 
 
-def run_node(node, realtime_priority: int, ready: dict, memory_lock: bool = True) -> int:
+def run_node(
+    node, realtime_priority: int, ready: dict, memory_lock: bool = True, fair: bool = False
+) -> int:
     """Run `node` until SIGINT/SIGTERM (or until it stops by itself); return the exit code 0.
 
     `node` provides stop_requested, run(executor), flush_publishers() and statistics().
@@ -190,7 +202,7 @@ def run_node(node, realtime_priority: int, ready: dict, memory_lock: bool = True
 
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
-    executor = make_executor()
+    executor = make_executor(fair)
     executor.add_node(node)
     memory = lock_memory(memory_lock)
     scheduling = set_realtime_priority(realtime_priority)

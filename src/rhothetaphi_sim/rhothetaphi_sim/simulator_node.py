@@ -507,6 +507,9 @@ def main(args=None) -> int:
             "joint_names": list(node.robot.joint_names),
         },
         memory_lock=settings.lock_memory,
+        # Anyone may publish on the command topic: a flood of (rejected) commands must not
+        # crowd out the parameter and reset services (node_runtime.make_executor).
+        fair=True,
     )
 
 
