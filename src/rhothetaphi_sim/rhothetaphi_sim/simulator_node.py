@@ -42,7 +42,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_control.command_tag import INVALID_TAG, command_answer_tag
-from rhothetaphi_control.node_runtime import flush_publishers, run_node
+from rhothetaphi_control.node_runtime import AgeLog, flush_publishers, run_node
 from rhothetaphi_control.ros_parameters import (
     guard_parameter_services,
     refuse_duplicate_node,
@@ -182,6 +182,7 @@ class SimulatorNode(Node):
         self.watchdog = CommandWatchdog(settings.command_timeout)
         self.gate = LockstepGate(settings.lockstep_resend_period)
         self.latency = LatencyLog()
+        self.command_age = AgeLog()
         self.timeout_action = settings.command_timeout_action
         self.brakes = 0
         self.schedule: RealtimeSchedule | None = None
@@ -256,7 +257,8 @@ class SimulatorNode(Node):
             throttle_duration_sec=LOG_THROTTLE,
         )
 
-    def _on_command(self, msg: Float64MultiArray) -> None:
+    def _on_command(self, msg: Float64MultiArray, info) -> None:
+        """A command and its message info (the wait-set executor passes it: run_node fair)."""
         now = time.monotonic()
         try:
             command = validate_command(msg.data, self.robot.n)
@@ -271,6 +273,8 @@ class SimulatorNode(Node):
                 )
             return
         self.counts["accepted"] += 1
+        # One-way age: the controller's publication (DDS source time) -> the plant has it.
+        self.command_age.add(time.time_ns() - info["source_timestamp"])
         tag = command_answer_tag(msg.layout)
         if tag == INVALID_TAG:  # lockstep: stale, never the answer; realtime: tags unused
             self.counts["invalid_tag"] += 1
@@ -464,6 +468,7 @@ class SimulatorNode(Node):
             "brakes": self.brakes,
             "plant_faults": self.plant.faults,
             "latency": self.latency.summary(),
+            "command_age": self.command_age.summary(),
             "wall_time": (
                 self.last_publish - self.first_publish if self.first_publish is not None else 0.0
             ),
