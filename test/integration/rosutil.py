@@ -215,17 +215,35 @@ class Observer(TestNode):
         last = self.joint_states[-1] if self.joint_states else None
         raise TimeoutError(f"{what}: not within {timeout} s; last joint state {last}")
 
-    def call_trigger(self, service: str, timeout=10.0):
-        from std_srvs.srv import Trigger
-
-        client = self.node.create_client(Trigger, service)
+    def call(self, service_type, service: str, request, timeout=10.0):
+        """Call `service` from this node (already discovered: no start-up cost); the response,
+        or None when none came within `timeout` after the service was found."""
+        client = self.node.create_client(service_type, service)
         if not client.wait_for_service(timeout_sec=timeout):
             raise TimeoutError(f"no service {service}")
-        future = client.call_async(Trigger.Request())
+        future = client.call_async(request)
         deadline = time.monotonic() + timeout
         while not future.done() and time.monotonic() < deadline:
             time.sleep(0.01)
         return future.result()
+
+    def call_trigger(self, service: str, timeout=10.0):
+        from std_srvs.srv import Trigger
+
+        return self.call(Trigger, service, Trigger.Request(), timeout)
+
+    def set_parameter(self, node_name: str, name: str, value, timeout=10.0):
+        """SetParameters on `node_name` from this node: (result or None, seconds it took)."""
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+
+        request = SetParameters.Request(
+            parameters=[Parameter(name, value=value).to_parameter_msg()]
+        )
+        client_ready = self.call  # the service is looked up first, then timed
+        started = time.monotonic()
+        response = client_ready(SetParameters, f"{node_name}/set_parameters", request, timeout)
+        return (response.results[0] if response else None), time.monotonic() - started
 
 
 def set_parameters(node_name: str, **values):

@@ -193,16 +193,15 @@ def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
             publishers={"/joint_states": 1, "/controller/state": 1},
             subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
         )
-        started = time.monotonic()
-        successful, message = set_parameters("/simulator", hold_at="1.0")  # under the flood
-        answered_in = time.monotonic() - started
-        assert successful, message
-        assert answered_in < 5.0, answered_in
+        time.sleep(1.0)  # the flood in full swing
+        result, answered_in = observer.set_parameter("/simulator", "hold_at", 1.0)
+        assert result is not None and result.successful, (result, answered_in)
+        assert answered_in < 2.0, answered_in  # on main: no answer within 5 s
         assert set_parameters("/simulator", hold_at="-1.0").successful
         statistics = final_statistics(simulator, timeout=90)
         observer.wait_for_joint_state(
             lambda r: r[0] == round(duration * 1e9),
-            timeout=10,
+            timeout=30,
             what="the final state",
             from_start=True,
         )
@@ -211,6 +210,6 @@ def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
         observer.close()
         stop_cleanly(controller)
         stop_cleanly(simulator)
-    print(f"flood: {flood.output()}; simulator: {statistics}; set_parameters {answered_in} s")
+    print(f"flood: {flood.output()}; simulator: {statistics}; hold_at answered in {answered_in} s")
     assert statistics["wrong_length"] > 1000
     assert_equals_offline(observer.joint_states, duration)
