@@ -163,6 +163,7 @@ class Observer:
         self.executor.add_node(self.node)
         self.latest = None
         self.count = 0
+        self._clients: dict = {}
         qos = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE)
         self.node.create_subscription(ControllerState, STATE_TOPIC, self._on_state, qos)
 
@@ -194,32 +195,40 @@ class Observer:
     def subscribers(self, topic: str) -> int:
         return self.node.count_subscribers(topic)
 
+    def parameter_client(self, node_name: str, timeout: float = 10.0):
+        """The SetParametersAtomically client of `node_name`, its service discovered.  One per
+        node, kept: a new client first has to discover the service (tens of ms, which made the
+        realtime re-targeting late)."""
+        from rcl_interfaces.srv import SetParametersAtomically
+
+        client = self._clients.get(node_name)
+        if client is None:
+            client = self.node.create_client(
+                SetParametersAtomically, f"{node_name}/set_parameters_atomically"
+            )
+            self._clients[node_name] = client
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise DemoError(f"{node_name} offers no parameter service after {timeout} s")
+        return client
+
     def set_parameters(self, node_name: str, values: dict, timeout: float = 10.0) -> None:
         """Set `values` atomically on `node_name`; DemoError with the node's reason if refused."""
         from rcl_interfaces.srv import SetParametersAtomically
         from rclpy.parameter import Parameter
 
-        client = self.node.create_client(
-            SetParametersAtomically, f"{node_name}/set_parameters_atomically"
+        client = self.parameter_client(node_name, timeout)
+        request = SetParametersAtomically.Request(
+            parameters=[
+                Parameter(name, value=value).to_parameter_msg() for name, value in values.items()
+            ]
         )
-        try:
-            if not client.wait_for_service(timeout_sec=timeout):
-                raise DemoError(f"{node_name} offers no parameter service after {timeout} s")
-            request = SetParametersAtomically.Request(
-                parameters=[
-                    Parameter(name, value=value).to_parameter_msg()
-                    for name, value in values.items()
-                ]
-            )
-            future = client.call_async(request)
-            self.executor.spin_until_future_complete(future, timeout_sec=timeout)
-            if not future.done() or future.result() is None:
-                raise DemoError(f"{node_name} did not answer a parameter change in {timeout} s")
-            result = future.result().result
-            if not result.successful:
-                raise DemoError(f"{node_name} refused {values}: {result.reason}")
-        finally:
-            self.node.destroy_client(client)
+        future = client.call_async(request)
+        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+        if not future.done() or future.result() is None:
+            raise DemoError(f"{node_name} did not answer a parameter change in {timeout} s")
+        result = future.result().result
+        if not result.successful:
+            raise DemoError(f"{node_name} refused {values}: {result.reason}")
 
     def close(self) -> None:
         self.executor.shutdown()
@@ -376,6 +385,7 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
     period = state_period(processes)
     retarget = args.retarget_time if args.retarget_time >= 0 else None
     lockstep_hold = args.lockstep and retarget is not None
+    observer.parameter_client(CONTROLLER_NODE)  # discovered before the run, not at the change
     observer.set_parameters(SIMULATOR_NODE, {"hold_at": float(retarget if lockstep_hold else -1)})
     print(
         f"demo: running {'lockstep' if args.lockstep else 'realtime'} for {args.duration} s "
@@ -388,11 +398,13 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
     next_report = 0.0
     retargeted = retarget is None
     simulator = processes["simulator"]
+    last_line = ""
     while True:
         observer.spin(0.05)
         now = observer.state_time()
         if observer.latest is not None and now >= next_report:
-            print(progress_line(observer), flush=True)
+            last_line = progress_line(observer)
+            print(last_line, flush=True)
             next_report = math.floor(now) + 1.0
         if not retargeted and now >= retarget - (period * 1.5 if args.lockstep else 0.0):
             # lockstep: the simulator holds at `retarget`; its last state before is here
@@ -414,7 +426,8 @@ def run_experiment(args: argparse.Namespace, observer: Observer, processes: dict
             answer_deadline = time.monotonic() + 2.0  # the controller's answer to the last state
             while observer.state_time() < end - 0.5 * period and time.monotonic() < answer_deadline:
                 observer.spin(0.05)
-            print(progress_line(observer), flush=True)
+            if observer.latest is not None and progress_line(observer) != last_line:
+                print(progress_line(observer), flush=True)
             return
         for name in ("controller", "recorder"):
             if processes[name].proc.poll() is not None:
