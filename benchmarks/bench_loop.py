@@ -18,9 +18,23 @@ simulator (publish_rate = control_rate = rate, dt = 1 ms) runs with the controll
 `realtime_priority` parameter), the way a real robot's control loop runs: load average is
 printed per case because other processes share the cores.
 
+Every realtime case is measured beside its two references, in the same run, one right after
+the other (the machine is shared: only numbers taken together compare):
+
+- the floor: a bare rclpy ping-pong (benchmarks/floor_pingpong.py) with the nodes' message
+  types, QoS, executor, rate and scheduling, in two processes, without control law,
+  validation, /clock or ControllerState; the nodes' row is printed beside it with the ratio
+  (p50, p99, missed, CPU per message);
+- the machine's stall floor: a bare sleep loop on the same schedule and scheduling
+  (benchmarks/sleep_probe.py), no ROS at all: the missed ticks no Python loop can avoid here.
+
 Lockstep: control steps per second over --lockstep-duration s of simulation time, beside the
-offline closed loop (no ROS, same classes, same process count of model/controller calls) as
-the reference.  Target (issue 5): 1000 Hz with p99 < 1 ms and < 0.1 % missed ticks.
+lockstep floor (the ping-pong publishing the next state on each answer) and the offline
+closed loop (no ROS, same classes, same count of model/controller calls).  Targets (issue
+10): round trip p50 <= 1.3 x the floor; p99 < 1 ms and < 0.1 % missed ticks with real-time
+scheduling; controller CPU <= 0.25 ms per state at 1 kHz (ControllerState on every sample);
+lockstep >= 2000 steps/s.  Load averages are printed per case: other processes share the
+cores.
 """
 
 from __future__ import annotations
@@ -41,10 +55,26 @@ from rhothetaphi_sim.ros_domain import ensure_domain  # noqa: E402
 
 ensure_domain()  # localhost discovery, a domain no other run uses
 
+HERE = Path(__file__).resolve().parent
+FLOOR_SCRIPT = str(HERE / "floor_pingpong.py")
+PROBE_SCRIPT = str(HERE / "sleep_probe.py")
 SIMULATOR_YAML = str(REPO / "config" / "simulator.yaml")
 CONTROLLER_YAML = str(REPO / "config" / "controller.yaml")
 TARGET_P99_MS = 1.0
 TARGET_MISSED_PERCENT = 0.1
+TARGET_P50_RATIO = 1.3  # round trip p50 against the floor's
+TARGET_CONTROLLER_CPU_MS = 0.25  # per state at 1 kHz, ControllerState on every sample
+TARGET_LOCKSTEP = 2000.0  # control steps per second
+
+
+def load_average() -> list[float]:
+    """1, 5 and 15 minute load averages (what `uptime` prints)."""
+    return [round(x, 2) for x in os.getloadavg()]
+
+
+def log(text: str) -> None:
+    """Progress on stderr: stdout is the report (run_all.py puts it in PERFORMANCE.md)."""
+    print(text, file=sys.stderr, flush=True)
 
 
 def cpu_seconds(pid: int) -> float:
@@ -140,7 +170,7 @@ def realtime_case(
         "qos": qos,
         "duration": wall,
         "priority": priority,
-        "load_average": os.getloadavg()[0],
+        "load_average": load_average(),
         "latency": simulator_stats["latency"],
         "ticks": simulator_stats["ticks"],
         "missed": simulator_stats["missed"],
@@ -148,7 +178,119 @@ def realtime_case(
         "slips": simulator_stats["slips"],
         "missed_percent": 100.0 * simulator_stats["missed"] / max(expected, 1),
         "cpu_percent": cpu,
+        "cpu_ms_per_message": cpu_per_message(cpu, rate, simulator_stats),
         "controller_rejected": controller_stats["rejected"],
+        "controller_response_time": controller_stats.get("response_time", {}),
+    }
+
+
+def cpu_per_message(cpu_percent: dict, rate: float, stats: dict) -> dict:
+    """CPU ms per published state (= per answer) of each process: CPU share / states per s."""
+    expected = stats["ticks"] + stats["missed"]
+    served = rate * stats["ticks"] / max(expected, 1)  # states per second actually sent
+    return {name: 10.0 * share / served for name, share in cpu_percent.items()}
+
+
+def start_script(script: str, args: list, name: str, ready: str = "ready"):
+    process = python_process([script, *args], name=name)
+    process.wait_for_json(lambda r: r.get("event") == ready, timeout=60)
+    return process
+
+
+def floor_case(rate: float, qos: str, duration: float, priority: int = 0) -> dict:
+    """The bare ping-pong (floor_pingpong.py) with the realtime case's rate, QoS, scheduling."""
+    common = ["--qos", qos, "--priority", str(priority)]
+    pong = start_script(FLOOR_SCRIPT, ["pong", *common], "pong")
+    try:
+        ping = start_script(FLOOR_SCRIPT, ["ping", "--rate", str(rate), *common], "ping")
+        try:
+            ping.wait_for_json(lambda r: r.get("event") == "measuring", timeout=60)
+            cpu0 = {p.name: cpu_seconds(p.proc.pid) for p in (ping, pong)}
+            t0 = time.monotonic()
+            time.sleep(duration)
+            wall = time.monotonic() - t0
+            cpu = {
+                p.name: 100.0 * (cpu_seconds(p.proc.pid) - cpu0[p.name]) / wall
+                for p in (ping, pong)
+            }
+        finally:
+            ping_stats = stop(ping)
+    finally:
+        stop(pong)
+    expected = ping_stats["ticks"] + ping_stats["missed"]
+    return {
+        "mode": "floor",
+        "rate": rate,
+        "qos": qos,
+        "duration": wall,
+        "priority": priority,
+        "load_average": load_average(),
+        "latency": ping_stats["latency"],
+        "ticks": ping_stats["ticks"],
+        "missed": ping_stats["missed"],
+        "late": ping_stats["late"],
+        "missed_percent": 100.0 * ping_stats["missed"] / max(expected, 1),
+        "cpu_percent": cpu,
+        "cpu_ms_per_message": cpu_per_message(cpu, rate, ping_stats),
+    }
+
+
+def probe_case(rate: float, duration: float, priority: int = 0) -> dict:
+    """The bare sleep loop (sleep_probe.py): the machine's own stall floor at this rate."""
+    process = python_process(
+        [
+            PROBE_SCRIPT,
+            "--rate",
+            str(rate),
+            "--duration",
+            str(duration),
+            "--priority",
+            str(priority),
+        ],
+        name="sleep_probe",
+    )
+    record = process.wait_for_json(lambda r: r.get("event") == "stopped", timeout=60 + duration)
+    process.stop(signal.SIGINT, timeout=5.0)
+    expected = record["ticks"] + record["missed"]
+    return {
+        "mode": "sleep_probe",
+        "rate": rate,
+        "priority": priority,
+        "load_average": load_average(),
+        "latency": record["wake_lateness"],
+        "ticks": record["ticks"],
+        "missed": record["missed"],
+        "late": record["late"],
+        "missed_percent": 100.0 * record["missed"] / max(expected, 1),
+        "scheduling": record["scheduling"],
+    }
+
+
+def floor_lockstep(qos: str, duration: float, priority: int = 0) -> dict:
+    """The ping-pong in lockstep: next state on each answer, for `duration` wall seconds.
+
+    Scheduling as lockstep_case: the simulator side normal, the controller side `priority`."""
+    pong = start_script(FLOOR_SCRIPT, ["pong", "--qos", qos, "--priority", str(priority)], "pong")
+    try:
+        ping = start_script(
+            FLOOR_SCRIPT, ["ping", "--lockstep", "--rate", "1000", "--qos", qos], "ping"
+        )
+        try:
+            ping.wait_for_json(lambda r: r.get("event") == "measuring", timeout=60)
+            time.sleep(duration)
+        finally:
+            stats = stop(ping)
+    finally:
+        stop(pong)
+    return {
+        "mode": "floor_lockstep",
+        "qos": qos,
+        "priority": priority,
+        "load_average": load_average(),
+        "wall": stats["wall_time"],
+        "steps_per_second": (stats["published"] - 1) / max(stats["wall_time"], 1e-9),
+        "latency": stats["latency"],
+        "resends": stats["resends"],
     }
 
 
@@ -176,7 +318,7 @@ def lockstep_case(sim_duration: float, qos: str, priority: int = 0, divider: int
         "mode": "lockstep",
         "qos": qos,
         "priority": priority,
-        "load_average": os.getloadavg()[0],
+        "load_average": load_average(),
         "sim_time": stats["sim_time"],
         "wall": wall,
         "steps_per_second": steps / wall,
@@ -216,47 +358,127 @@ def fmt(value, digits=3) -> str:
     return "-" if value is None else f"{value:.{digits}f}"
 
 
-def print_table(results: dict) -> None:
-    print(
-        f"\nmachine: {results['machine']}\ndate: {results['date']}  "
-        f"(realtime runs of {results['duration']:.0f} s; controller state_publish_divider "
-        f"{results.get('state_publish_divider', 1)}: ~/state every "
-        f"{results.get('state_publish_divider', 1)}. control sample)\n"
-    )
-    header = (
-        f"{'mode':9s} {'rate Hz':>7s} {'qos':12s} {'FIFO':>4s} {'load':>4s} "
-        f"{'p50 ms':>7s} {'p99 ms':>7s} "
-        f"{'max ms':>7s} {'ticks':>7s} {'missed':>6s} {'miss %':>7s} {'late':>5s} "
-        f"{'sim CPU%':>8s} {'ctl CPU%':>8s}  target"
-    )
-    print(header)
-    print("-" * len(header))
-    for row in results["realtime"]:
-        latency = row["latency"]
+def ratio(value, reference, digits=2) -> str:
+    if value is None or reference is None:
+        return "-"
+    if reference == 0:
+        return "=" if value == 0 else "inf"
+    return f"{value / reference:.{digits}f}x"
+
+
+def loads(row) -> str:
+    return "/".join(f"{x:.1f}" for x in row["load_average"])
+
+
+def realtime_targets(node: dict, floor: dict) -> list[str]:
+    """Which issue-10 targets this nodes row meets (the 1 kHz ones are judged at 1 kHz)."""
+    latency, floor_latency = node["latency"], floor["latency"]
+    out = []
+    p50, floor_p50 = latency.get("p50_ms"), floor_latency.get("p50_ms")
+    if p50 is not None and floor_p50:
+        ok = p50 <= TARGET_P50_RATIO * floor_p50
+        out.append(f"p50 <= {TARGET_P50_RATIO}x floor: {'met' if ok else 'NOT met'}")
+    if node["priority"] > 0:
         ok = (
             latency.get("p99_ms", 1e9) < TARGET_P99_MS
-            and row["missed_percent"] < TARGET_MISSED_PERCENT
+            and node["missed_percent"] < TARGET_MISSED_PERCENT
         )
-        print(
-            f"{'realtime':9s} {row['rate']:7.0f} {row['qos']:12s} {row['priority']:4d} "
-            f"{row['load_average']:4.1f} "
-            f"{fmt(latency.get('p50_ms'))!s:>7s} {fmt(latency.get('p99_ms'))!s:>7s} "
-            f"{fmt(latency.get('max_ms'))!s:>7s} {row['ticks']:7d} {row['missed']:6d} "
-            f"{row['missed_percent']:7.3f} {row['late']:5d} "
-            f"{row['cpu_percent']['simulator']:8.1f} {row['cpu_percent']['controller']:8.1f}"
-            f"  p99 < {TARGET_P99_MS} ms, < {TARGET_MISSED_PERCENT} % missed: "
+        out.append(
+            f"p99 < {TARGET_P99_MS:g} ms and < {TARGET_MISSED_PERCENT:g} % missed: "
             f"{'met' if ok else 'NOT met'}"
         )
-    reference = results["offline"]["steps_per_second"]
-    for row in results["lockstep"]:
-        print(
-            f"\nlockstep ({row['qos']}, FIFO {row['priority']}, load "
-            f"{row['load_average']:.1f}): {row['steps_per_second']:.0f} control steps/s "
-            f"({row['sim_time']:.1f} s simulated in {row['wall']:.1f} s wall, "
-            f"{row['sim_time'] / row['wall']:.2f}x real time; round trip p50 "
-            f"{fmt(row['latency'].get('p50_ms'))} ms)   reference, offline loop without ROS: "
-            f"{reference:.0f} steps/s ({results['offline']['plant_model']} plant)"
+    if node["rate"] >= 1000.0:
+        cpu = node["cpu_ms_per_message"]["controller"]
+        ok = cpu <= TARGET_CONTROLLER_CPU_MS
+        out.append(
+            f"controller CPU <= {TARGET_CONTROLLER_CPU_MS} ms/state: {'met' if ok else 'NOT met'}"
         )
+    return out
+
+
+def print_table(results: dict) -> None:
+    divider = results.get("state_publish_divider", 1)
+    print(
+        f"machine: {results['machine']}  \ndate: {results['date']}; load average (1/5/15 min) "
+        f"at start {'/'.join(f'{x:.2f}' for x in results['load_start'])}, at end "
+        f"{'/'.join(f'{x:.2f}' for x in results['load_end'])}  \nrealtime runs of "
+        f"{results['duration']:.0f} s each; controller ~/state every {divider}. sample. "
+        f"Per case, in this order and back to back: the machine's sleep probe, the floor "
+        f"(bare rclpy ping-pong, same messages, QoS, executor, rate, scheduling), the nodes.\n"
+    )
+    print(
+        "Round trip = state published -> answering command received (by the publisher of "
+        "the state); for the sleep probe the columns are its wake-up lateness. CPU = ms of "
+        "CPU per state of the state's publisher (simulator / ping) and of the answering "
+        "side (controller / pong). Load = load average 1/5/15 min after the case.\n"
+    )
+    print(
+        "| FIFO | rate Hz | qos | run | load | p50 ms | p99 ms | max ms | missed % | late "
+        "| CPU ms/state (sim / ping) | CPU ms/state (ctl / pong) |"
+    )
+    print("| ---: | ---: | --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    verdicts = []
+    for case in results["realtime"]:
+        node, floor, probe = case["nodes"], case["floor"], case["probe"]
+        prefix = f"| {node['priority']} | {node['rate']:.0f} | {node['qos']} "
+        lp = probe["latency"]
+        print(
+            f"{prefix}| sleep probe (wake lateness) | {loads(probe)} | {fmt(lp.get('p50_ms'))} "
+            f"| {fmt(lp.get('p99_ms'))} | {fmt(lp.get('max_ms'))} "
+            f"| {probe['missed_percent']:.3f} | {probe['late']} | - | - |"
+        )
+        for label, row, names in (
+            ("floor ping-pong", floor, ("ping", "pong")),
+            ("nodes", node, ("simulator", "controller")),
+        ):
+            lat, cpu = row["latency"], row["cpu_ms_per_message"]
+            print(
+                f"{prefix}| {label} | {loads(row)} | {fmt(lat.get('p50_ms'))} "
+                f"| {fmt(lat.get('p99_ms'))} | {fmt(lat.get('max_ms'))} "
+                f"| {row['missed_percent']:.3f} | {row['late']} "
+                f"| {cpu[names[0]]:.3f} | {cpu[names[1]]:.3f} |"
+            )
+        lat, flat = node["latency"], floor["latency"]
+        cpu, fcpu = node["cpu_ms_per_message"], floor["cpu_ms_per_message"]
+        print(
+            f"{prefix}| **nodes / floor** | | **{ratio(lat.get('p50_ms'), flat.get('p50_ms'))}** "
+            f"| **{ratio(lat.get('p99_ms'), flat.get('p99_ms'))}** "
+            f"| {ratio(lat.get('max_ms'), flat.get('max_ms'))} "
+            f"| {ratio(node['missed_percent'], floor['missed_percent'])} "
+            f"| {ratio(node['late'], floor['late'])} "
+            f"| **{ratio(cpu['simulator'], fcpu['ping'])}** "
+            f"| **{ratio(cpu['controller'], fcpu['pong'])}** |"
+        )
+        verdicts.append(
+            f"- {node['rate']:.0f} Hz, {node['qos']}, FIFO {node['priority']}: "
+            + "; ".join(realtime_targets(node, floor))
+        )
+    print("\nTargets (issue 10), per nodes row:\n")
+    print("\n".join(verdicts))
+
+    reference = results["offline"]["steps_per_second"]
+    print(
+        "\n| lockstep | qos | FIFO (ctl / pong) | load | control steps/s | round trip p50 ms "
+        "| nodes / floor | target >= 2000 steps/s |"
+    )
+    print("| --- | --- | ---: | --- | ---: | ---: | ---: | --- |")
+    for row, floor in zip(results["lockstep"], results["floor_lockstep"], strict=True):
+        print(
+            f"| floor ping-pong | {floor['qos']} | {floor['priority']} | {loads(floor)} "
+            f"| {floor['steps_per_second']:.0f} | {fmt(floor['latency'].get('p50_ms'))} | | |"
+        )
+        ok = row["steps_per_second"] >= TARGET_LOCKSTEP
+        print(
+            f"| nodes ({row['sim_time']:.1f} s simulated in {row['wall']:.1f} s) | {row['qos']} "
+            f"| {row['priority']} | {loads(row)} | {row['steps_per_second']:.0f} "
+            f"| {fmt(row['latency'].get('p50_ms'))} "
+            f"| {ratio(row['steps_per_second'], floor['steps_per_second'])} "
+            f"| {'met' if ok else 'NOT met'} |"
+        )
+    print(
+        f"| offline loop, no ROS ({results['offline']['plant_model']} plant) | | | "
+        f"| {reference:.0f} | | | |"
+    )
 
 
 def main(argv=None) -> int:
@@ -298,33 +520,38 @@ def main(argv=None) -> int:
     results = {
         "machine": machine(),
         "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        "load_start": load_average(),
         "duration": args.duration,
         "realtime": [],
         "lockstep": [],
+        "floor_lockstep": [],
         "state_publish_divider": args.state_publish_divider,
     }
     for priority in args.priority:
         for qos in args.qos:
             for rate in args.rates:
-                print(
-                    f"realtime {rate:.0f} Hz, {qos}, priority {priority}: "
-                    f"{args.duration:.0f} s ...",
-                    flush=True,
-                )
-                results["realtime"].append(
-                    realtime_case(rate, qos, args.duration, priority, args.state_publish_divider)
-                )
+                what = f"{rate:.0f} Hz, {qos}, priority {priority}, {args.duration:.0f} s"
+                log(f"sleep probe {what} ...")
+                probe = probe_case(rate, args.duration, priority)
+                log(f"floor ping-pong {what} ...")
+                floor = floor_case(rate, qos, args.duration, priority)
+                log(f"nodes {what} ...")
+                node = realtime_case(rate, qos, args.duration, priority, args.state_publish_divider)
+                results["realtime"].append({"probe": probe, "floor": floor, "nodes": node})
+    floor_wall = min(args.duration, 10.0)
     for priority in args.priority:
         for qos in args.qos:
-            print(
-                f"lockstep, {qos}, priority {priority}: {args.lockstep_duration:.0f} s "
-                f"simulated ...",
-                flush=True,
+            log(f"lockstep floor ping-pong, {qos}, priority {priority}: {floor_wall:.0f} s ...")
+            results["floor_lockstep"].append(floor_lockstep(qos, floor_wall, priority))
+            log(
+                f"lockstep nodes, {qos}, priority {priority}: {args.lockstep_duration:.0f} s "
+                f"simulated ..."
             )
             results["lockstep"].append(
                 lockstep_case(args.lockstep_duration, qos, priority, args.state_publish_divider)
             )
     results["offline"] = offline_reference(min(args.lockstep_duration, 4.0))
+    results["load_end"] = load_average()
     print_table(results)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2) + "\n")
