@@ -2,6 +2,9 @@
 
     python benchmarks/floor_pingpong.py ping --rate 1000 [--qos best_effort] [--priority 50]
     python benchmarks/floor_pingpong.py pong [--qos best_effort] [--priority 50]
+    python benchmarks/floor_pingpong.py ping --lockstep     (next state on each answer)
+    python benchmarks/floor_pingpong.py sink                (reader of both topics, for
+                                                             loop_cost.py)
 
 Two small processes and nothing else: no control law, no validation, no name matching, no
 /clock, no ControllerState.  What they share with the simulator and the controller:
@@ -87,6 +90,34 @@ class Pong(Node):
 
     def statistics(self) -> dict:
         return {"event": "stopped", "states": self.answered}
+
+
+class Sink(Node):
+    """Subscribes to both loop topics and does nothing else: the remote matched reader that
+    loop_cost.py gives the publishers it times (a publish to a matched reader in another
+    process costs what it costs in the loop)."""
+
+    def __init__(self, qos: str):
+        super().__init__("floor_sink")
+        self.stop_requested = False
+        self.received = 0
+        self.create_subscription(JointState, STATE_TOPIC, self._count, subscription_qos(qos, 1))
+        self.create_subscription(
+            Float64MultiArray, COMMAND_TOPIC, self._count, subscription_qos(qos, 100)
+        )
+
+    def _count(self, msg) -> None:
+        self.received += 1
+
+    def run(self, executor) -> None:
+        while not self.stop_requested:
+            executor.spin_once(timeout_sec=MAX_WAIT)
+
+    def flush_publishers(self) -> None:
+        pass
+
+    def statistics(self) -> dict:
+        return {"event": "stopped", "received": self.received}
 
 
 class Ping(Node):
@@ -195,7 +226,7 @@ class Ping(Node):
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("role", choices=["ping", "pong"])
+    parser.add_argument("role", choices=["ping", "pong", "sink"])
     parser.add_argument("--rate", type=float, default=1000.0, help="ping publish rate, Hz")
     parser.add_argument("--qos", choices=["best_effort", "reliable"], default="best_effort")
     parser.add_argument("--priority", type=int, default=0, help="SCHED_FIFO priority, 0 = normal")
@@ -204,7 +235,10 @@ def main(argv=None) -> int:
     )
     args = parser.parse_args(argv)
     rclpy.init(args=[sys.argv[0]], signal_handler_options=SignalHandlerOptions.NO)
-    node = Ping(args.rate, args.qos, args.lockstep) if args.role == "ping" else Pong(args.qos)
+    if args.role == "ping":
+        node = Ping(args.rate, args.qos, args.lockstep)
+    else:
+        node = Pong(args.qos) if args.role == "pong" else Sink(args.qos)
     return run_node(node, args.priority, {"role": args.role, "rate": args.rate})
 
 
