@@ -102,6 +102,12 @@ def closed_loop_states(controller, plant, steps: int):
     return states
 
 
+def moving_first(qd, rest_velocity: float = 1e-3) -> bool:
+    """The hard-stop monitor's cheapest exit first: a joint moving faster than rest_velocity
+    ends any episode (what HardStopMonitor.update finds last, after the limit tests)."""
+    return max(abs(qd[0]), abs(qd[1]), abs(qd[2])) > rest_velocity
+
+
 def wait_matched(publisher, count: int, executor, timeout: float = 20.0) -> None:
     deadline = time.monotonic() + timeout
     while publisher.get_subscription_count() < count:
@@ -244,6 +250,25 @@ def measure(states_count: int) -> dict:  # noqa: PLR0915 - one harness, stage by
 
             c.time("command fill (tag, tolist)", command_fill)
             c.time("command publish (remote reader)", ctl.command_pub.publish, ctl.command_msg)
+            c.time(
+                "  check: the same command through the floor pong's publisher",
+                pong.pub.publish,
+                ctl.command_msg,
+            )
+            c.time(
+                "  check: the pong's message through the controller's publisher",
+                ctl.command_pub.publish,
+                pong.command,
+            )
+            c.time(
+                "  hard-stop monitor alone (HardStopMonitor.update)",
+                ctl.stop_monitor.update,
+                stamp_ns,
+                q,
+                qd,
+                out.y - out.y_goal,
+            )
+            c.time("  candidate: rest test first (moving arm: one test)", moving_first, qd)
             command_bytes = serialize_message(ctl.command_msg)
             ctl.sample_hold.last_ns = None  # the whole callback computes a sample again
             c.time("whole callback (_on_joint_state)", ctl._on_joint_state, msg)
@@ -313,19 +338,20 @@ def main(argv=None) -> int:
 def executor_overhead(loop: dict, totals: dict) -> None:
     """Live CPU per message (bench_loop) minus the callbacks' mean time (this harness)."""
     c, s, f = totals["controller"], totals["simulator"], totals["floor"]
-    ctl_cb = c["whole callback (_on_joint_state)"][1]
+    # Medians: a mean of wall time also counts the harness being preempted (not CPU).
+    ctl_cb = c["whole callback (_on_joint_state)"][0]
     sim_cb = (
-        s["publish_state (whole: /clock and /joint_states)"][1]
-        + s["advance the plant 1 step (closed-form RK4)"][1]
-        + s["whole command callback (_on_command)"][1]
+        s["publish_state (whole: /clock and /joint_states)"][0]
+        + s["advance the plant 1 step (closed-form RK4)"][0]
+        + s["whole command callback (_on_command)"][0]
     )
-    pong_cb = f["pong callback (tag, fill, publish; remote reader)"][1]
+    pong_cb = f["pong callback (tag, fill, publish; remote reader)"][0]
     ping_cb = (
-        f["ping publish (fill, publish; remote reader)"][1]
-        + f["ping callback (parse tag, LatencyLog)"][1]
+        f["ping publish (fill, publish; remote reader)"][0]
+        + f["ping callback (parse tag, LatencyLog)"][0]
     )
     print(
-        "| 1 kHz run (bench_loop) | side | live CPU us/state | callbacks us (harness, mean) "
+        "| 1 kHz run (bench_loop) | side | live CPU us/state | callbacks us (harness, median) "
         "| rest: executor, take, DDS threads us | live callback p50 us |"
     )
     print("| --- | --- | ---: | ---: | ---: | ---: |")
