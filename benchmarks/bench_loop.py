@@ -180,6 +180,8 @@ def realtime_case(
         "cpu_percent": cpu,
         "cpu_ms_per_message": cpu_per_message(cpu, rate, simulator_stats),
         "controller_rejected": controller_stats["rejected"],
+        # answers older than 2 publish periods: each one also pays a throttled log call
+        "late_answers": simulator_stats.get("late_answers", 0),
         "controller_response_time": controller_stats.get("response_time", {}),
     }
 
