@@ -211,7 +211,19 @@ def measure(states_count: int) -> dict:  # noqa: PLR0915 - one harness, stage by
             out = c.time(
                 "compute (Controller.compute, TreeRobot yaml)", ctl.controller.compute, q, qd
             )
+            c.time(
+                "  again at once (hits TreeRobot's per-q kinematics cache)",
+                ctl.controller.compute,
+                q,
+                qd,
+            )
             c.time("  candidate: compute on the closed form", ctl_closed_form.compute, q, qd)
+            c.time(
+                "  the closed form again at once (hot caches, no model cache)",
+                ctl_closed_form.compute,
+                q,
+                qd,
+            )
             ctl.state_pub = NullPublisher()
             c.time("ControllerState fill (11 fields, tolist)", ctl._publish_state, msg.header, out)
             ctl.state_pub = real_state_pub
