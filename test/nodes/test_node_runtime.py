@@ -75,3 +75,16 @@ def test_granted_sched_fifo_in_a_child_process():
     )
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith("SCHED_FIFO priority 50")
+
+
+def test_throttle_lets_one_line_through_per_period(monkeypatch):
+    from rhothetaphi_control.node_runtime import Throttle
+
+    now = [100.0]
+    monkeypatch.setattr(node_runtime.time, "monotonic", lambda: now[0])
+    throttle = Throttle(1.0)
+    assert throttle() and not throttle()
+    now[0] = 100.9
+    assert not throttle()
+    now[0] = 101.0
+    assert throttle() and not throttle()

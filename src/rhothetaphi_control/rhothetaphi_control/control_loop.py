@@ -172,15 +172,15 @@ class HardStopMonitor:
         if self.last_ns is not None and stamp_ns < self.last_ns:
             self.reset()
         self.last_ns = stamp_ns
+        if np.abs(qd).max(initial=0.0) > self.rest_velocity:  # moving: the cheap, common exit
+            self.since_ns = None
+            self.warned = False
+            return None
         q = np.asarray(q, dtype=float)
         error = np.abs(np.asarray(goal_error, dtype=float))
         at_lower = q <= self.lower + self.stop_tolerance
         at_upper = q >= self.upper - self.stop_tolerance
-        if (
-            not (at_lower.any() or at_upper.any())
-            or np.abs(qd).max(initial=0.0) > self.rest_velocity
-            or error.max(initial=0.0) <= self.goal_tolerance
-        ):
+        if not (at_lower.any() or at_upper.any()) or error.max(initial=0.0) <= self.goal_tolerance:
             self.since_ns = None
             self.warned = False
             return None

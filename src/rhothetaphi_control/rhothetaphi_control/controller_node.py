@@ -15,7 +15,8 @@ writable one (`param_set /controller y_goal "[0.6]"`) re-targets live: the whole
 validated by ControllerParameters.with_updates and either put in force at once or rejected
 with the reason, the old set staying in force.  The controller answers the newest joint state
 only (the subscription keeps one, so a backlog is dropped by the middleware) and records its
-response time per state (callback entry to command published; the simulator measures the
+response time per state (callback entry to command published, which comes before the
+ControllerState and the bookkeeping; the simulator measures the
 whole round trip and says when commands come late).  No joint
 state for state_timeout -> a warning and no command until states resume (the simulator's
 command_timeout then applies its safe stop, by default the brake: commanding zero effort
@@ -47,7 +48,7 @@ from rhothetaphi_control.control_loop import (
     StateWatchdog,
 )
 from rhothetaphi_control.controller import Controller
-from rhothetaphi_control.node_runtime import AgeLog, flush_publishers, run_node
+from rhothetaphi_control.node_runtime import AgeLog, Throttle, flush_publishers, run_node
 from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
@@ -129,6 +130,10 @@ class ControllerNode(Node):
         # hand over the DDS source timestamp, so the state's full age is measured by the
         # simulator: publication -> arrival of the command answering it).
         self.response_time = AgeLog()
+        self.throttles = {
+            "rejected": Throttle(LOG_THROTTLE),
+            "control_failure": Throttle(LOG_THROTTLE),
+        }
 
         n = robot.n
         self.command_msg = Float64MultiArray()
@@ -152,23 +157,24 @@ class ControllerNode(Node):
 
     def _reject(self, reason: str) -> None:
         self.counts["rejected"] += 1
-        self.get_logger().error(
-            f"rejected joint state on {STATE_TOPIC}: {reason} ({self.counts['rejected']} so far)",
-            throttle_duration_sec=LOG_THROTTLE,
-        )
+        if self.throttles["rejected"]():
+            self.get_logger().error(
+                f"rejected joint state on {STATE_TOPIC}: {reason} "
+                f"({self.counts['rejected']} so far)"
+            )
 
     def _control_law_failed(self, stamp_ns: int, q, qd, error: Exception) -> None:
         """Hold the fallback effort (gravity compensation and braking, Controller.fallback_effort)
         for this sample and say so; the command still goes out (the loop keeps running)."""
         self.held_effort = self.controller.fallback_effort(q, qd)
         self.counts["control_failures"] += 1
-        self.get_logger().error(
-            f"control law failed at t = {stamp_ns * 1e-9:.6f} s for q = {q.tolist()}, "
-            f"qd = {qd.tolist()}: {type(error).__name__}: {error}; sending the fallback effort "
-            f"{self.held_effort.tolist()} (gravity compensation and braking with damping.gains) "
-            f"({self.counts['control_failures']} so far)",
-            throttle_duration_sec=LOG_THROTTLE,
-        )
+        if self.throttles["control_failure"]():
+            self.get_logger().error(
+                f"control law failed at t = {stamp_ns * 1e-9:.6f} s for q = {q.tolist()}, "
+                f"qd = {qd.tolist()}: {type(error).__name__}: {error}; sending the fallback "
+                f"effort {self.held_effort.tolist()} (gravity compensation and braking with "
+                f"damping.gains) ({self.counts['control_failures']} so far)"
+            )
 
     def _on_joint_state(self, msg: JointState) -> None:
         received = time.perf_counter_ns()
@@ -179,6 +185,7 @@ class ControllerNode(Node):
             return
         stamp = msg.header.stamp
         stamp_ns = stamp.sec * 1_000_000_000 + stamp.nanosec
+        out = None
         if self.sample_hold.due(stamp_ns):
             try:
                 out = self.controller.compute(q, qd)
@@ -186,17 +193,19 @@ class ControllerNode(Node):
                 self._control_law_failed(stamp_ns, q, qd, error)
             else:
                 self.held_effort = out.effort
-                stuck = self.stop_monitor.update(stamp_ns, q, qd, out.y - out.y_goal)
-                if stuck is not None:
-                    self.get_logger().warning(stuck)
-                if self.counts["samples"] % self.state_publish_divider == 0:
-                    self._publish_state(msg.header, out)
-                self.counts["samples"] += 1
+        # The command first: what follows is bookkeeping the plant need not wait for.
+        self._publish_command(self.held_effort, format_answer_tag(stamp.sec, stamp.nanosec))
+        self.response_time.add(time.perf_counter_ns() - received)
+        if out is not None:
+            if self.counts["samples"] % self.state_publish_divider == 0:
+                self._publish_state(msg.header, out)
+            self.counts["samples"] += 1
+            stuck = self.stop_monitor.update(stamp_ns, q, qd, out.y - out.y_goal)
+            if stuck is not None:
+                self.get_logger().warning(stuck)
         self.counts["states"] += 1
         if self.watchdog.state_arrived(time.monotonic()):
             self.get_logger().info(f"joint states resumed on {STATE_TOPIC}: control resumes")
-        self._publish_command(self.held_effort, format_answer_tag(stamp.sec, stamp.nanosec))
-        self.response_time.add(time.perf_counter_ns() - received)
 
     def _publish_command(self, effort: np.ndarray, tag: str) -> None:
         self.command_dim.label = tag

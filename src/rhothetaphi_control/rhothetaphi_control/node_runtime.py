@@ -7,8 +7,10 @@ import contextlib
 import ctypes
 import gc
 import json
+import math
 import os
 import signal
+import time
 from dataclasses import dataclass
 
 
@@ -47,6 +49,27 @@ class AgeLog:
         }
 
 
+class Throttle:
+    """At most one log line per `period` s of a kind, decided with one clock read.
+
+    rclpy's own `throttle_duration_sec` inspects the caller's frame on every call: 162 us per
+    suppressed message (docs/LOOP_COST.md), paid by exactly the messages of a flood or of a
+    loop that is already behind.
+    """
+
+    def __init__(self, period: float):
+        self.period = period
+        self._next = -math.inf
+
+    def __call__(self) -> bool:
+        """True (and the next `period` s are silenced) when a line may be logged now."""
+        now = time.monotonic()
+        if now < self._next:
+            return False
+        self._next = now + self.period
+        return True
+
+
 #: Longest wait at exit for reliable subscribers (a recorder, a test) to acknowledge the last
 #: messages, s, over all publishers: a subscriber starved by CPU load acks late, and what is
 #: not acknowledged when the process exits is lost.
@@ -56,8 +79,6 @@ FLUSH_TIMEOUT = 5.0
 def flush_publishers(publishers, timeout: float = FLUSH_TIMEOUT) -> None:
     """Wait (at most `timeout` in all) until every reliable subscriber acknowledged what
     `publishers` sent."""
-    import time
-
     from rclpy.duration import Duration
 
     deadline = time.monotonic() + timeout

@@ -42,7 +42,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_control.command_tag import INVALID_TAG, command_answer_tag
-from rhothetaphi_control.node_runtime import AgeLog, flush_publishers, run_node
+from rhothetaphi_control.node_runtime import AgeLog, Throttle, flush_publishers, run_node
 from rhothetaphi_control.ros_parameters import (
     guard_parameter_services,
     refuse_duplicate_node,
@@ -191,7 +191,15 @@ class SimulatorNode(Node):
         self.pending = True  # the plant's current state has not been published yet
         self.first_publish: float | None = None
         self.next_hint = time.monotonic() + NO_DATA_HINT
-        self.next_reject_log = 0.0
+        self.throttles = {
+            kind: Throttle(period)
+            for kind, period in (
+                ("rejected", LOG_THROTTLE),
+                ("fault", LOG_THROTTLE),
+                ("invalid_tag", LOG_THROTTLE),
+                ("late", 5.0),
+            )
+        }
         self.last_publish: float | None = None
         self.counts = {
             "published": 0,
@@ -252,10 +260,8 @@ class SimulatorNode(Node):
 
     def _on_plant_fault(self, reason: str) -> None:
         self.publish_status("fault")
-        self.get_logger().error(
-            f"plant: {reason} (the command came from {COMMAND_TOPIC})",
-            throttle_duration_sec=LOG_THROTTLE,
-        )
+        if self.throttles["fault"]():
+            self.get_logger().error(f"plant: {reason} (the command came from {COMMAND_TOPIC})")
 
     def _on_command(self, msg: Float64MultiArray, info) -> None:
         """A command and its message info (the wait-set executor passes it: run_node fair)."""
@@ -264,8 +270,7 @@ class SimulatorNode(Node):
             command = validate_command(msg.data, self.robot.n)
         except CommandRejectedError as rejected:
             self.counts[rejected.kind] += 1
-            if now >= self.next_reject_log:  # cheaper than the logger's own throttle
-                self.next_reject_log = now + LOG_THROTTLE
+            if self.throttles["rejected"]():
                 self.get_logger().warning(
                     f"rejected command on {COMMAND_TOPIC}: {rejected} "
                     f"({self.counts['wrong_length']} wrong length, "
@@ -278,11 +283,11 @@ class SimulatorNode(Node):
         tag = command_answer_tag(msg.layout)
         if tag == INVALID_TAG:  # lockstep: stale, never the answer; realtime: tags unused
             self.counts["invalid_tag"] += 1
-            self.get_logger().warning(
-                f"command on {COMMAND_TOPIC} has a malformed answer tag "
-                f"{msg.layout.dim[0].label[:40]!r} ({self.counts['invalid_tag']} so far)",
-                throttle_duration_sec=LOG_THROTTLE,
-            )
+            if self.throttles["invalid_tag"]():
+                self.get_logger().warning(
+                    f"command on {COMMAND_TOPIC} has a malformed answer tag "
+                    f"{msg.layout.dim[0].label[:40]!r} ({self.counts['invalid_tag']} so far)"
+                )
         age = self.latency.answered(tag, now)
         if (
             age is not None
@@ -290,12 +295,12 @@ class SimulatorNode(Node):
             and age > LATE_ANSWER_PERIODS * self.settings.publish_period
         ):
             self.counts["late_answers"] += 1
-            self.get_logger().warning(
-                f"falling behind: a command answered a state published {age * 1e3:.1f} ms "
-                f"earlier (> {LATE_ANSWER_PERIODS:g} publish periods; "
-                f"{self.counts['late_answers']} so far): CPU load? see the nodes' scheduling",
-                throttle_duration_sec=5.0,
-            )
+            if self.throttles["late"]():
+                self.get_logger().warning(
+                    f"falling behind: a command answered a state published {age * 1e3:.1f} ms "
+                    f"earlier (> {LATE_ANSWER_PERIODS:g} publish periods; "
+                    f"{self.counts['late_answers']} so far): CPU load? see the nodes' scheduling"
+                )
         resumed = self.watchdog.command_arrived(now)
         if self.lockstep:
             if self.gate.offer(tag):
