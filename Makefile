@@ -7,7 +7,7 @@ VENV := .venv
 STAMP := $(VENV)/.rhothetaphi-requirements
 PYTHON ?= python3
 # Keep DDS discovery on this machine.  Every run takes a ROS domain of its own: the tests,
-# the demo and the loop benchmark each reserve a free one (rhothetaphi_sim/ros_domain.py).
+# the demo and the loop benchmark each reserve a free one (rhothetaphi_ros/ros_domain.py).
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 ifeq ($(ROS_DISTRO),jazzy)
@@ -71,11 +71,11 @@ test-load: build
 
 DEMO_ARGS ?=
 demo: build
-	@$(WITH_ENV) python -m rhothetaphi_sim.demo $(DEMO_ARGS)
+	@$(WITH_ENV) python -m rhothetaphi_bringup.demo $(DEMO_ARGS)
 
 plot: build
 	@test -n "$(BAG)" || { echo "usage: make plot BAG=runs/<run>/bag [OUT=transient.png]" >&2; exit 2; }
-	@$(WITH_ENV) python -m rhothetaphi_sim.plot "$(BAG)" $(if $(OUT),-o "$(OUT)")
+	@$(WITH_ENV) python -m rhothetaphi_recording.plot "$(BAG)" $(if $(OUT),-o "$(OUT)")
 
 lint: setup
 	@$(WITH_BUILD_ENV) ruff check src test benchmarks

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
-for package in ("rhothetaphi_model", "rhothetaphi_control"):
+for package in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control"):
     sys.path.insert(0, str(REPO / "src" / package))
 
 from rhothetaphi_control import Controller, ControllerParameters  # noqa: E402

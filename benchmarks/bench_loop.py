@@ -36,13 +36,13 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-from rhothetaphi_sim.processes import python_process  # noqa: E402
-from rhothetaphi_sim.ros_domain import ensure_domain  # noqa: E402
+from rhothetaphi_ros.processes import python_process  # noqa: E402
+from rhothetaphi_ros.ros_domain import ensure_domain  # noqa: E402
 
 ensure_domain()  # localhost discovery, a domain no other run uses
 
-SIMULATOR_YAML = str(REPO / "config" / "simulator.yaml")
-CONTROLLER_YAML = str(REPO / "config" / "controller.yaml")
+SIMULATOR_YAML = str(REPO / "src" / "rhothetaphi_bringup" / "config" / "simulator.yaml")
+CONTROLLER_YAML = str(REPO / "src" / "rhothetaphi_bringup" / "config" / "controller.yaml")
 TARGET_P99_MS = 1.0
 TARGET_MISSED_PERCENT = 0.1
 
@@ -78,7 +78,7 @@ def start(module: str, params: str, overrides: dict, name: str):
 
 
 def release(hold_at: float = -1.0) -> None:
-    from rhothetaphi_control.param_set import set_parameters
+    from rhothetaphi_bringup.param_set import set_parameters
 
     outcome = set_parameters("/simulator", [("hold_at", repr(hold_at))], timeout=20)
     if not outcome.successful:
@@ -189,12 +189,12 @@ def offline_reference(sim_duration: float) -> dict:
     """The same closed loop without ROS: the floor the lockstep loop is compared with."""
     sys.path[:0] = [
         str(REPO / "src" / p)
-        for p in ("rhothetaphi_model", "rhothetaphi_control", "rhothetaphi_sim")
+        for p in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control", "rhothetaphi_sim")
     ]
     from rhothetaphi_control.controller import Controller
     from rhothetaphi_control.offline import load_setup
-    from rhothetaphi_control.parameter_files import read_ros_parameters
     from rhothetaphi_model.integration import integrate_step
+    from rhothetaphi_ros.parameter_files import read_ros_parameters
     from rhothetaphi_sim.simulation import SimulatorSettings, load_plant_model
 
     robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)

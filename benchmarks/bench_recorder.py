@@ -21,7 +21,11 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(REPO / "src" / "rhothetaphi_sim"), str(REPO / "test" / "bag")]
+sys.path[:0] = [
+    str(REPO / "src" / "rhothetaphi_recording"),
+    str(REPO / "src" / "rhothetaphi_ros"),
+    str(REPO / "test" / "bag"),
+]
 
 from bag_synthetic import STATE_TYPE, typestore_with_controller_state  # noqa: E402
 from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402

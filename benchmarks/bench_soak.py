@@ -26,6 +26,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
+CONFIG = REPO / "src" / "rhothetaphi_bringup" / "config"
 PERFORMANCE = REPO / "docs" / "PERFORMANCE.md"
 BEGIN, END = "<!-- soak: written by benchmarks/bench_soak.py -->", "<!-- /soak -->"
 RSS_GROWTH_TARGET_MB = 5.0
@@ -46,10 +47,10 @@ def cpu_seconds(pid: int) -> float:
 
 
 def start_node(module: str, params: str):
-    from rhothetaphi_sim.processes import python_process
+    from rhothetaphi_ros.processes import python_process
 
     process = python_process(
-        ["-m", module, "--ros-args", "--params-file", str(REPO / "config" / params)],
+        ["-m", module, "--ros-args", "--params-file", str(CONFIG / params)],
         name=module.rsplit(".", 1)[-1],
     )
     process.wait_for_json(lambda r: r.get("event") == "ready", timeout=60)
@@ -57,7 +58,7 @@ def start_node(module: str, params: str):
 
 
 def soak(duration: float, retarget_period: float, sample_period: float) -> dict:
-    from rhothetaphi_control.param_set import ParamSetError, set_parameters
+    from rhothetaphi_bringup.param_set import ParamSetError, set_parameters
 
     simulator = start_node("rhothetaphi_sim.simulator_node", "simulator.yaml")
     controller = start_node("rhothetaphi_control.controller_node", "controller.yaml")
@@ -176,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cpu-load", type=int, default=0, help="CPU hogs beside the loop")
     parser.add_argument("--no-write", action="store_true", help="do not touch PERFORMANCE.md")
     args = parser.parse_args(argv)
-    from rhothetaphi_sim.ros_domain import ensure_domain
+    from rhothetaphi_ros.ros_domain import ensure_domain
 
     ensure_domain()
     hog = "import time\nend = time.monotonic() + {0}\nwhile time.monotonic() < end: pass"

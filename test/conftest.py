@@ -11,7 +11,14 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO / "test"))  # shared test helpers (procutil)
-for package in ("rhothetaphi_model", "rhothetaphi_control", "rhothetaphi_sim"):
+for package in (
+    "rhothetaphi_model",
+    "rhothetaphi_ros",
+    "rhothetaphi_control",
+    "rhothetaphi_sim",
+    "rhothetaphi_recording",
+    "rhothetaphi_bringup",
+):
     path = str(REPO / "src" / package)
     if path not in sys.path:
         sys.path.insert(0, path)
@@ -19,7 +26,7 @@ for package in ("rhothetaphi_model", "rhothetaphi_control", "rhothetaphi_sim"):
 # Every process a test starts inherits these: discovery never leaves the machine and each
 # test run holds a domain of its own (a lock per domain), so two runs on one machine never
 # see each other.  The test run always reserves one: an inherited ROS_DOMAIN_ID is ignored.
-from rhothetaphi_sim.ros_domain import ensure_domain  # noqa: E402
+from rhothetaphi_ros.ros_domain import ensure_domain  # noqa: E402
 
 os.environ.pop("ROS_DOMAIN_ID", None)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"

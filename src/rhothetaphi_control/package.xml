@@ -9,18 +9,14 @@
 
   <exec_depend>rhothetaphi_model</exec_depend>
   <exec_depend>rhothetaphi_msgs</exec_depend>
+  <exec_depend>rhothetaphi_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
-  <!-- the installed share folder's config/*.yaml, when there is no source tree -->
-  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- only for the launch file, on a full ROS 2 install -->
-  <exec_depend>launch</exec_depend>
-  <exec_depend>launch_ros</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

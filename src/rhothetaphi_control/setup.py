@@ -1,5 +1,3 @@
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = "rhothetaphi_control"
@@ -11,9 +9,6 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
-        # Node parameter files live in the workspace's config/ and are installed here.
-        ("share/" + package_name + "/config", glob("../../config/*.yaml")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,
@@ -25,7 +20,6 @@ setup(
         "console_scripts": [
             "controller = rhothetaphi_control.controller_node:main",
             "offline = rhothetaphi_control.offline:main",
-            "param_set = rhothetaphi_control.param_set:main",
         ],
     },
 )

@@ -11,9 +11,8 @@ setup(
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
-        # The robot descriptions live in the workspace's config/ (one copy for source and
-        # install); they are installed into this package's share directory.
-        ("share/" + package_name + "/config/robots", glob("../../config/robots/*.yaml")),
+        # The robot descriptions: src/rhothetaphi_model/config/robots in the source tree.
+        ("share/" + package_name + "/config/robots", glob("config/robots/*.yaml")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -3,25 +3,20 @@
 <package format="3">
   <name>rhothetaphi_sim</name>
   <version>0.1.0</version>
-  <description>Simulator node integrating the Lagrange equations, rosbag2 recorder and transient plot for rhothetaphi.</description>
+  <description>The plant of rhothetaphi: the simulator node integrating the Lagrange equations of rhothetaphi_model.</description>
   <maintainer email="dev@rhothetaphi.invalid">rhothetaphi developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rhothetaphi_model</exec_depend>
   <exec_depend>rhothetaphi_msgs</exec_depend>
-  <exec_depend>rhothetaphi_control</exec_depend>
+  <exec_depend>rhothetaphi_ros</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
-  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <!-- rosbag2 bags without rosbag2 (recorder, plot); pip through rosdep -->
-  <exec_depend>python3-rosbags-pip</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -14,15 +14,11 @@ setup(
     zip_safe=True,
     maintainer="rhothetaphi developers",
     maintainer_email="dev@rhothetaphi.invalid",
-    description="Simulator node, rosbag2 recorder and transient plot for rhothetaphi.",
+    description="The plant: simulator node integrating the Lagrange equations.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
             "simulator = rhothetaphi_sim.simulator_node:main",
-            "recorder = rhothetaphi_sim.recorder:main",
-            "plot = rhothetaphi_sim.plot:main",
-            "demo = rhothetaphi_sim.demo:main",
-            "reset = rhothetaphi_sim.reset:main",
         ],
     },
 )

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from rhothetaphi_sim.bag_types import builtin_typestore
+from rhothetaphi_recording.bag_types import builtin_typestore
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg
 

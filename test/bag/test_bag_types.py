@@ -5,7 +5,7 @@ import shutil
 
 import pytest
 from bag_synthetic import CONTROLLER_STATE_MSG, STATE_TYPE
-from rhothetaphi_sim.bag_types import (
+from rhothetaphi_recording.bag_types import (
     DefinitionResolver,
     TypeDefinitionError,
     builtin_typestore,

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from bag_synthetic import CONTROLLER_STATE_MSG
 from bag_synthetic import write_synthetic_bag as write_bag
-from rhothetaphi_sim.plot import guess_prismatic, joint_types_from_description, main
-from rhothetaphi_sim.transient import load_transient
+from rhothetaphi_recording.plot import guess_prismatic, joint_types_from_description, main
+from rhothetaphi_recording.transient import load_transient
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 
 

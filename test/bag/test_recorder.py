@@ -14,14 +14,14 @@ pytest.importorskip("rhothetaphi_msgs")
 
 import yaml  # noqa: E402
 from procutil import python_process  # noqa: E402
-from rhothetaphi_sim.bag_reindex import scan_mcap  # noqa: E402
-from rhothetaphi_sim.plot import main as plot_main  # noqa: E402
+from rhothetaphi_recording.bag_reindex import scan_mcap  # noqa: E402
+from rhothetaphi_recording.plot import main as plot_main  # noqa: E402
 from rosbags.highlevel import AnyReader  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 SOURCES = ":".join(
     str(HERE.parents[1] / "src" / p)
-    for p in ("rhothetaphi_sim", "rhothetaphi_control", "rhothetaphi_model")
+    for p in ("rhothetaphi_recording", "rhothetaphi_ros", "rhothetaphi_model")
 )
 TOPICS = {
     "/joint_states": "sensor_msgs/msg/JointState",
@@ -33,7 +33,7 @@ RATE = 500.0
 def start_recorder(bag: Path, *args: str):
     env = {"PYTHONPATH": SOURCES + os.pathsep + os.environ.get("PYTHONPATH", "")}
     return python_process(
-        ["-m", "rhothetaphi_sim.recorder", *args, "-o", str(bag)], env=env, name="recorder"
+        ["-m", "rhothetaphi_recording.recorder", *args, "-o", str(bag)], env=env, name="recorder"
     )
 
 

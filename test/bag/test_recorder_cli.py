@@ -1,7 +1,7 @@
 """The recorder's command line: what it accepts, what it refuses, with the reason."""
 
 import pytest
-from rhothetaphi_sim.recorder import _parse_args
+from rhothetaphi_recording.recorder import _parse_args
 
 
 def test_unknown_option_is_refused_with_its_name(tmp_path, capsys):

@@ -11,7 +11,7 @@ pytest.importorskip("rhothetaphi_msgs")
 
 import yaml  # noqa: E402
 from procutil import python_process  # noqa: E402
-from rhothetaphi_sim.plot import main as plot_main  # noqa: E402
+from rhothetaphi_recording.plot import main as plot_main  # noqa: E402
 from test_recorder import (  # noqa: E402
     HERE,
     RATE,
@@ -49,7 +49,7 @@ def recorder_cli(*args: str):
 
 
 def start_recorder_cli(*args: str):
-    return python_process(["-m", "rhothetaphi_sim.recorder", *args], name="recorder-cli")
+    return python_process(["-m", "rhothetaphi_recording.recorder", *args], name="recorder-cli")
 
 
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])

@@ -6,10 +6,10 @@ import sqlite3
 
 import pytest
 import yaml
-from rhothetaphi_sim.bag_reader import BagError, read_topics
-from rhothetaphi_sim.bag_reindex import ReindexError, bag_damage, reindex, scan_mcap
-from rhothetaphi_sim.bag_types import builtin_typestore
-from rhothetaphi_sim.bag_writer import RecordingWriter
+from rhothetaphi_recording.bag_reader import BagError, read_topics
+from rhothetaphi_recording.bag_reindex import ReindexError, bag_damage, reindex, scan_mcap
+from rhothetaphi_recording.bag_types import builtin_typestore
+from rhothetaphi_recording.bag_writer import RecordingWriter
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import (
     Qos,

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 from bag_synthetic import JOINTS, Response, write_synthetic_bag
-from rhothetaphi_sim.bag_reader import BagError
-from rhothetaphi_sim.transient import load_transient
-from rhothetaphi_sim.transient_summary import goal_segments, summarise
+from rhothetaphi_recording.bag_reader import BagError
+from rhothetaphi_recording.transient import load_transient
+from rhothetaphi_recording.transient_summary import goal_segments, summarise
 from rosbags.rosbag2 import StoragePlugin, Writer
 
 RATE = 200.0
@@ -248,6 +248,6 @@ def test_brake_intervals_are_read_from_the_simulator_status(tmp_path):
     np.testing.assert_allclose(tr.brake_intervals, [[1.0, 1.5], [3.0, 4.0]], atol=1e-9)
     assert summarise(tr)["brake_intervals"] == [[1.0, 1.5], [3.0, 4.0]]
     assert load_transient(tmp_path / "bag").brake_intervals  # and the plot draws them:
-    from rhothetaphi_sim.plot import draw_transient
+    from rhothetaphi_recording.plot import draw_transient
 
     assert draw_transient(tr, tmp_path / "t.png").stat().st_size > 10_000

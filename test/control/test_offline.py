@@ -10,18 +10,19 @@ import numpy as np
 import pytest
 import yaml
 from conftest import PAPER_SIM
-from rhothetaphi_control.metrics import overshoot_percent, settling_time
 from rhothetaphi_control.offline import main, run_closed_loop
-from rhothetaphi_control.parameter_files import (
+from rhothetaphi_model.integration import integrate_step
+from rhothetaphi_model.metrics import overshoot_percent, settling_time
+from rhothetaphi_ros.parameter_files import (
     ParameterFileError,
     SimulationSettings,
     read_ros_parameters,
 )
-from rhothetaphi_model.integration import integrate_step
 
 from rhothetaphi_control import Controller, ControllerParameters, ParameterError
 
 REPO = Path(__file__).resolve().parents[2]
+CONFIG = REPO / "src" / "rhothetaphi_bringup" / "config"
 
 
 def test_loop_is_sample_and_hold_over_integrate_step(robot, paper_parameters):
@@ -82,15 +83,15 @@ def test_initial_state_defaults_like_the_simulator_node(robot, missing):
 
 
 def test_ros_parameter_files_are_flattened():
-    params = read_ros_parameters(REPO / "config" / "controller.yaml", "controller")
+    params = read_ros_parameters(CONFIG / "controller.yaml", "controller")
     assert params["damping.mode"] == "critical"
     assert params["z_goal"] == pytest.approx([math.pi / 4, 0.634])
-    sim = read_ros_parameters(REPO / "config" / "simulator.yaml", "simulator")
+    sim = read_ros_parameters(CONFIG / "simulator.yaml", "simulator")
     assert sim["initial_positions"] == pytest.approx([-math.pi / 2, 0.0, 0.5])
 
 
 def test_config_files_hold_the_paper_experiment(robot):
-    params = read_ros_parameters(REPO / "config" / "controller.yaml", "controller")
+    params = read_ros_parameters(CONFIG / "controller.yaml", "controller")
     p = ControllerParameters.from_dict(robot, params, strict=True)
     assert p.as_dict() == ControllerParameters.from_dict(robot, {}).as_dict()
 
@@ -105,9 +106,9 @@ def test_cli_writes_csv_and_json_summary(tmp_path, capsys):
     code = main(
         [
             "--params",
-            str(REPO / "config" / "controller.yaml"),
+            str(CONFIG / "controller.yaml"),
             "--sim-params",
-            str(REPO / "config" / "simulator.yaml"),
+            str(CONFIG / "simulator.yaml"),
             "--duration",
             "1",
             "--out",
@@ -152,7 +153,7 @@ def test_cli_writes_csv_and_json_summary(tmp_path, capsys):
 
 
 def test_cli_bad_parameter_fails_before_the_run(tmp_path, capsys):
-    params = read_ros_parameters(REPO / "config" / "controller.yaml", "controller")
+    params = read_ros_parameters(CONFIG / "controller.yaml", "controller")
     params["y_goal"] = [3.0]
     path = _write(tmp_path / "bad.yaml", "controller", params)
     code = main(
@@ -160,7 +161,7 @@ def test_cli_bad_parameter_fails_before_the_run(tmp_path, capsys):
             "--params",
             path,
             "--sim-params",
-            str(REPO / "config" / "simulator.yaml"),
+            str(CONFIG / "simulator.yaml"),
             "--out",
             str(tmp_path / "never.csv"),
         ]

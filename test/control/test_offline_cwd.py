@@ -7,7 +7,11 @@ import sys
 
 
 def test_offline_defaults_work_outside_the_repository(tmp_path):
-    source_paths = [p for p in sys.path if p.endswith(("rhothetaphi_model", "rhothetaphi_control"))]
+    source_paths = [
+        p
+        for p in sys.path
+        if p.endswith(("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control"))
+    ]
     result = subprocess.run(
         [sys.executable, "-m", "rhothetaphi_control.offline", "--duration", "0.5"],
         cwd=tmp_path,

@@ -23,7 +23,7 @@ TOPICS = {
 
 def run_demo(tmp_path, *args, timeout=240.0):
     process = python_process(
-        ["-m", "rhothetaphi_sim.demo", "--out", str(tmp_path), *args], name="demo"
+        ["-m", "rhothetaphi_bringup.demo", "--out", str(tmp_path), *args], name="demo"
     )
     try:
         process.proc.wait(timeout=timeout)
@@ -89,7 +89,7 @@ def test_realtime_demo_runs_and_retargets(tmp_path):
 
 def test_sigterm_mid_run_leaves_a_readable_bag(tmp_path):
     process = python_process(
-        ["-m", "rhothetaphi_sim.demo", "--out", str(tmp_path), "--duration", "30"], name="demo"
+        ["-m", "rhothetaphi_bringup.demo", "--out", str(tmp_path), "--duration", "30"], name="demo"
     )
     try:
         process.wait_for_line(lambda line: line.startswith("t =   1."), timeout=90)
@@ -107,7 +107,7 @@ def test_bad_arguments_fail_before_anything_starts(tmp_path):
     process = python_process(
         [
             "-m",
-            "rhothetaphi_sim.demo",
+            "rhothetaphi_bringup.demo",
             "--out",
             str(tmp_path),
             "--duration",

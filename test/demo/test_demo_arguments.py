@@ -3,7 +3,7 @@
 import signal
 
 import pytest
-from rhothetaphi_sim.demo import parse_args
+from rhothetaphi_bringup.demo import parse_args
 
 
 @pytest.mark.parametrize(
@@ -34,7 +34,7 @@ def test_lockstep_demo_at_250_hz_retargets_and_ends(tmp_path):
 
     import yaml
     from procutil import python_process
-    from rhothetaphi_control.parameter_files import packaged_config_file
+    from rhothetaphi_ros.parameter_files import packaged_config_file
 
     settings = yaml.safe_load(packaged_config_file("simulator.yaml").read_text())
     settings["simulator"]["ros__parameters"]["publish_rate"] = 250.0
@@ -44,7 +44,7 @@ def test_lockstep_demo_at_250_hz_retargets_and_ends(tmp_path):
     process = python_process(
         [
             "-m",
-            "rhothetaphi_sim.demo",
+            "rhothetaphi_bringup.demo",
             "--lockstep",
             "--duration",
             "1.0",
@@ -72,7 +72,7 @@ def test_lockstep_demo_at_250_hz_retargets_and_ends(tmp_path):
 def test_an_unusable_ros_domain_id_is_named_before_any_folder_is_made(
     tmp_path, monkeypatch, capsys
 ):
-    from rhothetaphi_sim.demo import main
+    from rhothetaphi_bringup.demo import main
 
     monkeypatch.setenv("ROS_DOMAIN_ID", "not-a-number")
     previous = signal.getsignal(signal.SIGTERM)  # main() installs its own SIGTERM handler
@@ -93,7 +93,7 @@ class _ReadyLine:
 
 
 def test_state_period_is_the_controller_state_period_of_the_running_nodes():
-    from rhothetaphi_sim.demo import state_period
+    from rhothetaphi_bringup.demo import state_period
 
     def period(publish_rate, control_rate, divider):
         return state_period(

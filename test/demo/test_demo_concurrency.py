@@ -5,7 +5,7 @@ import os
 from datetime import datetime
 
 import pytest
-from rhothetaphi_sim.demo import new_run_dir
+from rhothetaphi_bringup.demo import new_run_dir
 
 STAMP = datetime(2026, 12, 15, 17, 40, 0)
 
@@ -43,7 +43,7 @@ def test_a_demo_refuses_a_domain_where_a_simulator_runs(tmp_path):
         demo = python_process(
             [
                 "-m",
-                "rhothetaphi_sim.demo",
+                "rhothetaphi_bringup.demo",
                 "--out",
                 str(tmp_path / "runs"),
                 "--duration",

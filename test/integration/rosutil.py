@@ -14,8 +14,8 @@ from pathlib import Path
 from procutil import python_process
 
 REPO = Path(__file__).resolve().parents[2]
-CONTROLLER_YAML = str(REPO / "config" / "controller.yaml")
-SIMULATOR_YAML = str(REPO / "config" / "simulator.yaml")
+CONTROLLER_YAML = str(REPO / "src" / "rhothetaphi_bringup" / "config" / "controller.yaml")
+SIMULATOR_YAML = str(REPO / "src" / "rhothetaphi_bringup" / "config" / "simulator.yaml")
 START = (-math.pi / 2, 0.0, 0.5)
 
 
@@ -220,7 +220,7 @@ class Observer:
 
 def set_parameters(node_name: str, **values):
     """param_set's Outcome (successful, message) for name=value texts, the `ros2 param set` way."""
-    from rhothetaphi_control.param_set import set_parameters as param_set
+    from rhothetaphi_bringup.param_set import set_parameters as param_set
 
     return param_set(node_name, [(name, str(value)) for name, value in values.items()], timeout=10)
 
@@ -249,7 +249,7 @@ class CommandRelay:
         import rclpy
         import rclpy.executors
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-        from rhothetaphi_control.command_tag import command_answer_tag
+        from rhothetaphi_ros.command_tag import command_answer_tag
         from std_msgs.msg import Float64MultiArray
 
         self._rclpy = rclpy

@@ -9,7 +9,7 @@ import pytest
 LAUNCH_FILE = (
     Path(__file__).resolve().parents[2]
     / "src"
-    / "rhothetaphi_control"
+    / "rhothetaphi_bringup"
     / "launch"
     / "paper_experiment.launch.py"
 )

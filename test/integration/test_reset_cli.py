@@ -15,7 +15,7 @@ pytestmark = [pytest.mark.ros]
 
 def reset(*args):
     return subprocess.run(
-        [sys.executable, "-m", "rhothetaphi_sim.reset", *args],
+        [sys.executable, "-m", "rhothetaphi_bringup.reset", *args],
         capture_output=True,
         text=True,
         timeout=60,

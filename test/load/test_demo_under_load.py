@@ -22,7 +22,9 @@ MISSED_LIMIT = 0.5  # % of publish ticks
 
 
 def run_demo(out, *args, timeout=600.0):
-    process = python_process(["-m", "rhothetaphi_sim.demo", "--out", str(out), *args], name="demo")
+    process = python_process(
+        ["-m", "rhothetaphi_bringup.demo", "--out", str(out), *args], name="demo"
+    )
     try:
         process.proc.wait(timeout=timeout)
     finally:

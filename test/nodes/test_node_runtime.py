@@ -4,10 +4,10 @@ is one warning naming the fix, never an error."""
 import os
 
 import pytest
-from rhothetaphi_control.node_runtime import lock_memory, set_realtime_priority
-from rhothetaphi_control.ros_parameters import NODE_PARAMETERS
+from rhothetaphi_ros.node_runtime import lock_memory, set_realtime_priority
+from rhothetaphi_ros.ros_parameters import NODE_PARAMETERS
 
-from rhothetaphi_control import node_runtime
+from rhothetaphi_ros import node_runtime
 
 
 def test_controller_defaults_are_sched_fifo_50_with_memory_locked():
@@ -62,7 +62,7 @@ def test_granted_sched_fifo_in_a_child_process():
     import sys
 
     code = (
-        "import os, sys; from rhothetaphi_control.node_runtime import set_realtime_priority;"
+        "import os, sys; from rhothetaphi_ros.node_runtime import set_realtime_priority;"
         "r = set_realtime_priority(50); print(r.summary);"
         "sys.exit(0 if os.sched_getscheduler(0) == os.SCHED_FIFO else 1)"
     )

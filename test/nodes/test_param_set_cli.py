@@ -17,7 +17,7 @@ rclpy = pytest.importorskip("rclpy")
 
 from procutil import python_process  # noqa: E402
 
-from rhothetaphi_control import param_set  # noqa: E402
+from rhothetaphi_bringup import param_set  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 
@@ -25,7 +25,7 @@ HERE = Path(__file__).resolve().parent
 def run(*args: str, timeout: str = "10") -> subprocess.CompletedProcess:
     """param_set as a user runs it: a fresh process, its exact output and exit code."""
     return subprocess.run(
-        [sys.executable, "-m", "rhothetaphi_control.param_set", *args, "--timeout", timeout],
+        [sys.executable, "-m", "rhothetaphi_bringup.param_set", *args, "--timeout", timeout],
         capture_output=True,
         text=True,
         timeout=60,

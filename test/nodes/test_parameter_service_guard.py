@@ -56,7 +56,7 @@ def test_rclpy_alone_raises_on_an_unknown_type_code(node):
 
 
 def test_unknown_type_code_is_a_failed_result_naming_the_parameter(node):
-    from rhothetaphi_control.ros_parameters import guard_parameter_services
+    from rhothetaphi_ros.ros_parameters import guard_parameter_services
 
     guard_parameter_services(node)
     response = call(node, SetParameters, [good(value=3.0), bad(), good(value=4.0)])
@@ -74,7 +74,7 @@ def test_unknown_type_code_is_a_failed_result_naming_the_parameter(node):
 
 
 def test_an_error_in_an_on_set_callback_is_a_failed_result(node):
-    from rhothetaphi_control.ros_parameters import guard_parameter_services
+    from rhothetaphi_ros.ros_parameters import guard_parameter_services
 
     guard_parameter_services(node)
     (result,) = call(node, SetParameters, [good("boom")]).results

@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
-from rhothetaphi_control.command_tag import INVALID_TAG, format_answer_tag, parse_answer_tag
 from rhothetaphi_model.integration import integrate_step
+from rhothetaphi_ros.command_tag import INVALID_TAG, format_answer_tag, parse_answer_tag
 from rhothetaphi_sim.simulation import (
     CommandRejectedError,
     CommandWatchdog,

@@ -6,7 +6,7 @@ rclpy = pytest.importorskip("rclpy")
 
 
 def test_overrides_the_node_does_not_declare_are_named():
-    from rhothetaphi_control.ros_parameters import undeclared_overrides
+    from rhothetaphi_ros.ros_parameters import undeclared_overrides
 
     context = rclpy.Context()
     rclpy.init(

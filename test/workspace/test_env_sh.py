@@ -28,7 +28,7 @@ def test_env_sh_gives_rclpy_our_messages_and_localhost_discovery():
 
 
 def test_rtp_run_finds_installed_executables():
-    result = bash("rtp_run rhothetaphi_control param_set --help")
+    result = bash("rtp_run rhothetaphi_bringup param_set --help")
     assert result.returncode == 0, result.stderr
     assert "usage: param_set" in result.stdout
 

@@ -32,7 +32,7 @@ def test_target_exists(target):
 @pytest.mark.parametrize(
     ("target", "runs"),
     [
-        ("demo", "rhothetaphi_sim.demo"),
+        ("demo", "rhothetaphi_bringup.demo"),
         ("test", "pytest"),
         ("bench", "benchmarks/run_all.py"),
         ("bench-model", "benchmarks/bench_model.py"),

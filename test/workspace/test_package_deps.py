@@ -31,8 +31,11 @@ IMPORT_TO_ROSDEP = {
     "launch_ros": "launch_ros",
     "rhothetaphi_model": "rhothetaphi_model",
     "rhothetaphi_msgs": "rhothetaphi_msgs",
+    "rhothetaphi_ros": "rhothetaphi_ros",
     "rhothetaphi_control": "rhothetaphi_control",
     "rhothetaphi_sim": "rhothetaphi_sim",
+    "rhothetaphi_recording": "rhothetaphi_recording",
+    "rhothetaphi_bringup": "rhothetaphi_bringup",
     "numpy": "python3-numpy",
     "scipy": "python3-scipy",
     "yaml": "python3-yaml",
@@ -87,7 +90,14 @@ def needed(package: str) -> dict[str, dict[str, list[str]]]:
 
 
 def test_the_python_packages_are_found():
-    assert PYTHON_PACKAGES == ["rhothetaphi_control", "rhothetaphi_model", "rhothetaphi_sim"]
+    assert PYTHON_PACKAGES == [
+        "rhothetaphi_bringup",
+        "rhothetaphi_control",
+        "rhothetaphi_model",
+        "rhothetaphi_recording",
+        "rhothetaphi_ros",
+        "rhothetaphi_sim",
+    ]
 
 
 @pytest.mark.parametrize("package", PYTHON_PACKAGES)

@@ -6,7 +6,7 @@ import sys
 
 import pytest
 
-from rhothetaphi_sim import ros_domain
+from rhothetaphi_ros import ros_domain
 
 
 def test_this_run_holds_its_domain():
@@ -18,7 +18,7 @@ def test_this_run_holds_its_domain():
 
 def test_another_process_gets_another_domain():
     env = {k: v for k, v in os.environ.items() if k != "ROS_DOMAIN_ID"}
-    code = "from rhothetaphi_sim.ros_domain import ensure_domain; print(ensure_domain())"
+    code = "from rhothetaphi_ros.ros_domain import ensure_domain; print(ensure_domain())"
     result = subprocess.run(
         [sys.executable, "-c", code],
         capture_output=True,

@@ -4,9 +4,8 @@ colcon runs setup.py in the package's folder; a path such as `../../config/*.yam
 depends on where the package sits: in another workspace (or a release tarball) the glob
 silently matches nothing and the installed package lacks its files.
 
-rhothetaphi_control and rhothetaphi_model still install the workspace's config/ that way; moving
-those files into the packages is pending (issue 11, the lead's decision), hence the strict
-xfail: once they are moved this test passes, and the marker must go.
+Each package installs the files of its own folder: rhothetaphi_model its config/robots,
+rhothetaphi_bringup its config/ and launch/ (issue 11).
 """
 
 import ast
@@ -16,15 +15,18 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 SETUPS = sorted(SRC.glob("*/setup.py"))
-OUTSIDE = {"rhothetaphi_control", "rhothetaphi_model"}  # pending the move of config/
 
 
 def paths_outside_the_package(setup_py: Path) -> list[str]:
     """String constants of setup.py that name a path leaving the package folder."""
     folder = setup_py.parent.resolve()
+    tree = ast.parse(setup_py.read_text())
+    # "share/" + package_name + "/launch": a tail of a joined string is no path of its own
+    tails = {id(n.right) for n in ast.walk(tree) if isinstance(n, ast.BinOp)}
+    tails |= {id(v) for n in ast.walk(tree) if isinstance(n, ast.JoinedStr) for v in n.values}
     outside = []
-    for node in ast.walk(ast.parse(setup_py.read_text())):
-        if isinstance(node, ast.Constant) and isinstance(node.value, str):
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in tails:
             text = node.value
             target = (folder / text).resolve()
             leaves = ".." in Path(text).parts and not target.is_relative_to(folder)
@@ -33,19 +35,7 @@ def paths_outside_the_package(setup_py: Path) -> list[str]:
     return outside
 
 
-@pytest.mark.parametrize(
-    "setup_py",
-    [
-        pytest.param(
-            path,
-            id=path.parent.name,
-            marks=[pytest.mark.xfail(strict=True, reason="config/ not yet moved (issue 11)")]
-            if path.parent.name in OUTSIDE
-            else [],
-        )
-        for path in SETUPS
-    ],
-)
+@pytest.mark.parametrize("setup_py", SETUPS, ids=[path.parent.name for path in SETUPS])
 def test_setup_installs_only_files_of_its_package(setup_py):
     assert paths_outside_the_package(setup_py) == []
 
@@ -56,7 +46,8 @@ def test_paths_outside_are_found(tmp_path):
     setup_py = package / "setup.py"
     setup_py.write_text(
         'data_files=[("share/pkg", glob("../../config/*.yaml")), ("share/pkg", ["x/../y"]),'
-        ' ("share/pkg/launch", glob("launch/*.py")), ("share/pkg", ["/etc/x"])]\n'
+        ' ("share/pkg/launch", glob("launch/*.py")), ("share/pkg", ["/etc/x"]),'
+        ' ("share/" + name + "/config", glob("config/*.yaml")), (f"share/{name}/launch", [])]\n'
     )
     assert paths_outside_the_package(setup_py) == [
         "line 1: '../../config/*.yaml'",

@@ -18,7 +18,7 @@ HERE = Path(__file__).resolve().parent
 
 def param_set(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-m", "rhothetaphi_control.param_set", "/smoke_talker", *args]
+        [sys.executable, "-m", "rhothetaphi_bringup.param_set", "/smoke_talker", *args]
         + ["--timeout", "10"],  # the node's discovery, on a loaded machine
         capture_output=True,
         text=True,
@@ -85,7 +85,7 @@ def test_unknown_node_is_reported():
         [
             sys.executable,
             "-m",
-            "rhothetaphi_control.param_set",
+            "rhothetaphi_bringup.param_set",
             "/no_such_node",
             "x",
             "1",

@@ -35,10 +35,21 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rhothetaphi_ros.age_log import AgeLog
+from rhothetaphi_ros.command_tag import format_answer_tag
+from rhothetaphi_ros.node_runtime import flush_publishers, run_node
+from rhothetaphi_ros.ros_parameters import (
+    LOOP_QOS_CHOICES,
+    NODE_PARAMETERS,
+    declare,
+    guard_parameter_services,
+    plain_value,
+    refuse_duplicate_node,
+    warn_undeclared_overrides,
+)
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from rhothetaphi_control.command_tag import format_answer_tag
 from rhothetaphi_control.control_loop import (
     HardStopMonitor,
     JointStateReader,
@@ -47,21 +58,11 @@ from rhothetaphi_control.control_loop import (
     StateWatchdog,
 )
 from rhothetaphi_control.controller import Controller
-from rhothetaphi_control.node_runtime import AgeLog, flush_publishers, run_node
 from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
     ParameterError,
     robot_from_parameters,
-)
-from rhothetaphi_control.ros_parameters import (
-    LOOP_QOS_CHOICES,
-    NODE_PARAMETERS,
-    declare,
-    guard_parameter_services,
-    plain_value,
-    refuse_duplicate_node,
-    warn_undeclared_overrides,
 )
 from rhothetaphi_msgs.msg import ControllerState
 

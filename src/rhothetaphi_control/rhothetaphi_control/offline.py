@@ -27,15 +27,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-
-from .controller import Controller
-from .metrics import transient_metrics
-from .parameter_files import (
+from rhothetaphi_model.metrics import transient_metrics
+from rhothetaphi_ros.parameter_files import (
     ParameterFileError,
     SimulationSettings,
     packaged_config_file,
     read_ros_parameters,
 )
+
+from .controller import Controller
 from .parameters import ControllerParameters, ParameterError, unknown_parameters
 
 STEP_RATIO_TOLERANCE = 1e-9

@@ -21,6 +21,12 @@ from dataclasses import dataclass, field
 from types import MappingProxyType
 
 import numpy as np
+from rhothetaphi_ros.parameter_schema import (
+    ParameterDescription,
+    ParameterError,
+    is_number,
+    read_positive_number,
+)
 
 from .damping import DAMPING_MODES
 from .tasks import REACH_TOLERANCE, TaskDefinitionError, TaskSet, parse_task
@@ -31,28 +37,6 @@ TASK_MODES = ("weighted_sum", "prioritized")
 MAX_WEIGHT = 1e12  # y_weights, z_weights, J per unit^2 of the task
 MAX_GAIN = 1e12  # damping.gains
 MAX_GOAL = 1e6  # |Y^f|, |Z^f| in the task's unit, for tasks whose reach is unbounded
-
-
-class ParameterError(ValueError):
-    """A controller parameter with a bad value; .parameter is its name."""
-
-    def __init__(self, parameter: str, message: str):
-        super().__init__(f"parameter {parameter!r}: {message}")
-        self.parameter = parameter
-        self.reason = message
-
-
-@dataclass(frozen=True)
-class ParameterDescription:
-    """How the node declares one parameter (type names follow rcl_interfaces ParameterType)."""
-
-    name: str
-    default: object
-    type: str  # "bool" | "double" | "string" | "double_array" | "string_array"
-    description: str
-    read_only: bool = False
-    minimum: float | None = None  # inclusive bounds for a "double" or each entry of a
-    maximum: float | None = None  # "double_array" (None = unbounded; ROS enforces doubles only)
 
 
 def _description(name, default, kind, text, read_only=False, minimum=None, maximum=None):
@@ -212,30 +196,6 @@ def unknown_parameters(params: Mapping) -> list[str]:
 # ---- typed readers: each raises ParameterError naming the parameter -------------------------
 
 
-def _is_number(value) -> bool:
-    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
-        value, bool | np.bool_
-    )
-
-
-def read_finite_number(name, value, error=ParameterError) -> float:
-    """`value` as a finite float, else `error(name, reason)` (a ParameterError subclass)."""
-    if not _is_number(value):
-        raise error(name, f"expected a number, got {type(value).__name__} {value!r}")
-    value = float(value)
-    if not math.isfinite(value):
-        raise error(name, f"must be finite, got {value}")
-    return value
-
-
-def read_positive_number(name, value, error=ParameterError) -> float:
-    """`value` as a finite float > 0, else `error(name, reason)`."""
-    value = read_finite_number(name, value, error)
-    if value <= 0.0:
-        raise error(name, f"must be > 0, got {value}")
-    return value
-
-
 def _read_positive(name, value) -> float:
     """A number > 0 inside the range PARAMETER_DESCRIPTIONS declares (what the node enforces)."""
     value = read_positive_number(name, value)
@@ -257,7 +217,7 @@ def _read_array(name, value, length: int | None, what: str) -> np.ndarray:
         raise ParameterError(name, f"expected an array of numbers, got {value!r}")
     items = list(value)
     for i, item in enumerate(items):
-        if not _is_number(item):
+        if not is_number(item):
             raise ParameterError(name, f"entry {i} is not a number: {item!r}")
     array = np.array(items, dtype=float)
     if length is not None and array.size != length:

@@ -4,7 +4,7 @@ from pathlib import Path
 
 ROBOT_FILE_NAME = "rhothetaphi.yaml"
 _RELATIVE_CANDIDATES = (
-    Path("config") / "robots",  # source tree: <repo>/config/robots
+    Path("config") / "robots",  # source tree: src/rhothetaphi_model/config/robots
     Path("share") / "rhothetaphi_model" / "config" / "robots",  # colcon install prefix
 )
 

@@ -1,1 +1,1 @@
-"""Simulator node, rosbag2 recorder, transient plot and the demo of rhothetaphi."""
+"""The plant: the simulator node integrating the Lagrange equations (rhothetaphi_model)."""

@@ -18,7 +18,7 @@ decides what is integrated lives here and is unit-tested without ROS.
   (``brake``: the plant holds its joints at rest, ``zero_effort``, ``hold_last``) until
   commands resume.
 - LockstepGate: which published state a command answers (by its answer tag, see
-  rhothetaphi_control/command_tag.py, or by arrival after the publish when it carries none).
+  rhothetaphi_ros/command_tag.py, or by arrival after the publish when it carries none).
 - RealtimeSchedule: how many steps the wall clock asks for, missed and late publish ticks.
 """
 
@@ -29,8 +29,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from rhothetaphi_control.node_runtime import AgeLog
-from rhothetaphi_control.parameters import (
+from rhothetaphi_ros.age_log import AgeLog
+from rhothetaphi_ros.parameter_schema import (
     ParameterError,
     read_finite_number,
     read_positive_number,

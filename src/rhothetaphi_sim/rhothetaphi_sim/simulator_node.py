@@ -14,7 +14,7 @@ every publish period; applies std_msgs/Float64MultiArray commands from
   real arm's protective stop) and a warning, until a valid command arrives.  Every change of
   the brake is published as rhothetaphi_msgs/SimulatorStatus on ~/status (transient local).
 - lockstep: after publishing a state the simulator waits for the command answering it
-  (rhothetaphi_control/command_tag.py), then integrates one publish period and publishes
+  (rhothetaphi_ros/command_tag.py), then integrates one publish period and publishes
   the next state, so a run does not depend on the machine's load.  With publish_rate ==
   control_rate it reproduces the offline closed loop (rhothetaphi_control.offline) bit for
   bit.
@@ -41,9 +41,9 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rhothetaphi_control.command_tag import INVALID_TAG, command_answer_tag
-from rhothetaphi_control.node_runtime import flush_publishers, run_node
-from rhothetaphi_control.ros_parameters import (
+from rhothetaphi_ros.command_tag import INVALID_TAG, command_answer_tag
+from rhothetaphi_ros.node_runtime import flush_publishers, run_node
+from rhothetaphi_ros.ros_parameters import (
     guard_parameter_services,
     refuse_duplicate_node,
     warn_undeclared_overrides,

@@ -1,6 +1,6 @@
 """The paper's experiment (§5): simulator and controller with the packaged parameter files.
 
-    ros2 launch rhothetaphi_control paper_experiment.launch.py [mode:=lockstep]
+    ros2 launch rhothetaphi_bringup paper_experiment.launch.py [mode:=lockstep]
 
 Needs a full ROS 2 install (launch, launch_ros).  Without one, start the two nodes by hand
 (docs/NODES.md).  Goals change live with `ros2 param set /controller y_goal "[0.6]"`.
@@ -14,7 +14,7 @@ from launch_ros.substitutions import FindPackageShare
 
 
 def generate_launch_description() -> LaunchDescription:
-    config = PathJoinSubstitution([FindPackageShare("rhothetaphi_control"), "config"])
+    config = PathJoinSubstitution([FindPackageShare("rhothetaphi_bringup"), "config"])
     return LaunchDescription(
         [
             DeclareLaunchArgument(

@@ -3,7 +3,7 @@
 Types come first from the definitions the bag carries (each connection's ``ros2msg`` or
 ``ros2idl`` text, as written by this project's recorder and by ``ros2 bag record`` since
 Iron); a type the bag does not define falls back to rosbags' standard Jazzy types, then to an
-installed ``.msg`` file (:class:`~rhothetaphi_sim.bag_types.DefinitionResolver`).
+installed ``.msg`` file (:class:`~rhothetaphi_recording.bag_types.DefinitionResolver`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,11 @@ from rosbags.rosbag2 import Reader
 from rosbags.typesys import Stores, get_types_from_idl, get_types_from_msg, get_typestore
 from rosbags.typesys.store import Typestore
 
-from rhothetaphi_sim.bag_types import DefinitionResolver, TypeDefinitionError, builtin_typestore
+from rhothetaphi_recording.bag_types import (
+    DefinitionResolver,
+    TypeDefinitionError,
+    builtin_typestore,
+)
 
 _IDL_SEPARATOR = "=" * 80 + "\n"
 
@@ -79,7 +83,7 @@ def read_topics(
         reader = Reader(bag_path)
         reader.open()
     except Exception as err:  # rosbags raises ReaderError and friends
-        from rhothetaphi_sim.bag_reindex import bag_damage
+        from rhothetaphi_recording.bag_reindex import bag_damage
 
         damage = bag_damage(bag_path)
         if damage is not None:

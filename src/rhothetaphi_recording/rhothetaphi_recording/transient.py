@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rhothetaphi_sim.bag_reader import BagError, read_topics
+from rhothetaphi_recording.bag_reader import BagError, read_topics
 
 DEFAULT_JOINT_TOPIC = "/joint_states"
 DEFAULT_STATE_TOPIC = "/controller/state"
@@ -129,7 +129,7 @@ def load_transient(
 ) -> Transient:
     """Read ``joint_topic`` and ``state_topic`` from the bag into a :class:`Transient`.
 
-    Raises :class:`~rhothetaphi_sim.bag_reader.BagError` naming the bag, topic or field when
+    Raises :class:`~rhothetaphi_recording.bag_reader.BagError` naming the bag, topic or field when
     the bag lacks a topic, holds no message on it, or its messages are inconsistent.
     """
     joints: list = []

@@ -1,6 +1,6 @@
 """Summary numbers of a recorded transient (ROS-free): settling, overshoot, effort, final errors.
 
-The metrics themselves are the control package's (:mod:`rhothetaphi_control.metrics`), the
+The metrics themselves are the control package's (:mod:`rhothetaphi_model.metrics`), the
 same ones the offline closed loop reports, so a recorded run and an offline run are judged
 alike.  A recording may re-target the goal mid-run (the demo changes Y^f at t = 10 s), so the
 run is cut into segments of constant goal (Y^f, Z^f) and each segment is measured from its
@@ -10,9 +10,9 @@ own start, against its own goal.
 from __future__ import annotations
 
 import numpy as np
-from rhothetaphi_control.metrics import transient_metrics
+from rhothetaphi_model.metrics import transient_metrics
 
-from rhothetaphi_sim.transient import Transient
+from rhothetaphi_recording.transient import Transient
 
 #: Goal components closer than this are the same goal (goals come from parameters).
 GOAL_CHANGE_TOLERANCE = 1e-12

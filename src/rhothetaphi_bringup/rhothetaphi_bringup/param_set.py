@@ -103,8 +103,7 @@ def set_parameters(
     """
     from rcl_interfaces.msg import Parameter
     from rcl_interfaces.srv import SetParameters, SetParametersAtomically
-
-    from rhothetaphi_control.service_call import ClientSession, NoAnswerError, ServiceNotFoundError
+    from rhothetaphi_ros.service_call import ClientSession, NoAnswerError, ServiceNotFoundError
 
     if not assignments:
         raise ValueError("no parameter to set")

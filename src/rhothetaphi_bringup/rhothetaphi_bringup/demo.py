@@ -29,10 +29,9 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from rhothetaphi_control.node_runtime import normal_scheduling, set_realtime_priority
-
-from rhothetaphi_sim.processes import ManagedProcess
-from rhothetaphi_sim.ros_domain import ensure_domain
+from rhothetaphi_ros.node_runtime import normal_scheduling, set_realtime_priority
+from rhothetaphi_ros.processes import ManagedProcess
+from rhothetaphi_ros.ros_domain import ensure_domain
 
 JOINT_TOPIC = "/joint_states"
 COMMAND_TOPIC = "/effort_controller/commands"
@@ -76,7 +75,7 @@ def executable(package: str, name: str) -> str:
 
 def config_file(name: str) -> str:
     """A parameter file of the workspace's config/ (source tree first, then the install)."""
-    from rhothetaphi_control.parameter_files import packaged_config_file
+    from rhothetaphi_ros.parameter_files import packaged_config_file
 
     try:
         return str(packaged_config_file(name))
@@ -275,7 +274,7 @@ def start_processes(args: argparse.Namespace, bag: Path) -> dict[str, ManagedPro
     processes = {
         "recorder": ManagedProcess(
             [
-                executable("rhothetaphi_sim", "recorder"),
+                executable("rhothetaphi_recording", "recorder"),
                 *RECORDED_TOPICS,
                 "-o",
                 str(bag),
@@ -543,7 +542,7 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, RuntimeError) as error:
         print(f"demo: {error}", file=sys.stderr, flush=True)
         return 2
-    from rhothetaphi_control.ros_parameters import discovery_wait
+    from rhothetaphi_ros.ros_parameters import discovery_wait
 
     processes: dict[str, ManagedProcess] = {}
     observer = None
@@ -582,9 +581,9 @@ def main(argv: list[str] | None = None) -> int:
     if failed:
         print(f"demo: unclean exit of {failed}", file=sys.stderr)
 
-    from rhothetaphi_sim.plot import draw_transient
-    from rhothetaphi_sim.transient import load_transient
-    from rhothetaphi_sim.transient_summary import summarise
+    from rhothetaphi_recording.plot import draw_transient
+    from rhothetaphi_recording.transient import load_transient
+    from rhothetaphi_recording.transient_summary import summarise
 
     transient = load_transient(bag)
     summary = summarise(transient)

@@ -28,7 +28,7 @@ from rosbags.rosbag2.metadata import parse_qos
 from rosbags.rosbag2.storage_mcap import DECOMPRESSORS
 from rosbags.typesys import Stores, get_typestore
 
-from rhothetaphi_sim.bag_writer import RecordingWriter, bagfile_information, write_metadata
+from rhothetaphi_recording.bag_writer import RecordingWriter, bagfile_information, write_metadata
 
 MCAP_MAGIC = b"\x89MCAP0\r\n"
 _OP_FOOTER, _OP_SCHEMA, _OP_CHANNEL, _OP_MESSAGE, _OP_CHUNK = 0x02, 0x03, 0x04, 0x05, 0x06
@@ -209,7 +209,7 @@ def scan_mcap(path: Path) -> McapScan:
 
 def _rihs01(msgtype: str, msgdef: MessageDefinition) -> str:
     """The RIHS01 hash of ``msgtype`` computed from the definition a schema carries."""
-    from rhothetaphi_sim.bag_reader import types_defined_in_bag
+    from rhothetaphi_recording.bag_reader import types_defined_in_bag
 
     probe = Connection(0, "", msgtype, msgdef, "", 0, ConnectionExtRosbag2("cdr", []), None)
     store = get_typestore(Stores.EMPTY)

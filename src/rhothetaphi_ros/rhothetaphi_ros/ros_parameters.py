@@ -29,7 +29,7 @@ from rclpy.exceptions import (
 )
 from rclpy.parameter import Parameter
 
-from .parameters import ParameterDescription, ParameterError
+from .parameter_schema import ParameterDescription, ParameterError
 
 _TYPES = {
     "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),

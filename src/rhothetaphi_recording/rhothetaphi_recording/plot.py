@@ -24,14 +24,14 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.gridspec import GridSpec, GridSpecFromSubplotSpec  # noqa: E402
 
-from rhothetaphi_sim.bag_reader import BagError  # noqa: E402
-from rhothetaphi_sim.transient import (  # noqa: E402
+from rhothetaphi_recording.bag_reader import BagError  # noqa: E402
+from rhothetaphi_recording.transient import (  # noqa: E402
     DEFAULT_JOINT_TOPIC,
     DEFAULT_STATE_TOPIC,
     Transient,
     load_transient,
 )
-from rhothetaphi_sim.transient_summary import goal_segments  # noqa: E402
+from rhothetaphi_recording.transient_summary import goal_segments  # noqa: E402
 
 #: Joint names taken as prismatic when --prismatic is not given (telescopes, sliders, ...).
 PRISMATIC_NAME = re.compile(r"telescop|prismatic|slide|extension|linear", re.IGNORECASE)

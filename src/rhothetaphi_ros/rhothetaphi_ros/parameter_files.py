@@ -26,20 +26,27 @@ class ParameterFileError(ValueError):
         self.parameter = parameter
 
 
+#: The package that installs the nodes' parameter files (share/rhothetaphi_bringup/config).
+CONFIG_PACKAGE = "rhothetaphi_bringup"
+
+
 def packaged_config_file(name: str) -> Path:
-    """The workspace's `config/<name>` (source tree first, then the installed share folder).
+    """`config/<name>` of rhothetaphi_bringup (source tree first, then its share folder).
 
     What the commands use when no parameter file is given, wherever they are started from.
+    Found at run time only (no import of rhothetaphi_bringup): src/rhothetaphi_bringup/config
+    beside this package in the source tree, else the ament index.
     """
-    for folder in Path(__file__).resolve().parents:
-        candidate = folder / "config" / name
+    here = Path(__file__).resolve()
+    for folder in here.parents:
+        candidate = folder / CONFIG_PACKAGE / "config" / name
         if candidate.is_file():
             return candidate
-    searched = [f"config/{name} above {Path(__file__).resolve().parent}"]
+    searched = [f"{CONFIG_PACKAGE}/config/{name} above {here.parent}"]
     try:
         from ament_index_python.packages import get_package_share_directory
 
-        candidate = Path(get_package_share_directory("rhothetaphi_control")) / "config" / name
+        candidate = Path(get_package_share_directory(CONFIG_PACKAGE)) / "config" / name
         if candidate.is_file():
             return candidate
         searched.append(str(candidate))

@@ -21,7 +21,7 @@ EXIT_OK, EXIT_REFUSED, EXIT_UNREACHABLE = 0, 1, 2
 
 def call_reset(node_name: str, timeout: float) -> tuple[int, str]:
     """Call `<node_name>/reset`; return (exit code, message)."""
-    from rhothetaphi_control.service_call import ServiceUnavailableError, call_service
+    from rhothetaphi_ros.service_call import ServiceUnavailableError, call_service
     from std_srvs.srv import Trigger
 
     service = (node_name if node_name.startswith("/") else "/" + node_name) + "/reset"

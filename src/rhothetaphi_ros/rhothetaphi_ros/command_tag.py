@@ -3,7 +3,7 @@
 The controller node labels the one layout dimension of its std_msgs/Float64MultiArray command
 ``answers:<sec>.<nanosec>`` with the header stamp of the JointState it computed the command
 from (ros2_control's JointGroupEffortController only reads ``data``, so the label is harmless
-there).  The lockstep simulator (rhothetaphi_sim, which depends on this package) reads it to
+there).  The lockstep simulator (rhothetaphi_sim; both nodes depend on this package) reads it to
 tell the answer to its latest state from a late answer to an older one; a command without a
 tag is taken as the answer when it arrives after the publish, a command whose label starts with
 ``answers:`` but is malformed (INVALID_TAG) never is.

@@ -43,7 +43,7 @@ from rclpy.qos import (
 )
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
-from rhothetaphi_control.node_runtime import set_realtime_priority
+from rhothetaphi_ros.node_runtime import set_realtime_priority
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -54,9 +54,9 @@ from rosbags.interfaces import (
 )
 from rosbags.rosbag2 import StoragePlugin
 
-from rhothetaphi_sim.bag_reindex import ReindexError, reindex
-from rhothetaphi_sim.bag_types import DefinitionResolver, TypeDefinitionError
-from rhothetaphi_sim.bag_writer import CHECKPOINT_PERIOD, RecordingWriter
+from rhothetaphi_recording.bag_reindex import ReindexError, reindex
+from rhothetaphi_recording.bag_types import DefinitionResolver, TypeDefinitionError
+from rhothetaphi_recording.bag_writer import CHECKPOINT_PERIOD, RecordingWriter
 
 #: Queue depth of every recording subscription: ~2 s of a 500 Hz topic.
 RECORD_QUEUE_DEPTH = 1000

@@ -1,0 +1,30 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>rhothetaphi_bringup</name>
+  <version>0.1.0</version>
+  <description>Bring-up of rhothetaphi: the launch file, the nodes' parameter files, the paper's demo and the command-line tools (param_set, reset).</description>
+  <maintainer email="dev@rhothetaphi.invalid">rhothetaphi developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>rhothetaphi_msgs</exec_depend>
+  <exec_depend>rhothetaphi_ros</exec_depend>
+  <exec_depend>rhothetaphi_recording</exec_depend>
+  <!-- the nodes the demo and the launch file start -->
+  <exec_depend>rhothetaphi_control</exec_depend>
+  <exec_depend>rhothetaphi_sim</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <!-- only for the launch file, on a full ROS 2 install -->
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

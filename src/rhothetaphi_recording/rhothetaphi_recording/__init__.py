@@ -1,0 +1,2 @@
+"""Recording and plotting: the rosbag2 recorder, bag reading and repair, the transient plot
+and its summary."""

@@ -1,0 +1,25 @@
+from setuptools import find_packages, setup
+
+package_name = "rhothetaphi_recording"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="rhothetaphi developers",
+    maintainer_email="dev@rhothetaphi.invalid",
+    description="rosbag2 recorder, bag reading and repair, transient plot and summary.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "recorder = rhothetaphi_recording.recorder:main",
+            "plot = rhothetaphi_recording.plot:main",
+        ],
+    },
+)

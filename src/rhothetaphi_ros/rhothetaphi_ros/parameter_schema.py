@@ -1,0 +1,59 @@
+"""The parameter schema both nodes declare from, and the checks their validators share.
+
+ROS-free (no rclpy import): the control core, the simulator's settings and the offline loop use
+it without a ROS install; ros_parameters.py turns a ParameterDescription into an rclpy
+declaration.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+class ParameterError(ValueError):
+    """A parameter with a bad value; .parameter is its name, .reason says why."""
+
+    def __init__(self, parameter: str, message: str):
+        super().__init__(f"parameter {parameter!r}: {message}")
+        self.parameter = parameter
+        self.reason = message
+
+
+@dataclass(frozen=True)
+class ParameterDescription:
+    """How the node declares one parameter (type names follow rcl_interfaces ParameterType)."""
+
+    name: str
+    default: object
+    type: str  # "bool" | "double" | "integer" | "string" | "double_array" | "string_array"
+    description: str
+    read_only: bool = False
+    minimum: float | None = None  # inclusive bounds for a "double" or each entry of a
+    maximum: float | None = None  # "double_array" (None = unbounded; ROS enforces doubles only)
+
+
+def is_number(value) -> bool:
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
+        value, bool | np.bool_
+    )
+
+
+def read_finite_number(name, value, error=ParameterError) -> float:
+    """`value` as a finite float, else `error(name, reason)` (a ParameterError subclass)."""
+    if not is_number(value):
+        raise error(name, f"expected a number, got {type(value).__name__} {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise error(name, f"must be finite, got {value}")
+    return value
+
+
+def read_positive_number(name, value, error=ParameterError) -> float:
+    """`value` as a finite float > 0, else `error(name, reason)`."""
+    value = read_finite_number(name, value, error)
+    if value <= 0.0:
+        raise error(name, f"must be > 0, got {value}")
+    return value
