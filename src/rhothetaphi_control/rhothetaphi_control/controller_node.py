@@ -38,8 +38,8 @@ from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import format_answer_tag
 from rhothetaphi_ros.node_runtime import flush_publishers, run_node
+from rhothetaphi_ros.parameter_schema import LOOP_QOS_CHOICES
 from rhothetaphi_ros.ros_parameters import (
-    LOOP_QOS_CHOICES,
     NODE_PARAMETERS,
     declare,
     guard_parameter_services,

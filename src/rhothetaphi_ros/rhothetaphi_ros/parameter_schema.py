@@ -12,6 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: Reliability choices of a node's loop subscription (both nodes' `loop_qos` parameter).
+LOOP_QOS_CHOICES = ("best_effort", "reliable")
+
 
 class ParameterError(ValueError):
     """A parameter with a bad value; .parameter is its name, .reason says why."""

@@ -88,7 +88,6 @@ NODE_PARAMETERS = (
         maximum=1_000_000,
     ),
 )
-LOOP_QOS_CHOICES = ("best_effort", "reliable")
 
 
 def descriptor_for(description: ParameterDescription) -> ParameterDescriptor:

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.parameter_schema import (
+    LOOP_QOS_CHOICES,
     ParameterError,
     read_finite_number,
     read_positive_number,
@@ -184,7 +185,6 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
     ),
 )
 PARAMETER_NAMES = tuple(p.name for p in SIMULATOR_PARAMETERS)
-LOOP_QOS_CHOICES = ("best_effort", "reliable")
 COMMAND_TIMEOUT_ACTIONS = ("brake", "zero_effort", "hold_last")
 PLANT_MODELS = ("description", "closed_form")
 
