@@ -51,7 +51,10 @@ $(STAMP): $(REQUIREMENTS)
 
 setup: $(STAMP)
 
+# A symlink install keeps links to files that moved or went away (a file moved to another
+# package): dangling, they make the next symlink install of the same name fail ("File exists").
 build: setup
+	@if [ -d install ]; then find install build -xtype l -delete 2>/dev/null || true; fi
 	@$(WITH_BUILD_ENV) colcon build --symlink-install --event-handlers console_stderr- \
 	    --cmake-args -DPython3_EXECUTABLE=$$VIRTUAL_ENV/bin/python -DBUILD_TESTING=OFF
 	@test -f install/setup.bash
