@@ -1,10 +1,11 @@
 # Controller node parameters (ros2 run rhothetaphi_control controller --ros-args --params-file
-# config/controller.yaml) and the offline loop's --params: the paper's §5 experiment.
+# src/rhothetaphi_bringup/config/controller.yaml) and the offline loop's --params:
+# the paper's §5 experiment.
 # Names, types and defaults: rhothetaphi_control/parameters.py (PARAMETER_DESCRIPTIONS);
 # task grammar: rhothetaphi_control/tasks.py; method and study: docs/CONTROL.md.
 controller:
   ros__parameters:
-    robot_description_file: ""          # "" = the packaged config/robots/rhothetaphi.yaml
+    robot_description_file: ""          # "" = rhothetaphi_model's config/robots/rhothetaphi.yaml
     # Goal variable y1 = (l x3 + l') cos a1 cos a2: the end point's base-frame y coordinate
     # (the telescope frame's origin is at l*x3 on the boom, the end point l' = 0.29 m beyond).
     y_tasks: ["point telescope y 0.0 0.29 0.0"]

@@ -1,8 +1,9 @@
 # Simulator node parameters (ros2 run rhothetaphi_sim simulator --ros-args --params-file
-# config/simulator.yaml) and the offline loop's --sim-params: the paper's §5 initial state.
+# src/rhothetaphi_bringup/config/simulator.yaml) and the offline loop's --sim-params:
+# the paper's §5 initial state.
 simulator:
   ros__parameters:
-    robot_description_file: ""          # "" = the packaged config/robots/rhothetaphi.yaml
+    robot_description_file: ""          # "" = rhothetaphi_model's config/robots/rhothetaphi.yaml
     dt: 0.001                           # s, fixed integration step
     integrator: "rk4"                   # or "semi_implicit_euler"
     initial_positions: [-1.5707963267948966, 0.0, 0.5]   # x1 = -pi/2, x2 = 0, x3 = 0.5

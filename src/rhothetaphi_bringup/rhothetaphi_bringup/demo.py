@@ -74,7 +74,7 @@ def executable(package: str, name: str) -> str:
 
 
 def config_file(name: str) -> str:
-    """A parameter file of the workspace's config/ (source tree first, then the install)."""
+    """A parameter file of this package's config/ (source tree first, then the install)."""
     from rhothetaphi_ros.parameter_files import packaged_config_file
 
     try:

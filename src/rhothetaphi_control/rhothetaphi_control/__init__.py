@@ -5,7 +5,7 @@ Public API (ROS-free):
     Controller, ControlOutput                                       (controller.py)
     default_parameters, ParameterDescription                        (parameters.py)
 and, imported from their modules: rhothetaphi_control.offline.run_closed_loop / Trajectory,
-rhothetaphi_control.tasks, .potential, .damping, .prioritized, .metrics.
+rhothetaphi_control.tasks, .potential, .damping, .prioritized (metrics: rhothetaphi_model.metrics).
 """
 
 from .controller import Controller, ControlOutput

@@ -1,7 +1,9 @@
 """Offline closed loop (no ROS): the model as plant, the Controller sample-and-hold.
 
-    python -m rhothetaphi_control.offline --robot config/robots/rhothetaphi.yaml \\
-        --params config/controller.yaml --sim-params config/simulator.yaml \\
+    python -m rhothetaphi_control.offline \\
+        --robot src/rhothetaphi_model/config/robots/rhothetaphi.yaml \\
+        --params src/rhothetaphi_bringup/config/controller.yaml \\
+        --sim-params src/rhothetaphi_bringup/config/simulator.yaml \\
         --duration 20 --out run.csv
 
 Arithmetic (the same as the simulator node in lockstep with control_rate == publish_rate):
@@ -249,12 +251,12 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--params",
         default=None,
-        help="controller ROS parameter file (default: the workspace's config/controller.yaml)",
+        help="controller ROS parameter file (default: rhothetaphi_bringup config/controller.yaml)",
     )
     parser.add_argument(
         "--sim-params",
         default=None,
-        help="simulator ROS parameter file (default: the workspace's config/simulator.yaml)",
+        help="simulator ROS parameter file (default: rhothetaphi_bringup config/simulator.yaml)",
     )
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds")
     parser.add_argument("--out", default="", help="CSV output (none if omitted)")

@@ -1,6 +1,6 @@
 """Summary numbers of a recorded transient (ROS-free): settling, overshoot, effort, final errors.
 
-The metrics themselves are the control package's (:mod:`rhothetaphi_model.metrics`), the
+The metrics themselves are the model package's (:mod:`rhothetaphi_model.metrics`), the
 same ones the offline closed loop reports, so a recorded run and an offline run are judged
 alike.  A recording may re-target the goal mid-run (the demo changes Y^f at t = 10 s), so the
 run is cut into segments of constant goal (Y^f, Z^f) and each segment is measured from its
