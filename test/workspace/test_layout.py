@@ -212,3 +212,25 @@ def test_the_test_path_lists_every_package():
     """test/conftest.py puts every Python package's source folder on sys.path."""
     for package in python_packages(SRC):
         assert str(SRC / package) in sys.path, package
+
+
+def entry_points(setup_py: Path) -> dict[str, str]:
+    """{executable: "module:function"} of setup.py's console_scripts."""
+    found = {}
+    for node in ast.walk(ast.parse(setup_py.read_text())):
+        text = node.value if isinstance(node, ast.Constant) else None
+        if isinstance(text, str) and "=" in text and ":" in text:
+            name, target = (part.strip() for part in text.split("=", 1))
+            found[name] = target
+    return found
+
+
+@pytest.mark.parametrize("package", python_packages(SRC))
+def test_entry_points_are_modules_of_their_package(package):
+    """An executable moves with its module: `ros2 run <package> <name>` runs <package>'s code."""
+    for name, target in entry_points(SRC / package / "setup.py").items():
+        module, _, function = target.partition(":")
+        assert module.split(".")[0] == package, f"{name} = {target}"
+        path = SRC / package / Path(*module.split(".")).with_suffix(".py")
+        assert path.is_file(), f"{name} = {target}: no {path.relative_to(REPO)}"
+        assert f"def {function}(" in path.read_text(), f"{name} = {target}"
