@@ -50,16 +50,16 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
-from rhothetaphi_sim.processes import python_process  # noqa: E402
-from rhothetaphi_sim.ros_domain import ensure_domain  # noqa: E402
+from rhothetaphi_ros.processes import python_process  # noqa: E402
+from rhothetaphi_ros.ros_domain import ensure_domain  # noqa: E402
 
 ensure_domain()  # localhost discovery, a domain no other run uses
 
 HERE = Path(__file__).resolve().parent
 FLOOR_SCRIPT = str(HERE / "floor_pingpong.py")
 PROBE_SCRIPT = str(HERE / "sleep_probe.py")
-SIMULATOR_YAML = str(REPO / "config" / "simulator.yaml")
-CONTROLLER_YAML = str(REPO / "config" / "controller.yaml")
+SIMULATOR_YAML = str(REPO / "src" / "rhothetaphi_bringup" / "config" / "simulator.yaml")
+CONTROLLER_YAML = str(REPO / "src" / "rhothetaphi_bringup" / "config" / "controller.yaml")
 TARGET_P99_MS = 1.0
 TARGET_MISSED_PERCENT = 0.1
 TARGET_P50_RATIO = 1.3  # round trip p50 against the floor's
@@ -108,7 +108,7 @@ def start(module: str, params: str, overrides: dict, name: str):
 
 
 def release(hold_at: float = -1.0) -> None:
-    from rhothetaphi_control.param_set import set_parameters
+    from rhothetaphi_bringup.param_set import set_parameters
 
     outcome = set_parameters("/simulator", [("hold_at", repr(hold_at))], timeout=20)
     if not outcome.successful:
@@ -333,12 +333,12 @@ def offline_reference(sim_duration: float) -> dict:
     """The same closed loop without ROS: the floor the lockstep loop is compared with."""
     sys.path[:0] = [
         str(REPO / "src" / p)
-        for p in ("rhothetaphi_model", "rhothetaphi_control", "rhothetaphi_sim")
+        for p in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control", "rhothetaphi_sim")
     ]
     from rhothetaphi_control.controller import Controller
     from rhothetaphi_control.offline import load_setup
-    from rhothetaphi_control.parameter_files import read_ros_parameters
     from rhothetaphi_model.integration import integrate_step
+    from rhothetaphi_ros.parameter_files import read_ros_parameters
     from rhothetaphi_sim.simulation import SimulatorSettings, load_plant_model
 
     robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)

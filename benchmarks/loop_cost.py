@@ -40,8 +40,8 @@ import yaml
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parent
 sys.path.insert(0, str(HERE))
-from rhothetaphi_sim.processes import python_process  # noqa: E402
-from rhothetaphi_sim.ros_domain import ensure_domain  # noqa: E402
+from rhothetaphi_ros.processes import python_process  # noqa: E402
+from rhothetaphi_ros.ros_domain import ensure_domain  # noqa: E402
 
 ensure_domain()
 
@@ -51,8 +51,12 @@ UNUSED = "/loop_cost/unused"
 
 def params_file(folder: str) -> str:
     """config/controller.yaml and simulator.yaml in one file, at 1 kHz, realtime."""
-    controller = yaml.safe_load((REPO / "config" / "controller.yaml").read_text())
-    simulator = yaml.safe_load((REPO / "config" / "simulator.yaml").read_text())
+    controller = yaml.safe_load(
+        (REPO / "src" / "rhothetaphi_bringup" / "config" / "controller.yaml").read_text()
+    )
+    simulator = yaml.safe_load(
+        (REPO / "src" / "rhothetaphi_bringup" / "config" / "simulator.yaml").read_text()
+    )
     controller["controller"]["ros__parameters"].update(control_rate=RATE)
     simulator["simulator"]["ros__parameters"].update(publish_rate=RATE, mode="realtime")
     path = Path(folder) / "loop_cost.yaml"
@@ -121,11 +125,11 @@ def measure(states_count: int) -> dict:  # noqa: PLR0915 - one harness, stage by
     from floor_pingpong import Ping, Pong
     from rclpy.serialization import deserialize_message, serialize_message
     from rclpy.signals import SignalHandlerOptions
-    from rhothetaphi_control.command_tag import command_answer_tag, format_answer_tag
     from rhothetaphi_control.controller import Controller
     from rhothetaphi_control.controller_node import ControllerNode
-    from rhothetaphi_control.node_runtime import make_executor
     from rhothetaphi_control.parameters import ControllerParameters
+    from rhothetaphi_ros.command_tag import command_answer_tag, format_answer_tag
+    from rhothetaphi_ros.node_runtime import make_executor
     from rhothetaphi_sim.simulation import validate_command
     from rhothetaphi_sim.simulator_node import SimulatorNode
     from sensor_msgs.msg import JointState

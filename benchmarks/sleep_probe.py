@@ -18,7 +18,8 @@ import json
 import sys
 import time
 
-from rhothetaphi_control.node_runtime import AgeLog, lock_memory, set_realtime_priority
+from rhothetaphi_ros.age_log import AgeLog
+from rhothetaphi_ros.node_runtime import lock_memory, set_realtime_priority
 from rhothetaphi_sim.simulation import RealtimeSchedule
 
 DT = 0.001  # s

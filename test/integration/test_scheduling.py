@@ -80,7 +80,7 @@ def test_the_recorder_runs_below_the_loop(tmp_path):
     from procutil import python_process
 
     recorder = python_process(
-        ["-m", "rhothetaphi_sim.recorder", "--all", "-o", str(tmp_path / "bag"), "-d", "1"],
+        ["-m", "rhothetaphi_recording.recorder", "--all", "-o", str(tmp_path / "bag"), "-d", "1"],
         name="recorder",
     )
     line = recorder.wait_for_line(lambda text: text.startswith("recorder: "), timeout=60)

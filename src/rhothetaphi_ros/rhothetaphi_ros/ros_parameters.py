@@ -29,7 +29,7 @@ from rclpy.exceptions import (
 )
 from rclpy.parameter import Parameter
 
-from .parameters import ParameterDescription, ParameterError
+from .parameter_schema import ParameterDescription, ParameterError
 
 _TYPES = {
     "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
@@ -88,7 +88,6 @@ NODE_PARAMETERS = (
         maximum=1_000_000,
     ),
 )
-LOOP_QOS_CHOICES = ("best_effort", "reliable")
 
 
 def descriptor_for(description: ParameterDescription) -> ParameterDescriptor:
