@@ -193,7 +193,9 @@ def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
             publishers={"/joint_states": 1, "/controller/state": 1},
             subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
         )
-        time.sleep(1.0)  # the flood in full swing
+        # The flood reaches the simulator (its first rejection is logged at once).
+        simulator.wait_for_line(lambda line: "rejected command on" in line, timeout=30)
+        time.sleep(0.5)
         result, answered_in = observer.set_parameter("/simulator", "hold_at", 1.0)
         assert result is not None and result.successful, (result, answered_in)
         assert answered_in < 2.0, answered_in  # on main: no answer within 5 s

@@ -45,10 +45,11 @@ def test_killed_controller_brakes_the_arm_and_a_new_one_takes_over():
         killed_at = time.monotonic()
         braked_stamp, braked, _ = wait_for_status(observer, "brake")
         reaction = time.monotonic() - killed_at
-        # Never before the timeout; the upper bound is loose because this process reads the
-        # status late when the machine is loaded (the exact timeout is unit-tested:
-        # test/nodes/test_simulation_core.py, CommandWatchdog).
-        assert braked and COMMAND_TIMEOUT * 0.8 < reaction < 3.0, reaction
+        # The timeout runs from the last command the simulator got, which under load may come
+        # well before the kill, so only the upper bound is checked here (loose: this process
+        # reads the status late on a loaded machine); the exact timeout is unit-tested
+        # (test/nodes/test_simulation_core.py, CommandWatchdog).
+        assert braked and reaction < 3.0, reaction
         simulator.wait_for_line(lambda line: "brake engaged" in line, timeout=5)
         time.sleep(1.0)
         # Held where it was, at rest, under gravity, for the whole second (on main the arm
