@@ -1,5 +1,7 @@
 """plant_model 'closed_form' stands in for the description only where both are the same robot."""
 
+from pathlib import Path
+
 import pytest
 from rhothetaphi_sim.simulation import SimulatorParameterError, load_plant_model
 
@@ -28,3 +30,17 @@ def test_a_different_robot_with_the_same_joints_is_refused(tmp_path, old, new, w
     assert error.value.parameter == "plant_model"
     generic = load_plant_model(str(changed), "description")  # the generic model still works
     assert not isinstance(generic, RhothetaphiClosedForm)
+
+
+def test_paper_closed_form_only_for_the_paper_robot(tmp_path):
+    """The controller evaluates the paper's RHOTHETAPHI in closed form, any other description
+    (an edited RHOTHETAPHI included) by its generic model."""
+    from rhothetaphi_model.closed_form import paper_closed_form
+
+    from rhothetaphi_model import default_robot_file, load_robot
+
+    assert isinstance(paper_closed_form(load_robot(default_robot_file())), RhothetaphiClosedForm)
+    changed = tmp_path / "heavier.yaml"
+    text = Path(default_robot_file()).read_text()
+    changed.write_text(text.replace("    mass: 0.772\n", "    mass: 1.5\n", 1))
+    assert paper_closed_form(load_robot(changed)) is None

@@ -36,6 +36,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rhothetaphi_model.closed_form import paper_closed_form
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import format_answer_tag
 from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node
@@ -104,7 +105,13 @@ class ControllerNode(Node):
                 f"unknown value {own['loop_qos']!r} (expected "
                 f"one of {', '.join(LOOP_QOS_CHOICES)})",
             )
-        self.robot = robot = robot_from_parameters(core)
+        description = robot_from_parameters(core)
+        # The paper's RHOTHETAPHI is evaluated in closed form (eqs. (12)-(13), the same
+        # equations to ~1e-15, compute ~3x cheaper: docs/LOOP_COST.md); any other
+        # description, an edited RHOTHETAPHI included, by its generic model.
+        closed_form = paper_closed_form(description)
+        self.model = "closed_form" if closed_form is not None else "description"
+        self.robot = robot = closed_form if closed_form is not None else description
         self.controller = Controller(robot, ControllerParameters.from_dict(robot, core))
         self.reader = JointStateReader(robot.joint_names)
         self.sample_hold = SampleHold(self.controller.parameters.control_rate)
@@ -314,6 +321,7 @@ def main(args=None) -> int:
             "z_goal": p.z_goal.tolist(),
             "control_rate": p.control_rate,
             "state_publish_divider": node.state_publish_divider,
+            "model": node.model,
         },
         memory_lock=node.lock_memory,
     )

@@ -271,3 +271,42 @@ class RhothetaphiClosedForm:
             return np.array(((-py, j1[0], 0.0), (px, j1[1], 0.0), (0.0, j1[2], 0.0)))
         lu = (self.l * u[0], self.l * u[1], self.l * u[2])
         return np.array(((-py, j1[0], lu[0]), (px, j1[1], lu[1]), (0.0, j1[2], lu[2])))
+
+
+#: States (alpha1, alpha2, x3), (qd) where the closed form must match the description.
+_CHECK_STATES = (
+    ((0.3, -0.7, 0.2), (0.5, -1.0, 0.3)),
+    ((-1.5707963267948966, 0.4, 1.1), (-0.2, 0.7, -0.4)),
+)
+_CHECK_TOLERANCE = 1e-9
+
+
+def closed_form_difference(robot, closed_form) -> str:
+    """What differs between the description `robot` and `closed_form` ('' if nothing):
+    limits, inertia A(q), coriolis and gravity at a few states."""
+    for name in ("lower_limits", "upper_limits", "velocity_limits", "effort_limits"):
+        if not np.allclose(getattr(robot, name), getattr(closed_form, name), rtol=0, atol=1e-12):
+            return f"{name} {np.asarray(getattr(robot, name)).tolist()}"
+    for q, qd in _CHECK_STATES:
+        q, qd = np.array(q), np.array(qd)
+        for name, expected, got in (
+            ("inertia", robot.inertia(q), closed_form.inertia(q)),
+            ("coriolis", robot.coriolis(q, qd), closed_form.coriolis(q, qd)),
+            ("gravity", robot.gravity(q), closed_form.gravity(q)),
+        ):
+            scale = max(1.0, float(np.abs(got).max()))
+            if not np.allclose(expected, got, rtol=0, atol=_CHECK_TOLERANCE * scale):
+                return f"{name} at q = {q.tolist()} is {np.asarray(expected).tolist()}"
+    return ""
+
+
+def paper_closed_form(robot):
+    """RhothetaphiClosedForm() when `robot` is the paper's RHOTHETAPHI (same joints, limits,
+    inertia, coriolis and gravity as closed_form_difference checks), else None: the same
+    equations, several times cheaper to evaluate."""
+    if isinstance(robot, RhothetaphiClosedForm):
+        return robot
+    closed_form = RhothetaphiClosedForm()
+    if tuple(robot.joint_names) != tuple(closed_form.joint_names):
+        return None
+    return None if closed_form_difference(robot, closed_form) else closed_form

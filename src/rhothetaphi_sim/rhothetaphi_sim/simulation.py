@@ -351,6 +351,8 @@ class SimulatorSettings:
 
 def load_plant_model(robot_description_file: str, plant_model: str):
     """The model the simulator integrates (see the plant_model parameter)."""
+    from rhothetaphi_model.closed_form import closed_form_difference
+
     from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot
 
     robot = load_robot(robot_description_file or default_robot_file())
@@ -373,33 +375,6 @@ def load_plant_model(robot_description_file: str, plant_model: str):
             )
         return closed_form
     return robot
-
-
-#: States (alpha1, alpha2, x3), (qd) where the closed form must match the description.
-_CHECK_STATES = (
-    ((0.3, -0.7, 0.2), (0.5, -1.0, 0.3)),
-    ((-1.5707963267948966, 0.4, 1.1), (-0.2, 0.7, -0.4)),
-)
-_CHECK_TOLERANCE = 1e-9
-
-
-def closed_form_difference(robot, closed_form) -> str:
-    """What differs between the description `robot` and `closed_form` ('' if nothing):
-    limits, inertia A(q), coriolis and gravity at a few states."""
-    for name in ("lower_limits", "upper_limits", "velocity_limits", "effort_limits"):
-        if not np.allclose(getattr(robot, name), getattr(closed_form, name), rtol=0, atol=1e-12):
-            return f"{name} {np.asarray(getattr(robot, name)).tolist()}"
-    for q, qd in _CHECK_STATES:
-        q, qd = np.array(q), np.array(qd)
-        for name, expected, got in (
-            ("inertia", robot.inertia(q), closed_form.inertia(q)),
-            ("coriolis", robot.coriolis(q, qd), closed_form.coriolis(q, qd)),
-            ("gravity", robot.gravity(q), closed_form.gravity(q)),
-        ):
-            scale = max(1.0, float(np.abs(got).max()))
-            if not np.allclose(expected, got, rtol=0, atol=_CHECK_TOLERANCE * scale):
-                return f"{name} at q = {q.tolist()} is {np.asarray(expected).tolist()}"
-    return ""
 
 
 class CommandRejectedError(ValueError):
