@@ -3,6 +3,7 @@ parameter requests with unknown type codes, control-law failures, unusable descr
 
 import math
 import time
+from pathlib import Path
 
 import pytest
 
@@ -136,26 +137,7 @@ def test_unknown_parameter_type_codes_are_refused_and_both_nodes_keep_running():
 
 
 #: A(q) = diag(m j2^2, m): singular at j2 = 0, outside the joint range [0.2, 1].
-SLIDER = """
-name: slider
-gravity: [0.0, 0.0, -9.81]
-bodies:
-  - {name: base, parent: null}
-  - name: turret
-    parent: base
-    joint: {name: j1, type: revolute, axis: [0, 0, 1], origin: [0, 0, 0], lower: -3.0,
-            upper: 3.0, velocity: 3.0, effort: 50.0}
-    mass: 0.0
-    com: [0, 0, 0]
-    inertia: {ixx: 0.0, iyy: 0.0, izz: 0.0}
-  - name: slide
-    parent: turret
-    joint: {name: j2, type: prismatic, axis: [1, 0, 0], origin: [0, 0, 0], length: 1.0,
-            lower: 0.2, upper: 1.0, velocity: 3.0, effort: 50.0}
-    mass: 1.0
-    com: [0, 0, 0]
-    inertia: {ixx: 0.0, iyy: 0.0, izz: 0.0}
-"""
+SLIDER = (Path(__file__).resolve().parents[1] / "robots" / "slider.yaml").read_text()
 SLIDER_OVERRIDES = {
     "y_tasks": "['joint j2']",
     "z_tasks": "['joint j1']",
