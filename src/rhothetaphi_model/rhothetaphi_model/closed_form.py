@@ -272,6 +272,26 @@ class RhothetaphiClosedForm:
         lu = (self.l * u[0], self.l * u[1], self.l * u[2])
         return np.array(((-py, j1[0], lu[0]), (px, j1[1], lu[1]), (0.0, j1[2], lu[2])))
 
+    def frame_rotation(self, q, frame) -> np.ndarray:
+        """R of a body frame in the base frame: Rz(a1) (azimuth), Rz(a1) Rx(a2) (elevation,
+        telescope)."""
+        a1, a2, _ = unpack3(q, "q")
+        index = body_index(frame, self.body_names)
+        s1, c1 = math.sin(a1), math.cos(a1)
+        if index == 0:
+            return np.array(((c1, -s1, 0.0), (s1, c1, 0.0), (0.0, 0.0, 1.0)))
+        s2, c2 = math.sin(a2), math.cos(a2)
+        return np.array(((c1, -s1 * c2, s1 * s2), (s1, c1 * c2, -c1 * s2), (0.0, s2, c2)))
+
+    def frame_angular_jacobian(self, q, frame) -> np.ndarray:
+        """d omega / d qd, (3, 3): columns e_z, Rz(a1) e_x (not for the azimuth), 0."""
+        a1, _, _ = unpack3(q, "q")
+        index = body_index(frame, self.body_names)
+        if index == 0:
+            return np.array(((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 0.0, 0.0)))
+        s1, c1 = math.sin(a1), math.cos(a1)
+        return np.array(((0.0, c1, 0.0), (0.0, s1, 0.0), (1.0, 0.0, 0.0)))
+
 
 #: States (alpha1, alpha2, x3), (qd) where the closed form must match the description.
 _CHECK_STATES = (

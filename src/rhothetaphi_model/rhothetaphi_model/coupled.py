@@ -136,11 +136,21 @@ class CoupledRobot:
     def point(self, q, body, offset) -> np.ndarray:
         return self.full.point(self.full_state(q), body, offset)
 
+    def points(self, qs, body, offset) -> np.ndarray:
+        qs = np.asarray(qs, dtype=float).reshape(-1, self.n)
+        return self.full.points(qs @ self._Gt + self._b, body, offset)
+
     def point_jacobian(self, q, body, offset) -> np.ndarray:
         return self.full.point_jacobian(self.full_state(q), body, offset) @ self._G
 
     def frame_transform(self, q, frame) -> np.ndarray:
         return self.full.frame_transform(self.full_state(q), frame)
+
+    def frame_rotation(self, q, frame) -> np.ndarray:
+        return self.full.frame_rotation(self.full_state(q), frame)
+
+    def frame_angular_jacobian(self, q, frame) -> np.ndarray:
+        return self.full.frame_angular_jacobian(self.full_state(q), frame) @ self._G
 
 
 def build_robot(description: RobotDescription):

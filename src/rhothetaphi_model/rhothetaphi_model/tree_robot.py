@@ -286,6 +286,44 @@ class TreeRobot:
         local[:3, :3], local[:3, 3] = rotation, origin
         return local if i < 0 else kinematics.transform[i] @ local
 
+    def frame_rotation(self, q, frame) -> np.ndarray:
+        """R, the 3x3 rotation of a body or named frame in the base frame (its columns are the
+        frame's axes in base coordinates)."""
+        return self.frame_transform(q, frame)[:3, :3].copy()
+
+    def frame_angular_jacobian(self, q, frame) -> np.ndarray:
+        """J_w = d omega / d qd of a body or named frame, (3, n): column j = E_ji (1 - lambda_j)
+        z_j, the world axis of every revolute joint that moves the frame's body (dR/dt =
+        [J_w qd]x R)."""
+        kinematics = self._kinematics(self._q(q))
+        if isinstance(frame, str) and frame in self._fixed_frames:
+            i = self._fixed_frames[frame][0]
+        else:
+            i = body_index(frame, self.body_names)
+        if i < 0:
+            return np.zeros((3, self.n))
+        return (kinematics.motion[:, :3] * self._E[:, i : i + 1]).T
+
+    def points(self, qs, body, offset) -> np.ndarray:
+        """``point`` at many configurations at once: qs (B, n) -> (B, 3).
+
+        The placements of all B configurations in one batched product per pointer-jumping
+        step (what sampling a workspace needs: ~100x cheaper than B calls of ``point``)."""
+        qs = np.asarray(qs, dtype=float).reshape(-1, self.n)
+        i, offset = self._locate(body, offset)
+        if i < 0:
+            return np.tile(offset, (len(qs), 1))
+        coefficients = np.broadcast_to(self._coefficients, (len(qs), self.n + 1, 4)).copy()
+        coefficients[:, 1:, 1] = np.sin(qs)
+        coefficients[:, 1:, 2] = np.cos(qs)
+        coefficients[:, 1:, 3] = qs
+        transform = np.einsum("bsk,skf->bsf", coefficients, self._transform_basis)
+        transform = transform.reshape(len(qs), self.n + 1, 4, 4)
+        for jump in self._jumps:
+            transform = transform[:, jump] @ transform
+        placement = transform[:, i + 1]
+        return placement[:, :3, 3] + placement[:, :3, :3] @ offset
+
     def point(self, q, body, offset) -> np.ndarray:
         """Base-frame position of the point at ``offset`` (frame axes) on ``body``, (3,).
 

@@ -1,0 +1,65 @@
+"""Rotations for orientation tasks: the SO(3) log map and the inverse of its right Jacobian.
+
+For a rotation E = exp([e]x) with angle theta = |e| in [0, pi]:
+
+    log(E) = e = theta n,  n the unit axis                           (rad)
+    d/dt log(E) = Jr^-1(e) w   when  dE/dt = E [w]x  (w in E's own, body, axes)
+    Jr^-1(e) = I + 1/2 [e]x + c(theta) [e]x^2,
+    c(theta) = (1 - (theta/2) cot(theta/2)) / theta^2  (-> 1/12 at 0, 1/pi^2 at pi)
+
+log is smooth for theta < pi and jumps at theta = pi (e and -e are the same rotation there);
+Jr^-1 is finite on [0, pi].  Jr^-1(e)^T e = e, so the gradient of |e|^2 / 2 is Jr^-T e = e in
+body axes: an equally weighted orientation potential pulls along the error axis.
+"""
+
+import math
+
+import numpy as np
+
+from .description import matrix_rpy, rpy_matrix
+
+__all__ = ["log_rotation", "right_jacobian_inverse", "rpy_matrix", "matrix_rpy", "skew3"]
+
+_SMALL = 1e-4  # rad: below this the series of theta / sin theta and c(theta) are exact to 1e-17
+
+
+def skew3(v) -> np.ndarray:
+    """[v]x, the 3x3 matrix with [v]x u = v x u."""
+    x, y, z = v
+    return np.array(((0.0, -z, y), (z, 0.0, -x), (-y, x, 0.0)))
+
+
+def log_rotation(rotation) -> np.ndarray:
+    """e = theta n with exp([e]x) = rotation, theta in [0, pi] (rad, (3,)).
+
+    theta = atan2(|v|, (tr E - 1) / 2) with v = vee(E - E^T) / 2 = sin(theta) n, accurate at
+    every angle; near pi the axis comes from the symmetric part (E + E^T)/2 - cos(theta) I =
+    (1 - cos theta) n n^T, its sign from v.
+    """
+    r = np.asarray(rotation, dtype=float)
+    v = 0.5 * np.array((r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]))
+    c = 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)
+    s = math.sqrt(float(v @ v))
+    theta = math.atan2(s, c)
+    if c > 0.0:  # theta < pi/2: v / sin(theta) is well conditioned
+        scale = 1.0 + theta * theta / 6.0 if theta < _SMALL else theta / s
+        return scale * v
+    symmetric = 0.5 * (r + r.T) - c * np.eye(3)  # (1 - c) n n^T
+    k = int(np.argmax(np.diag(symmetric)))
+    axis = symmetric[:, k] / math.sqrt(symmetric[k, k] * (1.0 - c))
+    if axis @ v < 0.0:
+        axis = -axis
+    return theta * axis
+
+
+def right_jacobian_inverse(e) -> np.ndarray:
+    """Jr^-1(e) = I + 1/2 [e]x + c(theta) [e]x^2 (module docstring), (3, 3)."""
+    e = np.asarray(e, dtype=float)
+    theta = math.sqrt(float(e @ e))
+    if theta < _SMALL:
+        c = 1.0 / 12.0 + theta * theta / 720.0
+    else:
+        half = 0.5 * theta
+        c = (1.0 - half * math.cos(half) / math.sin(half)) / (theta * theta)
+    k = skew3(e)
+    return np.eye(3) + 0.5 * k + c * (k @ k)
