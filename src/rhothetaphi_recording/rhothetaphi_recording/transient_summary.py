@@ -32,7 +32,7 @@ def _floats(values) -> list[float]:
     return [float(v) for v in np.atleast_1d(values)]
 
 
-def summarise(transient: Transient) -> dict:
+def summarise(transient: Transient, groups=None) -> dict:
     """JSON-ready summary of a run.
 
     - ``final``: last y, Y^f, y - Y^f, z, Z^f, z - Z^f, V, T and the converged flag;
@@ -43,6 +43,11 @@ def summarise(transient: Transient) -> dict:
       changed at its start;
     - ``brake_intervals``: [start, end] s of each safe stop of the simulator (none: []);
     - ``peak_effort``: max |Q| per joint over the run (commanded, after clamping), by name.
+
+    ``groups``: lists of columns of (y, z) stacked that measure one vector (the x, y, z rows
+    of a point or an orientation: rhothetaphi_control.tasks.task_groups), measured as a
+    vector (metrics.py); default: every variable alone.  A later segment measures a group
+    when any of its goals moved.
     """
     tr = transient
     names = [f"y{j + 1}" for j in range(tr.y.shape[1])]
@@ -51,23 +56,25 @@ def summarise(transient: Transient) -> dict:
     goals = np.hstack([tr.y_goal, tr.z_goal])
     period = float(np.median(np.diff(tr.state_time))) if len(tr.state_time) > 1 else 0.0
 
+    groups = [[i] for i in range(len(names))] if groups is None else [list(g) for g in groups]
     segments = []
     for index, (start, stop) in enumerate(goal_segments(goals)):
         # The first segment measures every variable; a later one only those whose goal moved
         # (the others start on their goal, where a relative overshoot is noise over noise).
         if index == 0:
-            measured = list(range(len(names)))
+            measured = groups
         else:
             moved = np.abs(goals[start] - goals[start - 1]) > GOAL_CHANGE_TOLERANCE
-            measured = np.flatnonzero(moved).tolist()
+            measured = [g for g in groups if moved[g].any()]
         t = tr.state_time[start:stop] - tr.state_time[start]
         metrics = transient_metrics(
             t,
-            values[start:stop, measured],
-            goals[start, measured],
+            values[start:stop],
+            goals[start],
             tr.effort[start:stop],
             period,
-            [names[i] for i in measured],
+            names,
+            measured,
         )
         segments.append(
             {
