@@ -24,8 +24,16 @@ REPO = Path(__file__).resolve().parent.parent
 for package in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control"):
     sys.path.insert(0, str(REPO / "src" / package))
 
+from rhothetaphi_ros.parameter_files import (  # noqa: E402
+    packaged_config_file,
+    read_ros_parameters,
+)
+
 from rhothetaphi_control import Controller, ControllerParameters  # noqa: E402
 from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot  # noqa: E402
+
+#: the paper's experiment (the built-in defaults hold no task)
+PAPER = read_ros_parameters(packaged_config_file("controller.yaml"), "controller")
 
 CASES = (
     ("diagonal (weighted sum)", {"damping.mode": "diagonal"}),
@@ -66,7 +74,7 @@ def bench_robot(label: str, robot, calls: int) -> list[tuple[str, float, float]]
         ("ref: model forward_dynamics", lambda q, qd: robot.forward_dynamics(q, qd, zero)),
         ("ref: plain joint PD + gravity", plain_pd),
     )
-    base = ControllerParameters.from_dict(robot, {})
+    base = ControllerParameters.from_dict(robot, PAPER)
     functions = list(references)
     for name, change in CASES:
         controller = Controller(robot, base.with_updates(robot, change))

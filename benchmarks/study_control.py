@@ -35,9 +35,16 @@ for package in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control"):
 
 from rhothetaphi_control.offline import run_closed_loop, summarize  # noqa: E402
 from rhothetaphi_model.integration import integrate_step  # noqa: E402
+from rhothetaphi_ros.parameter_files import (  # noqa: E402
+    packaged_config_file,
+    read_ros_parameters,
+)
 
 from rhothetaphi_control import Controller, ControllerParameters  # noqa: E402
 from rhothetaphi_model import RhothetaphiClosedForm  # noqa: E402
+
+#: the paper's experiment (the built-in defaults hold no task)
+PAPER = read_ros_parameters(packaged_config_file("controller.yaml"), "controller")
 
 START = [-math.pi / 2, 0.0, 0.5]
 SIM = {
@@ -61,7 +68,7 @@ def robot():
 
 
 def paper_run(change: dict, duration: float = 20.0) -> dict:
-    p = ControllerParameters.from_dict(robot(), change)
+    p = ControllerParameters.from_dict(robot(), {**PAPER, **change})
     trajectory = run_closed_loop(robot(), p, SIM, duration)
     summary = summarize(trajectory, p, robot())
     summary["y_overshoot_percent"] = summary["per_variable"]["y_1"]["overshoot_percent"]
@@ -101,7 +108,7 @@ def basin_run(args) -> dict:
     """Converge from one start at rest (dt 2 ms, control every step); classify the end."""
     change, start = args
     p = ControllerParameters.from_dict(
-        robot(), {**change, "control_rate": 500.0, "convergence_tolerance": 1e-4}
+        robot(), {**PAPER, **change, "control_rate": 500.0, "convergence_tolerance": 1e-4}
     )
     controller = Controller(robot(), p)
     q, qd = np.array(start), np.zeros(3)

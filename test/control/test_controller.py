@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import PAPER_SIM
+from conftest import PAPER, PAPER_SIM
 from rhothetaphi_control.offline import run_closed_loop
 
 from rhothetaphi_control import Controller, ControllerParameters
@@ -118,7 +118,9 @@ def test_parameters_validated_for_another_robot_are_rejected(paper_parameters):
     short = RhothetaphiClosedForm(upper_limits=(math.pi, math.pi, 0.6))
     with pytest.raises(ValueError, match="validated for another robot"):
         Controller(short, paper_parameters)
-    controller = Controller(short, ControllerParameters.from_dict(short, {"z_goal": [0.7, 0.5]}))
+    controller = Controller(
+        short, ControllerParameters.from_dict(short, {**PAPER, "z_goal": [0.7, 0.5]})
+    )
     with pytest.raises(ValueError, match="validated for another robot"):
         controller.set_parameters(paper_parameters)
     assert controller.parameters.z_goal.tolist() == [0.7, 0.5]

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
+from conftest import PAPER
 from rhothetaphi_control.damping import critical_damping, modal_damping_ratios
 from rhothetaphi_control.offline import run_closed_loop
 from rhothetaphi_control.potential import Potential
@@ -49,7 +50,9 @@ def test_every_mode_gets_ratio_zeta_when_k_is_full_rank(robot, paper_parameters)
 
 def test_null_space_modes_are_damped_and_d_is_positive_definite(robot):
     """Only the goal task y1: K has rank 1, two null-space modes get the floor frequency."""
-    p = ControllerParameters.from_dict(robot, {"z_tasks": [], "z_goal": [], "z_weights": []})
+    p = ControllerParameters.from_dict(
+        robot, {**PAPER, "z_tasks": [], "z_goal": [], "z_weights": []}
+    )
     q = np.array([-1.0, 0.3, 0.6])
     A, K = robot.inertia(q), _stiffness(robot, p, q)
     assert np.linalg.matrix_rank(K, tol=1e-9) == 1
@@ -109,7 +112,9 @@ def test_w_never_increases_for_a_semi_definite_d(unlimited_robot, gains):
     """Any PSD D, even one leaving joints (or all of them) undamped: dW/dt = -qd^T D qd <= 0.
     Continuous feedback: sample-and-hold would add energy of order h K / 2 per mode."""
     robot = unlimited_robot
-    p = ControllerParameters.from_dict(robot, {"damping.mode": "diagonal", "damping.gains": gains})
+    p = ControllerParameters.from_dict(
+        robot, {**PAPER, "damping.mode": "diagonal", "damping.gains": gains}
+    )
     rng = np.random.default_rng(7)
     for _ in range(2):
         start = rng.uniform(
@@ -155,7 +160,9 @@ def test_w_equals_t_plus_u_never_increases(unlimited_robot, mode):
 def test_w_increases_with_a_negative_damping_gain(unlimited_robot):
     """The invariant can fail: an indefinite D (forced past validation) pumps energy in."""
     robot = unlimited_robot
-    p = ControllerParameters.from_dict(robot, {"damping.mode": "diagonal", "control_rate": 1000.0})
+    p = ControllerParameters.from_dict(
+        robot, {**PAPER, "damping.mode": "diagonal", "control_rate": 1000.0}
+    )
     object.__setattr__(p, "damping_gains", np.array([-0.5, 0.5, 0.5]))
     sim = {
         "dt": 0.001,

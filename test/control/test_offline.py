@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import PAPER_SIM
+from conftest import PAPER, PAPER_SIM
 from rhothetaphi_control.offline import main, run_closed_loop
 from rhothetaphi_model.integration import integrate_step
 from rhothetaphi_model.metrics import overshoot_percent, settling_time
@@ -93,7 +93,7 @@ def test_ros_parameter_files_are_flattened():
 def test_config_files_hold_the_paper_experiment(robot):
     params = read_ros_parameters(CONFIG / "controller.yaml", "controller")
     p = ControllerParameters.from_dict(robot, params, strict=True)
-    assert p.as_dict() == ControllerParameters.from_dict(robot, {}).as_dict()
+    assert p.as_dict() == ControllerParameters.from_dict(robot, PAPER).as_dict()
 
 
 def _write(path, node, params):

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import PAPER
 
 from rhothetaphi_control import (
     PARAMETER_DESCRIPTIONS,
@@ -13,8 +14,35 @@ from rhothetaphi_control import (
 )
 
 
-def test_defaults_are_the_paper_experiment(robot):
-    p = ControllerParameters.from_dict(robot, {})
+def test_defaults_name_no_robot_no_tasks_gravity_compensation_and_damping(robot, panda):
+    """Built-in defaults: no task, no joint named, damping.gains empty (critical damping needs
+    none); any arm starts with them, the controller holding gravity compensation + damping."""
+    from rhothetaphi_control import Controller
+
+    for name, description in PARAMETER_DESCRIPTIONS.items():
+        for joint in ("alpha1", "alpha2", "x3", "telescope"):
+            assert joint not in str(description.default), (name, description.default)
+    for model in (robot, panda):
+        p = ControllerParameters.from_dict(model, {})
+        assert len(p.y_tasks) == len(p.z_tasks) == 0 and p.damping_gains.size == 0
+        q, qd = np.zeros(model.n), np.full(model.n, 0.1)
+        q = np.clip(q, model.lower_limits, model.upper_limits)
+        out = Controller(model, p).compute(q, qd)
+        np.testing.assert_allclose(out.effort_gravity, model.gravity(q))
+        assert not out.effort_potential.any() and out.potential == 0.0
+        assert qd @ out.effort_damping < 0  # damping takes energy out
+        limits = np.asarray(model.effort_limits)  # fallback: no gains, no braking
+        np.testing.assert_allclose(
+            Controller(model, p).fallback_effort(q, qd), np.clip(model.gravity(q), -limits, limits)
+        )
+    with pytest.raises(ParameterError, match="diagonal mode needs one gain per joint") as raised:
+        ControllerParameters.from_dict(panda, {"damping.mode": "diagonal"})
+    assert raised.value.parameter == "damping.gains"
+    assert "panda_joint1" in str(raised.value)
+
+
+def test_config_file_is_the_paper_experiment(robot):
+    p = ControllerParameters.from_dict(robot, PAPER)
     assert p.y_goal.tolist() == [0.5]
     assert p.z_goal.tolist() == pytest.approx([math.pi / 4, 0.634])
     assert p.y_weights.tolist() == [10.0] and p.z_weights.tolist() == [10.0, 50.0]
@@ -23,16 +51,14 @@ def test_defaults_are_the_paper_experiment(robot):
 
 
 def test_descriptions_cover_every_parameter_and_round_trip(robot):
-    p = ControllerParameters.from_dict(robot, {})
+    p = ControllerParameters.from_dict(robot, PAPER)
     assert set(p.as_dict()) == set(PARAMETER_DESCRIPTIONS)
     for name, description in PARAMETER_DESCRIPTIONS.items():
         assert description.name == name and description.description
         assert description.type in ("bool", "double", "string", "double_array", "string_array")
     again = ControllerParameters.from_dict(robot, p.as_dict(), strict=True)
     assert again.as_dict() == p.as_dict()
-    assert default_parameters() == {
-        k: (list(v) if isinstance(v, tuple) else v) for k, v in p.as_dict().items()
-    }
+    assert default_parameters() == ControllerParameters.from_dict(robot, {}).as_dict()
 
 
 def test_arrays_are_read_only(paper_parameters):
@@ -67,7 +93,6 @@ BAD = [
     ("convergence_tolerance", -1e-4, "must be > 0"),
     ("robot_description_file", 5, "expected a string"),
     ("y_tasks", "point telescope y", "expected an array of strings"),
-    ("y_tasks", [], "at least one goal task"),
     ("y_tasks", ["sphere telescope"], "unknown task kind 'sphere'"),
     ("y_tasks", ["point wrist y"], "unknown body 'wrist'"),
     ("y_tasks", ["point telescope w"], "axis must be x, y or z"),
@@ -84,7 +109,7 @@ BAD = [
 @pytest.mark.parametrize(("name", "value", "message"), BAD)
 def test_bad_value_names_the_parameter_and_the_problem(robot, name, value, message):
     with pytest.raises(ParameterError, match=message) as raised:
-        ControllerParameters.from_dict(robot, {name: value})
+        ControllerParameters.from_dict(robot, {**PAPER, name: value})
     assert raised.value.parameter == name
     assert name in str(raised.value)
     assert isinstance(raised.value, ValueError)
@@ -95,18 +120,22 @@ def test_limit_margin_goal_reach_and_unlimited_joint(robot):
 
     with pytest.raises(ParameterError, match="outside the reach of task 'limit_margin x3'"):
         ControllerParameters.from_dict(
-            robot, {"z_tasks": ["joint alpha2", "limit_margin x3"], "z_goal": [0.7, 0.5]}
+            robot, {**PAPER, "z_tasks": ["joint alpha2", "limit_margin x3"], "z_goal": [0.7, 0.5]}
         )
     free = RhothetaphiClosedForm(lower_limits=(-math.inf, -math.pi, 0.0))
     with pytest.raises(ParameterError, match="needs finite limits") as raised:
-        ControllerParameters.from_dict(free, {"z_tasks": ["limit_margin alpha1", "joint x3"]})
+        ControllerParameters.from_dict(
+            free, {**PAPER, "z_tasks": ["limit_margin alpha1", "joint x3"]}
+        )
     assert raised.value.parameter == "z_tasks"
 
 
 def test_unknown_names_ignored_unless_strict(robot):
-    assert ControllerParameters.from_dict(robot, {"state_timeout": 0.2}).y_goal.tolist() == [0.5]
+    assert ControllerParameters.from_dict(
+        robot, {**PAPER, "state_timeout": 0.2}
+    ).y_goal.tolist() == [0.5]
     with pytest.raises(ParameterError) as raised:
-        ControllerParameters.from_dict(robot, {"y_gaol": [0.4]}, strict=True)
+        ControllerParameters.from_dict(robot, {**PAPER, "y_gaol": [0.4]}, strict=True)
     assert raised.value.parameter == "y_gaol"
 
 
@@ -133,7 +162,7 @@ def test_with_updates_can_change_tasks_and_goals_together(robot, paper_parameter
 
 def test_numpy_and_integer_values_are_accepted(robot):
     p = ControllerParameters.from_dict(
-        robot, {"y_goal": np.array([0.4]), "control_rate": 250, "z_weights": (10, 50)}
+        robot, {**PAPER, "y_goal": np.array([0.4]), "control_rate": 250, "z_weights": (10, 50)}
     )
     assert p.control_rate == 250.0 and p.z_weights.dtype == float
 
@@ -151,14 +180,14 @@ def test_declared_ranges_are_enforced_by_the_core(robot, name, minimum, maximum)
     assert len(BOUNDED) >= 5
     for value in (minimum, maximum):
         if value is not None:  # the bounds themselves are valid (inclusive)
-            ControllerParameters.from_dict(robot, {name: value})
+            ControllerParameters.from_dict(robot, {**PAPER, name: value})
     if maximum is not None:
         with pytest.raises(ParameterError, match=f"must be <= {maximum}") as raised:
-            ControllerParameters.from_dict(robot, {name: maximum * 1.5})
+            ControllerParameters.from_dict(robot, {**PAPER, name: maximum * 1.5})
         assert raised.value.parameter == name
     if minimum is not None and minimum > 0:
         with pytest.raises(ParameterError, match=f"must be >= {minimum}") as raised:
-            ControllerParameters.from_dict(robot, {name: minimum / 2})
+            ControllerParameters.from_dict(robot, {**PAPER, name: minimum / 2})
         assert raised.value.parameter == name
 
 
@@ -174,7 +203,7 @@ UNORDERED = [
 @pytest.mark.parametrize(("name", "value"), UNORDERED)
 def test_unordered_collections_are_rejected_not_read_in_arbitrary_order(robot, name, value):
     with pytest.raises(ParameterError, match="expected an array") as raised:
-        ControllerParameters.from_dict(robot, {name: value})
+        ControllerParameters.from_dict(robot, {**PAPER, name: value})
     assert raised.value.parameter == name
 
 
@@ -182,7 +211,9 @@ def test_ros_array_values_are_accepted(robot):
     """rclpy hands double arrays over as array.array('d')."""
     import array
 
-    p = ControllerParameters.from_dict(robot, {"z_weights": array.array("d", [10.0, 50.0])})
+    p = ControllerParameters.from_dict(
+        robot, {**PAPER, "z_weights": array.array("d", [10.0, 50.0])}
+    )
     assert p.z_weights.tolist() == [10.0, 50.0]
 
 
@@ -193,7 +224,7 @@ def test_with_updates_reparses_tasks_for_a_new_robot_even_at_a_reused_address():
 
     for _ in range(100):  # until the new robot takes the freed one's address
         first = RhothetaphiClosedForm()
-        parameters, address = ControllerParameters.from_dict(first, {}), id(first)
+        parameters, address = ControllerParameters.from_dict(first, PAPER), id(first)
         del first
         short = RhothetaphiClosedForm(upper_limits=(math.pi, math.pi, 0.6))
         if id(short) == address:
@@ -213,9 +244,12 @@ def test_a_goal_variable_needs_a_positive_weight(robot):
     """Eq. (6): V is minimal only where Y = Y^f, so alpha_j = 0 is rejected (beta_k = 0 is not:
     a secondary variable may be switched off)."""
     with pytest.raises(ParameterError, match="entry 0 is zero") as raised:
-        ControllerParameters.from_dict(robot, {"y_weights": [0.0]})
+        ControllerParameters.from_dict(robot, {**PAPER, "y_weights": [0.0]})
     assert raised.value.parameter == "y_weights"
-    assert ControllerParameters.from_dict(robot, {"z_weights": [0.0, 50.0]}).z_weights[0] == 0.0
+    assert (
+        ControllerParameters.from_dict(robot, {**PAPER, "z_weights": [0.0, 50.0]}).z_weights[0]
+        == 0.0
+    )
 
 
 UNUSABLE = [
@@ -230,7 +264,7 @@ UNUSABLE = [
 def test_values_whose_products_overflow_are_refused(robot, name, value, message):
     """y_weights [1e308] used to be accepted; every step then failed in the eigenproblem."""
     with pytest.raises(ParameterError, match=message) as raised:
-        ControllerParameters.from_dict(robot, {name: value})
+        ControllerParameters.from_dict(robot, {**PAPER, name: value})
     assert raised.value.parameter == name
 
 
@@ -238,7 +272,7 @@ def test_weight_and_gain_bounds_are_inclusive_and_documented(robot):
     from rhothetaphi_control.parameters import MAX_GAIN, MAX_WEIGHT
 
     ControllerParameters.from_dict(
-        robot, {"y_weights": [MAX_WEIGHT], "damping.gains": [MAX_GAIN, 0.0, 1.0]}
+        robot, {**PAPER, "y_weights": [MAX_WEIGHT], "damping.gains": [MAX_GAIN, 0.0, 1.0]}
     )
     for name in ("y_weights", "z_weights", "damping.gains"):
         assert "1e+12" in PARAMETER_DESCRIPTIONS[name].description
@@ -249,9 +283,9 @@ def test_a_goal_of_an_unbounded_task_is_bounded(robot):
     from rhothetaphi_model.closed_form import RhothetaphiClosedForm
 
     free = RhothetaphiClosedForm(upper_limits=(math.pi, math.pi, math.inf))
-    ControllerParameters.from_dict(free, {"z_goal": [0.7, MAX_GOAL]})
+    ControllerParameters.from_dict(free, {**PAPER, "z_goal": [0.7, MAX_GOAL]})
     with pytest.raises(ParameterError, match="usable magnitude") as raised:
-        ControllerParameters.from_dict(free, {"z_goal": [0.7, 1e300]})
+        ControllerParameters.from_dict(free, {**PAPER, "z_goal": [0.7, 1e300]})
     assert raised.value.parameter == "z_goal"
 
 
@@ -261,6 +295,6 @@ def test_a_task_whose_stiffness_overflows_is_refused(robot):
 
     huge = RhothetaphiClosedForm(l=1e154)
     with pytest.raises(ParameterError, match="not finite") as raised:
-        ControllerParameters.from_dict(huge, {"y_goal": [0.0]})
+        ControllerParameters.from_dict(huge, {**PAPER, "y_goal": [0.0]})
     assert raised.value.parameter == "y_weights"
     assert "point telescope y" in str(raised.value)

@@ -76,7 +76,7 @@ class Controller:
                 "are the robot's): use ControllerParameters.from_dict(robot, "
                 "parameters.as_dict())"
             )
-        if parameters.damping_gains.size != self.robot.n:
+        if parameters.damping_gains.size not in (0, self.robot.n):
             raise ValueError(
                 f"parameters were validated for a robot with "
                 f"{parameters.damping_gains.size} joints, this one has "
@@ -84,7 +84,9 @@ class Controller:
             )
         self._parameters = parameters
         self._potential = Potential.from_parameters(parameters)
-        self._diagonal_damping = diagonal_damping(parameters.damping_gains)
+        gains = parameters.damping_gains
+        self._brake_gains = gains if gains.size else np.zeros(self.robot.n)
+        self._diagonal_damping = diagonal_damping(self._brake_gains)
 
     def _converged(self, terms, qd, effort_potential) -> bool:
         tolerance = self._parameters.convergence_tolerance
@@ -97,11 +99,12 @@ class Controller:
 
     def fallback_effort(self, q, qd) -> np.ndarray:
         """The effort to hold when compute fails for a valid state: gravity compensation (when
-        enabled) and braking -diag(damping.gains) qd, clamped to the effort limits; an entry
-        that is still not finite (an unlimited joint) is 0.  Never raises for finite q, qd."""
+        enabled) and braking -diag(damping.gains) qd (none when damping.gains is empty),
+        clamped to the effort limits; an entry that is still not finite (an unlimited joint)
+        is 0.  Never raises for finite q, qd."""
         p = self._parameters
         with np.errstate(all="ignore"):
-            effort = -(p.damping_gains * np.asarray(qd, dtype=float))
+            effort = -(self._brake_gains * np.asarray(qd, dtype=float))
             # no gravity compensation if even that fails
             with contextlib.suppress(ValueError, ArithmeticError):
                 if p.gravity_compensation:

@@ -39,6 +39,7 @@ from rhothetaphi_ros.parameter_files import (
 
 from .controller import Controller
 from .parameters import ControllerParameters, ParameterError, unknown_parameters
+from .tasks import task_groups
 
 STEP_RATIO_TOLERANCE = 1e-9
 
@@ -143,8 +144,11 @@ def summarize(trajectory: Trajectory, parameters: ControllerParameters, robot) -
     names = [f"y_{i + 1}" for i in range(trajectory.y.shape[1])] + [
         f"z_{k + 1}" for k in range(trajectory.z.shape[1])
     ]
+    m = len(parameters.y_tasks)
+    groups = task_groups(parameters.y_tasks.tasks)
+    groups += [[m + i for i in group] for group in task_groups(parameters.z_tasks.tasks)]
     metrics = transient_metrics(
-        trajectory.t, values, goals, trajectory.effort, trajectory.control_period, names
+        trajectory.t, values, goals, trajectory.effort, trajectory.control_period, names, groups
     )
     not_converged = np.flatnonzero(~trajectory.converged)
     if trajectory.converged[-1]:

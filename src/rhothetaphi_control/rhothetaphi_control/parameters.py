@@ -1,20 +1,25 @@
 """Controller parameters: one validated, immutable set, built from flat ROS parameter names.
 
 The names are the controller node's ROS parameters, dotted as rclpy presents them.
-PARAMETER_DESCRIPTIONS gives, per name, its default (the paper's §5 experiment on RHOTHETAPHI),
-a description, its type and whether a change needs a restart (read-only), so the node can
-declare them with descriptors.  ControllerParameters.from_dict validates a full set and raises
+PARAMETER_DESCRIPTIONS gives, per name, its default (robot-neutral: no task, so the controller
+is gravity compensation plus damping until tasks are set; the paper's §5 experiment on
+RHOTHETAPHI is src/rhothetaphi_bringup/config/controller.yaml), a description, its type and
+whether a change needs a restart (read-only), so the node can declare them with descriptors.
+ControllerParameters.from_dict validates a full set and raises
 ParameterError (a ValueError) naming the parameter and what is wrong; with_updates validates a
 merged set atomically and returns a new object, so the set in force never changes on error.
 
-Task definitions are string arrays (grammar in tasks.py), e.g.
+Task definitions are string arrays (grammar in tasks.py), e.g. the paper's
     y_tasks: ["point telescope y 0.0 0.29 0.0"]
     z_tasks: ["joint alpha2", "joint x3"]
+or a pose of a Panda's tool frame (goal x, y, z in m, then roll, pitch, yaw in rad)
+    y_tasks: ["point panda_hand_tcp x", "point panda_hand_tcp y", "point panda_hand_tcp z",
+              "orientation panda_hand_tcp x", "orientation panda_hand_tcp y",
+              "orientation panda_hand_tcp z"]
 """
 
 from __future__ import annotations
 
-import math
 import weakref
 from collections.abc import Mapping, Set
 from dataclasses import dataclass, field
@@ -55,37 +60,41 @@ PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
             ),
             _description(
                 "y_tasks",
-                ("point telescope y 0.0 0.29 0.0",),
+                (),
                 "string_array",
-                "Goal variables Y, one task per entry: 'joint <joint>', 'point <body> <x|y|z> "
-                "[ox oy oz]' (base-frame coordinate of a point on a body, offset in the body "
-                "frame, m) or 'limit_margin <joint>'.",
+                "Goal variables Y, one task per entry: 'joint <joint>', 'point <frame> <x|y|z> "
+                "[ox oy oz]' (base-frame coordinate of a point on a frame, offset in the frame, "
+                "m), 'limit_margin <joint>', 'axis <frame> <x|y|z> [ux uy uz]' (base-frame "
+                "coordinate of the frame's unit vector u, default its z axis) or 'orientation "
+                "<frame> <x|y|z>' (the three rows x, y, z together, goals roll, pitch, yaw in "
+                "rad).  Empty (the default): no goal, gravity compensation and damping only.",
                 read_only=True,
             ),
             _description(
                 "z_tasks",
-                ("joint alpha2", "joint x3"),
+                (),
                 "string_array",
-                "Secondary variables Z, same grammar as y_tasks.",
+                "Secondary variables Z, same grammar as y_tasks (e.g. 'joint <joint>' for joint "
+                "centring, 'limit_margin <joint>').",
                 read_only=True,
             ),
             _description(
                 "y_goal",
-                (0.5,),
+                (),
                 "double_array",
-                "Goal values Y^f, one per y task, inside the task's reach (unit of the task) "
-                "and |Y^f| <= 1e+06.",
+                "Goal values Y^f, one per y task (orientation rows: roll, pitch, yaw of R_f, "
+                "rad), inside the task's reach (unit of the task) and |Y^f| <= 1e+06.",
             ),
             _description(
                 "z_goal",
-                (math.pi / 4.0, 0.634),
+                (),
                 "double_array",
                 "Constraint values Z^f, one per z task, inside the task's reach and "
                 "|Z^f| <= 1e+06.",
             ),
             _description(
                 "y_weights",
-                (10.0,),
+                (),
                 "double_array",
                 "Weights alpha_j of eq. (8), J per unit^2 of the task, > 0 and <= 1e+12 (and "
                 "the task's stiffness 2 alpha |J|^2 must be finite).",
@@ -94,7 +103,7 @@ PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
             ),
             _description(
                 "z_weights",
-                (10.0, 50.0),
+                (),
                 "double_array",
                 "Weights beta_k of eq. (8), J per unit^2 of the task, >= 0 and <= 1e+12.",
                 minimum=0.0,
@@ -124,12 +133,13 @@ PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
             ),
             _description(
                 "damping.gains",
-                (4.0, 5.6, 4.0),
+                (),
                 "double_array",
-                "Per-joint damping gains of diagonal mode, >= 0 and <= 1e+12 (N m s/rad for "
-                "revolute, N s per unit of x for prismatic joints); the default is the best of "
-                "the grid search on the paper's experiment (docs/CONTROL.md).  Also the braking "
-                "gains of the fallback effort when the control law fails.",
+                "Per-joint damping gains, >= 0 and <= 1e+12 (N m s/rad for revolute, N s per "
+                "unit of x for prismatic joints): required (one per joint) in diagonal mode; "
+                "in critical mode empty or one per joint, the braking gains of the fallback "
+                "effort when the control law fails (empty: that fallback is gravity "
+                "compensation alone).",
                 minimum=0.0,
                 maximum=MAX_GAIN,
             ),
@@ -262,7 +272,10 @@ def _parse_tasks(robot, name, definitions) -> TaskSet:
             tasks.append(parse_task(robot, entry))
         except TaskDefinitionError as error:
             raise ParameterError(name, f"entry {i}: {error}") from error
-    return TaskSet(tuple(tasks))
+    try:
+        return TaskSet(tuple(tasks))
+    except TaskDefinitionError as error:  # orientation rows not in complete x, y, z triples
+        raise ParameterError(name, str(error)) from error
 
 
 def _check_goal_reach(name, goal: np.ndarray, tasks: TaskSet):
@@ -423,8 +436,6 @@ class ControllerParameters:
         robot_file = _read_string("robot_description_file", read("robot_description_file"))
         y_defs = _read_string_array("y_tasks", read("y_tasks"))
         z_defs = _read_string_array("z_tasks", read("z_tasks"))
-        if not y_defs:
-            raise ParameterError("y_tasks", "needs at least one goal task")
         same_robot = previous is not None and previous.parsed_for(robot)
         y_tasks = (
             previous.y_tasks
@@ -456,7 +467,14 @@ class ControllerParameters:
         task_mode = _read_string("task_mode", read("task_mode"), TASK_MODES)
         damping_mode = _read_string("damping.mode", read("damping.mode"), DAMPING_MODES)
         zeta = _read_positive("damping.zeta", read("damping.zeta"))
-        gains = _read_array("damping.gains", read("damping.gains"), robot.n, "one per joint")
+        gains = _read_array("damping.gains", read("damping.gains"), None, "one per joint")
+        if gains.size != robot.n and (gains.size or damping_mode == "diagonal"):
+            needs = "diagonal mode needs" if damping_mode == "diagonal" else "expected"
+            raise ParameterError(
+                "damping.gains",
+                f"wrong length: {needs} one gain per joint ({robot.n}: "
+                f"{', '.join(robot.joint_names)}), got {gains.size}",
+            )
         _check_weights("damping.gains", gains)
         _check_usable(robot, y_tasks, z_tasks, y_goal, z_goal, y_weights, z_weights)
         floor_ratio = _read_positive("damping.floor_ratio", read("damping.floor_ratio"))

@@ -90,8 +90,7 @@ class Potential:
 
     def evaluate(self, robot, q) -> PotentialTerms:
         """V, its parts and Q_p = -dU/dq at q."""
-        values, jacobian = self.tasks.evaluate(robot, q)
-        error = values - self.goal
+        values, error, jacobian = self.tasks.errors(robot, q, self.goal)
         weighted = self.weights2 * error
         potential = 0.5 * float(weighted @ error)
         return PotentialTerms(

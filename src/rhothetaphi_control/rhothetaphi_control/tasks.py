@@ -16,6 +16,20 @@ strings (ROS parameters cannot hold dictionaries), one string per task variable:
                                          nearer limit close to it, (upper - lower) / 4 at the
                                          middle of the range (the paper's §1: keep the joints
                                          far from their limits)
+    axis <frame> <x|y|z> [ux uy uz]      base-frame coordinate of the frame's unit vector
+                                         u / |u| (frame axes, default 0 0 1: its z axis);
+                                         three rows x, y, z with goals (dx, dy, dz) give
+                                         V = alpha |R u - d|^2 = 2 alpha (1 - cos theta) for a
+                                         unit d: the axis aligned with the base direction d
+    orientation <frame> <x|y|z>          component of the orientation error
+                                         e = log(R_f^T R) (rad) about the goal frame's x, y, z
+                                         axis; the three rows x, y, z of a frame come together,
+                                         consecutive, in one task list, and their three goal
+                                         entries are the goal orientation R_f as roll, pitch,
+                                         yaw (rad, the URDF / tf2 convention
+                                         R_f = Rz(yaw) Ry(pitch) Rx(roll), base frame).  A row
+                                         reports Y^f + e (so y - Y^f = e like every task);
+                                         V = alpha |e|^2 = alpha theta^2 with equal weights
 
 Tokens are separated by white space; numbers are Python floats.  Each task also knows its
 *reach*, the closed interval of values it can take over the joint ranges, so that a goal
@@ -24,20 +38,27 @@ outside it is rejected before it is used:
   - point: [min, max] of the coordinate over the joint box (found by sampling the box and
     polishing the extremes with a bounded quasi-Newton search; revolute joints without limits
     are taken over [-pi, pi], an unlimited prismatic joint makes the reach unbounded);
-  - limit_margin: [0, (upper - lower) / 4].
+  - limit_margin: [0, (upper - lower) / 4];
+  - axis: [-1, 1] (a unit vector's coordinate);
+  - orientation: roll, pitch, yaw in [-2 pi, 2 pi] (any orientation; a goal in degrees by
+    mistake is refused).
 """
 
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
+from rhothetaphi_model.rotations import log_rotation, right_jacobian_inverse, rpy_matrix
 
 AXES = {"x": 0, "y": 1, "z": 2}
-TASK_KINDS = ("joint", "point", "limit_margin")
+TASK_KINDS = ("joint", "point", "limit_margin", "axis", "orientation")
+ORIENTATION_REACH = (-2.0 * math.pi, 2.0 * math.pi)  # rad, roll, pitch or yaw of a goal
 REACH_SAMPLES = 2048
 REACH_TOLERANCE = 1e-6
+REACH_METHOD = "TNC"  # bounded truncated Newton: no BLAS threads (L-BFGS-B stalled, below)
 MAX_OFFSET = 1e6  # m, |ox|, |oy|, |oz| of a point task (larger ones overflow the potential)
 
 
@@ -115,7 +136,76 @@ class LimitMarginTask:
         return f"limit_margin {self.joint}"
 
 
-Task = JointTask | PointTask | LimitMarginTask
+@dataclass(frozen=True)
+class AxisTask:
+    """Base-frame coordinate (x, y or z) of a unit vector u fixed in a frame: (R u)_axis."""
+
+    frame: str
+    axis: int
+    vector: tuple[float, float, float]  # u, unit length, frame axes
+    reach: tuple[float, float] = (-1.0, 1.0)
+
+    kind = "axis"
+
+    def value(self, robot, q: np.ndarray) -> float:
+        return float(robot.frame_rotation(q, self.frame)[self.axis] @ np.asarray(self.vector))
+
+    def jacobian(self, robot, q: np.ndarray) -> np.ndarray:
+        """d(R u)/dq column j = w_j x (R u), w_j the frame's angular Jacobian column."""
+        direction = robot.frame_rotation(q, self.frame) @ np.asarray(self.vector)
+        angular = robot.frame_angular_jacobian(q, self.frame)
+        return np.cross(angular.T, direction).T[self.axis]
+
+    def describe(self) -> str:
+        return f"axis {self.frame} {'xyz'[self.axis]} " + " ".join(repr(c) for c in self.vector)
+
+
+@dataclass(frozen=True)
+class OrientationTask:
+    """Component (about the goal frame's x, y or z axis) of e = log(R_f^T R), rad.
+
+    One of the three consecutive rows x, y, z of a frame; their goals are R_f's roll, pitch,
+    yaw.  TaskSet evaluates the three together (``orientation_rows``): values Y^f + e and
+    Jacobian de/dq = Jr^-1(e) R^T J_w (d(R_f^T R)/dt = (R_f^T R) [R^T w]x, rotations.py).
+    """
+
+    frame: str
+    axis: int
+    reach: tuple[float, float] = ORIENTATION_REACH
+
+    kind = "orientation"
+
+    def describe(self) -> str:
+        return f"orientation {self.frame} {'xyz'[self.axis]}"
+
+
+Task = JointTask | PointTask | LimitMarginTask | AxisTask | OrientationTask
+
+
+def orientation_rows(robot, q, frame, rpy) -> tuple[np.ndarray, np.ndarray]:
+    """e = log(R_f^T R) (3,) and de/dq = Jr^-1(e) R^T J_w (3, n) of a frame, R_f from rpy."""
+    rotation = robot.frame_rotation(q, frame)
+    error = log_rotation(rpy_matrix(rpy).T @ rotation)
+    angular = robot.frame_angular_jacobian(q, frame)
+    return error, right_jacobian_inverse(error) @ (rotation.T @ angular)
+
+
+def task_groups(tasks) -> list[list[int]]:
+    """Indices of the task rows that measure one vector, in order of first appearance: point
+    rows of one body and offset, axis rows of one frame and vector, the orientation rows of
+    one frame; every other row is a group of its own (metrics measure a group as a vector)."""
+    groups: dict = {}
+    for i, task in enumerate(tasks):
+        if task.kind == "point":
+            key = ("point", task.body, task.offset)
+        elif task.kind == "axis":
+            key = ("axis", task.frame, task.vector)
+        elif task.kind == "orientation":
+            key = ("orientation", task.frame)
+        else:
+            key = ("row", i)
+        groups.setdefault(key, []).append(i)
+    return list(groups.values())
 
 
 def _joint_index(robot, name: str, entry: str) -> int:
@@ -140,12 +230,44 @@ def _search_box(robot) -> tuple[np.ndarray, np.ndarray, bool]:
     return lower, upper, bounded
 
 
+#: Sampled points per (robot, body, offset): the x, y and z tasks of one point share them.
+_SAMPLE_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _reach_samples(robot, body, offset, lower, upper) -> tuple[np.ndarray, np.ndarray]:
+    """(samples (S, n), their points (S, 3)): the 3^n grid (n <= 8) and REACH_SAMPLES random
+    configurations of the box (fixed seed), evaluated in one batch when the model can."""
+    key = (body, tuple(offset.tolist()))
+    try:
+        cache = _SAMPLE_CACHE.setdefault(robot, {})
+    except TypeError:  # a model that takes no weak references: no cache
+        cache = {}
+    if key in cache:
+        return cache[key]
+    rng = np.random.default_rng(12345)
+    if robot.n <= 8:
+        levels = [[lo, (lo + hi) / 2, hi] for lo, hi in zip(lower, upper, strict=True)]
+        grid = np.stack(np.meshgrid(*levels, indexing="ij"), axis=-1).reshape(-1, robot.n)
+    else:
+        grid = np.empty((0, robot.n))
+    samples = np.vstack([grid, lower + (upper - lower) * rng.random((REACH_SAMPLES, robot.n))])
+    if hasattr(robot, "points"):
+        points = robot.points(samples, body, offset)
+    else:
+        points = np.array([robot.point(q, body, offset) for q in samples])
+    cache[key] = (samples, points)
+    return samples, points
+
+
 def point_coordinate_reach(robot, body, axis: int, offset) -> tuple[float, float]:
     """[min, max] of a point coordinate over the joint box (sampling, then bounded L-BFGS-B).
 
-    Deterministic (fixed seed).  The extremes are polished with the model's point Jacobian, so
-    the interval is the true range up to the optimiser's tolerance on well-behaved arms; the
-    validation that uses it adds REACH_TOLERANCE.
+    Deterministic (fixed seed).  The samples (the 3^n grid of lower / middle / upper values
+    for n <= 8 and REACH_SAMPLES random configurations) are evaluated once per point, in one
+    batch (``robot.points``), and shared by its x, y and z tasks; the three best samples of
+    each extreme are polished with the model's point Jacobian, so the interval is the true
+    range up to the optimiser's tolerance on well-behaved arms; the validation that uses it
+    adds REACH_TOLERANCE.  7-DOF Panda: ~0.1 s per point on an idle machine (docs/CONTROL.md).
     """
     from scipy.optimize import minimize
 
@@ -153,13 +275,8 @@ def point_coordinate_reach(robot, body, axis: int, offset) -> tuple[float, float
     if not bounded:
         return (-math.inf, math.inf)
     offset = np.asarray(offset, dtype=float)
-    rng = np.random.default_rng(12345)
-    corners = np.array(
-        np.meshgrid(*[[lo, (lo + hi) / 2, hi] for lo, hi in zip(lower, upper, strict=True)])
-    )
-    corners = corners.reshape(robot.n, -1).T if robot.n <= 8 else np.empty((0, robot.n))
-    samples = np.vstack([corners, lower + (upper - lower) * rng.random((REACH_SAMPLES, robot.n))])
-    values = np.array([robot.point(q, body, offset)[axis] for q in samples])
+    samples, points = _reach_samples(robot, body, offset, lower, upper)
+    values = points[:, axis]
     bounds = list(zip(lower, upper, strict=True))
     extremes = []
     for sign in (1.0, -1.0):
@@ -172,7 +289,7 @@ def point_coordinate_reach(robot, body, axis: int, offset) -> tuple[float, float
                 samples[index],
                 jac=lambda q, s=sign: s * np.asarray(robot.point_jacobian(q, body, offset)[axis]),
                 bounds=bounds,
-                method="L-BFGS-B",
+                method=REACH_METHOD,
             )
             found = min(found, float(result.fun))
         extremes.append(sign * found)
@@ -228,26 +345,104 @@ def parse_task(robot, entry: str) -> Task:
         axis = AXES[axis_name]
         reach = point_coordinate_reach(robot, body, axis, offset)
         return PointTask(body, axis, offset, reach)
+    if kind in ("axis", "orientation"):
+        usage = (
+            "'axis <frame> <x|y|z> [ux uy uz]'"
+            if kind == "axis"
+            else "'orientation <frame> <x|y|z>'"
+        )
+        if len(args) not in ((2, 5) if kind == "axis" else (2,)):
+            raise TaskDefinitionError(f"{entry!r}: expected {usage}")
+        frame, axis_name = args[0], args[1]
+        _check_frame(robot, frame, entry)
+        if axis_name not in AXES:
+            raise TaskDefinitionError(f"{entry!r}: axis must be x, y or z, not {axis_name!r}")
+        if kind == "orientation":
+            return OrientationTask(frame, AXES[axis_name])
+        try:
+            vector = np.array([float(a) for a in args[2:]]) if len(args) == 5 else np.eye(3)[2]
+        except ValueError as error:
+            raise TaskDefinitionError(f"{entry!r}: vector must be three numbers") from error
+        norm = float(np.linalg.norm(vector)) if np.isfinite(vector).all() else math.nan
+        if not (math.isfinite(norm) and 1e-9 < norm <= MAX_OFFSET):
+            raise TaskDefinitionError(
+                f"{entry!r}: vector must be finite and not zero (|u| = {norm:g})"
+            )
+        return AxisTask(frame, AXES[axis_name], tuple(float(c) for c in vector / norm))
     raise TaskDefinitionError(
         f"{entry!r}: unknown task kind {kind!r} (expected one of {', '.join(TASK_KINDS)})"
     )
 
 
+def _check_frame(robot, frame, entry):
+    frames = getattr(robot, "frame_names", robot.body_names)
+    if frame not in frames:
+        raise TaskDefinitionError(
+            f"{entry!r}: unknown frame {frame!r} (bodies and frames: {', '.join(frames)})"
+        )
+    if not hasattr(robot, "frame_angular_jacobian"):
+        raise TaskDefinitionError(
+            f"{entry!r}: the model {type(robot).__name__} has no frame orientations"
+        )
+
+
+def orientation_group_problem(tasks) -> tuple[int, str] | None:
+    """(entry, problem) if the orientation rows are not complete consecutive x, y, z triples
+    of one frame, else None."""
+    i = 0
+    while i < len(tasks):
+        task = tasks[i]
+        if task.kind != "orientation":
+            i += 1
+            continue
+        if task.axis != 0:
+            return i, (
+                f"'{task.describe()}' must follow 'orientation {task.frame} x' (an orientation "
+                f"is the three consecutive rows x, y, z of a frame)"
+            )
+        for k in (1, 2):
+            expected = f"orientation {task.frame} {'xyz'[k]}"
+            if i + k >= len(tasks) or tasks[i + k].describe() != expected:
+                found = repr(tasks[i + k].describe()) if i + k < len(tasks) else "the end"
+                return i + k, (
+                    f"expected {expected!r}, found {found} (an orientation is the three "
+                    f"consecutive rows x, y, z of a frame)"
+                )
+        i += 3
+    return None
+
+
 class TaskSet:
-    """An ordered list of scalar tasks evaluated together: values (m,) and Jacobian (m, n)."""
+    """An ordered list of scalar tasks evaluated together: values (m,) and Jacobian (m, n).
+
+    Orientation rows need their goal (R_f): ``evaluate`` and ``errors`` take the goal vector
+    of the whole set (None: the zero goal).
+    """
 
     def __init__(self, tasks: tuple[Task, ...]):
         self.tasks = tuple(tasks)
+        problem = orientation_group_problem(self.tasks)
+        if problem is not None:
+            raise TaskDefinitionError(f"entry {problem[0]}: {problem[1]}")
+        self._orientation_starts = tuple(
+            i for i, t in enumerate(self.tasks) if t.kind == "orientation" and t.axis == 0
+        )
 
     def __len__(self) -> int:
         return len(self.tasks)
 
-    def evaluate(self, robot, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Task values and their Jacobian d(task)/dq at q.
+    def evaluate(self, robot, q: np.ndarray, goal=None) -> tuple[np.ndarray, np.ndarray]:
+        """Task values and their Jacobian d(task)/dq at q (orientation rows: Y^f + e)."""
+        values, _, jacobian = self.errors(robot, q, goal)
+        return values, jacobian
+
+    def errors(self, robot, q: np.ndarray, goal=None):
+        """(values, values - goal, Jacobian) at q; orientation errors e computed directly.
 
         Point tasks on the same body and offset share one call of point / point_jacobian;
         joint tasks are read off q directly.
         """
+        goal = np.zeros(len(self.tasks)) if goal is None else goal
         values = np.empty(len(self.tasks))
         jacobian = np.zeros((len(self.tasks), robot.n))
         cache: dict = {}
@@ -267,7 +462,13 @@ class TaskSet:
                 point, point_jacobian = cache[key]
                 values[i] = point[task.axis]
                 jacobian[i] = point_jacobian[task.axis]
-            else:
+            elif kind != "orientation":
                 values[i] = task.value(robot, q)
                 jacobian[i] = task.jacobian(robot, q)
-        return values, jacobian
+        error = values - goal
+        for i in self._orientation_starts:
+            e, rows = orientation_rows(robot, q, self.tasks[i].frame, goal[i : i + 3])
+            error[i : i + 3] = e
+            values[i : i + 3] = goal[i : i + 3] + e
+            jacobian[i : i + 3] = rows
+        return values, error, jacobian
