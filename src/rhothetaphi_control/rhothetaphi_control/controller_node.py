@@ -113,6 +113,11 @@ class ControllerNode(Node):
         self.model = "closed_form" if closed_form is not None else "description"
         self.robot = robot = closed_form if closed_form is not None else description
         self.controller = Controller(robot, ControllerParameters.from_dict(robot, core))
+        if not (len(self.controller.parameters.y_tasks) or len(self.controller.parameters.z_tasks)):
+            self.get_logger().warning(
+                "no y_tasks or z_tasks (the defaults): gravity compensation and damping only; "
+                "give the tasks in the parameter file (docs/CONTROL.md)"
+            )
         self.reader = JointStateReader(robot.joint_names)
         self.sample_hold = SampleHold(self.controller.parameters.control_rate)
         self.watchdog = StateWatchdog(own["state_timeout"])
