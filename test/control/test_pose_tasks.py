@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 from rhothetaphi_control.offline import run_closed_loop, summarize
 from rhothetaphi_control.potential import Potential
-from rhothetaphi_control.tasks import TaskSet, parse_task, task_groups
+from rhothetaphi_control.tasks import (
+    TaskSet,
+    parse_task,
+    pose_goal,
+    pose_task_definitions,
+    task_groups,
+)
 from rhothetaphi_model.rotations import matrix_rpy, rpy_matrix
 from scipy.spatial.transform import Rotation
 
@@ -15,7 +21,7 @@ from rhothetaphi_control import ControllerParameters, ParameterError
 from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot
 
 TCP = "panda_hand_tcp"
-POSE_TASKS = [f"point {TCP} {a}" for a in "xyz"] + [f"orientation {TCP} {a}" for a in "xyz"]
+POSE_TASKS = pose_task_definitions(TCP)
 
 
 def _random_q(robot, rng, spread=1.0):
@@ -85,6 +91,13 @@ def test_orientation_error_is_the_rotation_from_the_goal(panda):
         panda, np.array([0, 0, 0, -2.0, 0, 2.0, 0.785, 0.02]), rpy
     )
     assert np.abs(error).max() < 1e-12 and np.isfinite(jacobian).all()
+
+
+def test_pose_goal_is_met_where_it_was_taken(panda):
+    q = _random_q(panda, np.random.default_rng(15))
+    tasks = TaskSet(tuple(parse_task(panda, d) for d in POSE_TASKS))
+    _, error, _ = tasks.errors(panda, q, np.array(pose_goal(panda, q, TCP)))
+    assert np.abs(error).max() < 1e-14
 
 
 def test_orientation_potential_is_alpha_theta_squared(panda):
@@ -229,8 +242,7 @@ def _pose_run(panda, mode, secondary, weight, seed, duration):
     """Goal: the TCP pose of a random configuration (reachable); start: another one."""
     rng = np.random.default_rng(seed)
     goal_q, start = _random_q(panda, rng, 0.35), _random_q(panda, rng, 0.35)
-    placement = panda.frame_transform(goal_q, TCP)
-    goal = placement[:3, 3].tolist() + matrix_rpy(placement[:3, :3]).tolist()
+    goal = pose_goal(panda, goal_q, TCP)
     lower, upper = np.asarray(panda.lower_limits), np.asarray(panda.upper_limits)
     if secondary == "centre":
         z_tasks = [f"joint {j}" for j in panda.joint_names]

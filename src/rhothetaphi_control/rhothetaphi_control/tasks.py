@@ -51,7 +51,12 @@ import weakref
 from dataclasses import dataclass
 
 import numpy as np
-from rhothetaphi_model.rotations import log_rotation, right_jacobian_inverse, rpy_matrix
+from rhothetaphi_model.rotations import (
+    log_rotation,
+    matrix_rpy,
+    right_jacobian_inverse,
+    rpy_matrix,
+)
 
 AXES = {"x": 0, "y": 1, "z": 2}
 TASK_KINDS = ("joint", "point", "limit_margin", "axis", "orientation")
@@ -188,6 +193,18 @@ def orientation_rows(robot, q, frame, rpy) -> tuple[np.ndarray, np.ndarray]:
     error = log_rotation(rpy_matrix(rpy).T @ rotation)
     angular = robot.frame_angular_jacobian(q, frame)
     return error, right_jacobian_inverse(error) @ (rotation.T @ angular)
+
+
+def pose_task_definitions(frame: str) -> list[str]:
+    """The six task strings of a frame's pose: point x, y, z (m) and orientation x, y, z."""
+    return [f"point {frame} {a}" for a in "xyz"] + [f"orientation {frame} {a}" for a in "xyz"]
+
+
+def pose_goal(robot, q, frame: str) -> list[float]:
+    """The goal of ``pose_task_definitions(frame)`` that the configuration q reaches: the
+    frame's origin x, y, z (m) and roll, pitch, yaw (rad) in the base frame."""
+    placement = robot.frame_transform(q, frame)
+    return placement[:3, 3].tolist() + matrix_rpy(placement[:3, :3]).tolist()
 
 
 def task_groups(tasks) -> list[list[int]]:

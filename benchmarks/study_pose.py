@@ -1,0 +1,103 @@
+"""Pose goals on the Franka Panda (docs/CONTROL.md, "Pose goals"): random reachable poses of
+panda_hand_tcp from random starts, prioritized and weighted-sum modes.
+
+    .venv/bin/python benchmarks/study_pose.py [--starts 5] [--duration 15] [--seed 7]
+
+Goal: the TCP pose of a random configuration in the middle 35 % of every joint range; start:
+another one, at rest.  Weights 200 J/m^2 (position), 20 J/rad^2 (orientation), critical damping
+zeta = 1, gravity compensated, RK4 dt = 2 ms, control 500 Hz (the offline closed loop).
+Prints one line per run and a Markdown row per case.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parent.parent
+for package in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control"):
+    sys.path.insert(0, str(REPO / "src" / package))
+
+from rhothetaphi_control.offline import run_closed_loop  # noqa: E402
+from rhothetaphi_control.tasks import pose_goal, pose_task_definitions  # noqa: E402
+
+from rhothetaphi_control import ControllerParameters  # noqa: E402
+from rhothetaphi_model import load_robot  # noqa: E402
+
+PANDA = importlib.metadata.distribution("example-robot-data").locate_file(
+    "cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+)
+TCP = "panda_hand_tcp"
+CASES = (
+    ("prioritized", "centre", 1.0),
+    ("prioritized", "margin", 1.0),
+    ("weighted_sum", "centre", 0.1),
+)
+
+
+def secondary_tasks(robot, kind):
+    lower, upper = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
+    if kind == "centre":
+        return [f"joint {j}" for j in robot.joint_names], ((lower + upper) / 2).tolist()
+    tasks = [f"limit_margin {j}" for j in robot.joint_names[:7]] + ["joint panda_finger_joint1"]
+    return tasks, ((upper - lower)[:7] / 4).tolist() + [0.02]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--starts", type=int, default=5)
+    parser.add_argument("--duration", type=float, default=15.0)
+    parser.add_argument("--seed", type=int, default=7)
+    args = parser.parse_args()
+    robot = load_robot(PANDA)
+    lower, upper = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
+    middle = (lower + upper) / 2
+    for mode, kind, weight in CASES:
+        rng = np.random.default_rng(args.seed)
+        z_tasks, z_goal = secondary_tasks(robot, kind)
+        reached, converged, errors = 0, [], []
+        for run in range(args.starts):
+            goal_q = middle + 0.35 * (upper - lower) * (rng.random(robot.n) - 0.5)
+            start = middle + 0.35 * (upper - lower) * (rng.random(robot.n) - 0.5)
+            goal = pose_goal(robot, goal_q, TCP)
+            parameters = ControllerParameters.from_dict(
+                robot,
+                {
+                    "y_tasks": pose_task_definitions(TCP),
+                    "y_goal": goal,
+                    "y_weights": [200.0] * 3 + [20.0] * 3,
+                    "z_tasks": z_tasks,
+                    "z_goal": z_goal,
+                    "z_weights": [weight] * len(z_tasks),
+                    "task_mode": mode,
+                },
+            )
+            sim = {"dt": 0.002, "integrator": "rk4", "initial_positions": start.tolist()}
+            trajectory = run_closed_loop(robot, parameters, sim, args.duration)
+            error = trajectory.y[-1] - np.array(goal)
+            position, angle = np.linalg.norm(error[:3]), np.linalg.norm(error[3:])
+            reached += position < 1e-3 and angle < 1e-3
+            errors.append((position, angle))
+            unconverged = np.flatnonzero(~trajectory.converged)
+            if trajectory.converged[-1]:
+                converged.append(
+                    float(trajectory.t[unconverged[-1] + 1] if unconverged.size else 0)
+                )
+            print(
+                f"{mode} {kind} run {run}: position {position:.2e} m, angle {angle:.2e} rad, "
+                f"converged at {converged[-1] if trajectory.converged[-1] else None}"
+            )
+        worst = np.max(errors, axis=0)
+        times = ", ".join(f"{t:.1f}" for t in sorted(converged))
+        print(
+            f"| {mode}, {kind} ({weight:g}) | {reached} of {args.starts} | <= {worst[0]:.1e} m / "
+            f"{worst[1]:.1e} rad | {len(converged)} of {args.starts}: {times} s |"
+        )
+
+
+if __name__ == "__main__":
+    main()
