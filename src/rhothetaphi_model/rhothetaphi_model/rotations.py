@@ -54,12 +54,21 @@ def log_rotation(rotation) -> np.ndarray:
 
 def right_jacobian_inverse(e) -> np.ndarray:
     """Jr^-1(e) = I + 1/2 [e]x + c(theta) [e]x^2 (module docstring), (3, 3)."""
-    e = np.asarray(e, dtype=float)
-    theta = math.sqrt(float(e @ e))
+    x, y, z = (float(v) for v in e)
+    theta2 = x * x + y * y + z * z
+    theta = math.sqrt(theta2)
     if theta < _SMALL:
-        c = 1.0 / 12.0 + theta * theta / 720.0
+        c = 1.0 / 12.0 + theta2 / 720.0
     else:
         half = 0.5 * theta
-        c = (1.0 - half * math.cos(half) / math.sin(half)) / (theta * theta)
-    k = skew3(e)
-    return np.eye(3) + 0.5 * k + c * (k @ k)
+        c = (1.0 - half * math.cos(half) / math.sin(half)) / theta2
+    # [e]x^2 = e e^T - theta^2 I: plain floats (one array call, ~10x cheaper than matmuls)
+    d = 1.0 - c * theta2
+    cxy, cxz, cyz = c * x * y, c * x * z, c * y * z
+    return np.array(
+        (
+            (d + c * x * x, cxy - 0.5 * z, cxz + 0.5 * y),
+            (cxy + 0.5 * z, d + c * y * y, cyz - 0.5 * x),
+            (cxz - 0.5 * y, cyz + 0.5 * x, d + c * z * z),
+        )
+    )
