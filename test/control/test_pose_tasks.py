@@ -287,3 +287,39 @@ def test_panda_weighted_sum_comes_near_the_pose(panda):
     assert np.abs(trajectory.qd[-1]).max() < 1e-2
     # the summary measures the position and the orientation as vectors (metrics.py)
     assert {"y_1,y_2,y_3", "y_4,y_5,y_6", "z_1"} <= set(summary["per_variable"])
+
+
+def test_offline_cli_runs_a_pose_goal_from_ros_parameter_files(tmp_path, capsys, panda):
+    """A Panda pose goal as a ROS user writes it (YAML string arrays, rpy goal), through the
+    offline command; the summary measures the position and the orientation as vectors."""
+    import json
+
+    import yaml
+    from conftest import PANDA_URDF
+    from rhothetaphi_control.offline import main
+
+    middle = (np.asarray(panda.lower_limits) + np.asarray(panda.upper_limits)) / 2
+    goal_q = middle + np.array([0.3, -0.2, 0.1, 0.2, -0.1, 0.2, 0.3, 0.0])
+    controller = {
+        "y_tasks": POSE_TASKS,
+        "y_goal": pose_goal(panda, goal_q, TCP),
+        "y_weights": [200.0] * 3 + [20.0] * 3,
+        "z_tasks": [f"joint {j}" for j in panda.joint_names],
+        "z_goal": middle.tolist(),
+        "z_weights": [1.0] * 8,
+        "task_mode": "prioritized",
+    }
+    simulator = {"dt": 0.002, "initial_positions": middle.tolist()}
+    files = []
+    for node, params in (("controller", controller), ("simulator", simulator)):
+        path = tmp_path / f"{node}.yaml"
+        path.write_text(yaml.safe_dump({node: {"ros__parameters": params}}))
+        files.append(str(path))
+    code = main(
+        ["--robot", str(PANDA_URDF), "--params", files[0], "--sim-params", files[1]]
+        + ["--duration", "8"]
+    )
+    assert code == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert np.abs(summary["y_error"]).max() < 1e-4
+    assert {"y_1,y_2,y_3", "y_4,y_5,y_6"} <= set(summary["per_variable"])
