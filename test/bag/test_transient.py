@@ -91,6 +91,15 @@ def test_a_goal_change_starts_a_new_segment_measuring_only_what_moved(tmp_path):
     assert summary["final"]["y_goal"] == [0.6]
 
 
+def test_groups_are_measured_as_vectors_in_each_segment(tmp_path):
+    bag = tmp_path / "bag"
+    write_synthetic_bag(bag, duration=12.0, rate=RATE, goal_change_at=6.0, response=Response())
+    summary = summarise(load_transient(bag), groups=[[0], [1, 2]])
+    first, second = summary["segments"]
+    assert set(first["per_variable"]) == {"y1", "z1,z2"}
+    assert set(second["per_variable"]) == {"y1"}  # z1, z2 did not move
+
+
 def test_goal_segments():
     goals = np.array([[0.5, 1.0], [0.5, 1.0], [0.6, 1.0], [0.6, 1.0], [0.6, 2.0]])
     assert goal_segments(goals) == [(0, 2), (2, 4), (4, 5)]
