@@ -289,17 +289,23 @@ class TreeRobot:
     def frame_rotation(self, q, frame) -> np.ndarray:
         """R, the 3x3 rotation of a body or named frame in the base frame (its columns are the
         frame's axes in base coordinates)."""
-        return self.frame_transform(q, frame)[:3, :3].copy()
+        kinematics = self._kinematics(self._q(q))
+        i, rotation = self._frame_body(frame)
+        return rotation.copy() if i < 0 else kinematics.rotation[i] @ rotation
+
+    def _frame_body(self, frame):
+        """(body index or -1 for the root, the frame's rotation in that body's frame)."""
+        if isinstance(frame, str) and frame in self._fixed_frames:
+            i, _, rotation = self._fixed_frames[frame]
+            return i, rotation
+        return body_index(frame, self.body_names), np.eye(3)
 
     def frame_angular_jacobian(self, q, frame) -> np.ndarray:
         """J_w = d omega / d qd of a body or named frame, (3, n): column j = E_ji (1 - lambda_j)
         z_j, the world axis of every revolute joint that moves the frame's body (dR/dt =
         [J_w qd]x R)."""
         kinematics = self._kinematics(self._q(q))
-        if isinstance(frame, str) and frame in self._fixed_frames:
-            i = self._fixed_frames[frame][0]
-        else:
-            i = body_index(frame, self.body_names)
+        i = self._frame_body(frame)[0]
         if i < 0:
             return np.zeros((3, self.n))
         return (kinematics.motion[:, :3] * self._E[:, i : i + 1]).T
