@@ -18,6 +18,7 @@ for package in (
     "rhothetaphi_sim",
     "rhothetaphi_recording",
     "rhothetaphi_bringup",
+    "rhothetaphi_description",
 ):
     path = str(REPO / "src" / package)
     if path not in sys.path:

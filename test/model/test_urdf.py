@@ -335,50 +335,43 @@ def test_merged_link_is_a_task_body():
 
 # -- hand-written URDFs -----------------------------------------------------------------------
 
-RHOTHETAPHI_URDF = """<?xml version="1.0"?>
-<!-- RHOTHETAPHI (config/robots/rhothetaphi.yaml) in URDF, plus a massless fixed tip frame -->
-<robot name="rhothetaphi">
-  <link name="base"/>
-  <link name="azimuth">
-    <inertial><mass value="1.0"/>
-      <inertia ixx="0.030" iyy="0.030" izz="0.050" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <link name="elevation">
-    <inertial><mass value="2.0"/><origin xyz="0 0 0" rpy="0 0 1.5707963267948966"/>
-      <inertia ixx="0.018" iyy="0.650" izz="0.654" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <link name="telescope">
-    <inertial><mass value="0.772"/>
-      <inertia ixx="0" iyy="0" izz="0" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-  <link name="tip"/>
-  <joint name="alpha1" type="revolute">
-    <parent link="base"/><child link="azimuth"/>
-    <axis xyz="0 0 2.5"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" velocity="3" effort="60"/>
-  </joint>
-  <joint name="alpha2" type="revolute">
-    <parent link="azimuth"/><child link="elevation"/>
-    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="1 0 0"/>
-    <limit lower="-3.141592653589793" upper="3.141592653589793" velocity="3" effort="60e0"/>
-  </joint>
-  <joint name="x3" type="prismatic">
-    <parent link="elevation"/><child link="telescope"/>
-    <axis xyz="0 1 0"/>
-    <limit lower="0.0" upper="1.268" velocity="2" effort="80"/>
-    <dynamics damping="0.5" friction="0.25"/>
-  </joint>
-  <joint name="tip_joint" type="fixed">
-    <parent link="telescope"/><child link="tip"/>
-    <origin xyz="0 0.29 0" rpy="0.3 -0.2 0.1"/>
-  </joint>
-</robot>
-"""
+
+def rhothetaphi_variant():
+    """rhothetaphi_description's URDF (the one copy) written another way: the elevation's
+    moments in an inertial frame turned by 90 deg about z, a non-unit axis, joint damping and
+    friction, and a massless fixed tip frame with rpy at the paper's end point."""
+    from rhothetaphi_description import urdf_file
+
+    text = urdf_file().read_text()
+    changes = [
+        (
+            '<origin xyz="0 0 0" rpy="0 0 0"/>\n      <mass value="2.0"/>\n'
+            '      <inertia ixx="0.650" iyy="0.018"',
+            '<origin xyz="0 0 0" rpy="0 0 1.5707963267948966"/>\n      <mass value="2.0"/>\n'
+            '      <inertia ixx="0.018" iyy="0.650"',
+        ),
+        ('<axis xyz="0 0 1"/>', '<axis xyz="0 0 2.5"/>'),
+        (
+            '<limit lower="0.0" upper="1.268" velocity="2.0" effort="80.0"/>',
+            '<limit lower="0.0" upper="1.268" velocity="2.0" effort="80.0"/>'
+            '<dynamics damping="0.5" friction="0.25"/>',
+        ),
+        (
+            "</robot>",
+            '<link name="tip"/><joint name="tip_joint" type="fixed"><parent link="telescope"/>'
+            '<child link="tip"/><origin xyz="0 0.29 0" rpy="0.3 -0.2 0.1"/></joint></robot>',
+        ),
+    ]
+    for old, new in changes:
+        assert text.count(old) == 1, old
+        text = text.replace(old, new)
+    return text
 
 
-def test_rhothetaphi_urdf_equals_the_yaml_description():
-    """Inertial rpy (the elevation's moments given in a frame turned by 90 deg about z)."""
-    urdf = robot_from_urdf(RHOTHETAPHI_URDF.replace('effort="60e0"', 'effort="80"'))
+def test_rhothetaphi_urdf_variant_equals_the_yaml_description():
+    """Inertial rpy, axis normalisation, <dynamics> kept, a fixed frame's rpy (the URDF as
+    shipped is compared in test/description)."""
+    urdf = robot_from_urdf(rhothetaphi_variant())
     yaml_robot = load_robot(default_robot_file())
     assert urdf.joint_names == yaml_robot.joint_names
     assert urdf.body_names == yaml_robot.body_names

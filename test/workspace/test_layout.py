@@ -4,6 +4,7 @@ Packages by role, arrows only downward (docs/NODES.md, "Layout"):
 
     rhothetaphi_msgs        interfaces (no Python of its own)
     rhothetaphi_model       ROS-free dynamics, robot descriptions, transient metrics
+    rhothetaphi_description the URDF, ros2_control controllers and RViz config (ROS tools)
     rhothetaphi_ros         ROS glue both nodes share (parameter schema and declarations,
                             parameter files, run loop, service client, answer tag, processes)
     rhothetaphi_control     control law + controller node
@@ -32,16 +33,18 @@ CONTROL = "rhothetaphi_control"
 SIM = "rhothetaphi_sim"
 RECORDING = "rhothetaphi_recording"
 BRINGUP = "rhothetaphi_bringup"
+DESCRIPTION = "rhothetaphi_description"
 
 #: package -> the packages of ours it may import.
 ALLOWED = {
     MSGS: set(),
     MODEL: set(),
+    DESCRIPTION: {MODEL},
     ROS: {MODEL},
     CONTROL: {MODEL, ROS, MSGS},
     SIM: {MODEL, ROS, MSGS},
     RECORDING: {MODEL, ROS},
-    BRINGUP: {MSGS, MODEL, ROS, CONTROL, SIM, RECORDING},
+    BRINGUP: {MSGS, MODEL, DESCRIPTION, ROS, CONTROL, SIM, RECORDING},
 }
 
 #: Imports that need a ROS install (ament_index_python is allowed: an optional fallback, pure
@@ -60,7 +63,7 @@ ROS_IMPORTS = {
 }
 
 #: Modules that must import without ROS (dotted names; a package name is its __init__).
-ROS_FREE_PACKAGES = {MODEL}
+ROS_FREE_PACKAGES = {MODEL, DESCRIPTION}
 ROS_FREE_MODULES = {
     f"{CONTROL}.{name}"
     for name in (

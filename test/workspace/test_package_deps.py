@@ -36,6 +36,7 @@ IMPORT_TO_ROSDEP = {
     "rhothetaphi_sim": "rhothetaphi_sim",
     "rhothetaphi_recording": "rhothetaphi_recording",
     "rhothetaphi_bringup": "rhothetaphi_bringup",
+    "rhothetaphi_description": "rhothetaphi_description",
     "numpy": "python3-numpy",
     "scipy": "python3-scipy",
     "yaml": "python3-yaml",
@@ -93,6 +94,7 @@ def test_the_python_packages_are_found():
     assert PYTHON_PACKAGES == [
         "rhothetaphi_bringup",
         "rhothetaphi_control",
+        "rhothetaphi_description",
         "rhothetaphi_model",
         "rhothetaphi_recording",
         "rhothetaphi_ros",

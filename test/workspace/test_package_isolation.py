@@ -26,6 +26,11 @@ PACKAGES = sorted(p.parent.name for p in SRC.glob("*/setup.py"))
 #: package -> files its share/<package> folder must hold (besides package.xml).
 SHIPPED = {
     "rhothetaphi_model": ["config/robots/rhothetaphi.yaml"],
+    "rhothetaphi_description": [
+        "urdf/rhothetaphi.urdf",
+        "config/controllers.yaml",
+        "rviz/rhothetaphi.rviz",
+    ],
     "rhothetaphi_bringup": [
         "config/controller.yaml",
         "config/simulator.yaml",
@@ -115,4 +120,24 @@ def test_the_installed_model_finds_its_robot_description(isolated_installs):
     assert Path(module).is_relative_to(prefix)  # the isolated install, not src/
     assert Path(robot) == prefix / "share" / "rhothetaphi_model" / "config" / "robots" / (
         "rhothetaphi.yaml"
+    )
+
+
+def test_the_installed_description_finds_its_files(isolated_installs):
+    """The URDF, controllers and RViz files of the isolated install, not of src/."""
+    prefix = isolated_installs["rhothetaphi_description"]
+    result = installed_python(
+        prefix,
+        "import rhothetaphi_description as d; "
+        "print(d.__file__); print(d.urdf_file()); print(d.controllers_file()); "
+        "print(d.rviz_file()); print(len(d.robot_description('gz')))",
+    )
+    assert result.returncode == 0, result.stderr
+    module, urdf, controllers, rviz, _ = result.stdout.split()
+    assert Path(module).is_relative_to(prefix)
+    share = prefix / "share" / "rhothetaphi_description"
+    assert (Path(urdf), Path(controllers), Path(rviz)) == (
+        share / "urdf" / "rhothetaphi.urdf",
+        share / "config" / "controllers.yaml",
+        share / "rviz" / "rhothetaphi.rviz",
     )

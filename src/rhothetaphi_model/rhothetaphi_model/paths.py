@@ -1,40 +1,43 @@
-"""Where the shipped robot descriptions live (source tree or installed share directory)."""
+"""Where the shipped files of a package live (source tree or installed share directory)."""
 
 from pathlib import Path
 
 ROBOT_FILE_NAME = "rhothetaphi.yaml"
-_RELATIVE_CANDIDATES = (
-    Path("config") / "robots",  # source tree: src/rhothetaphi_model/config/robots
-    Path("share") / "rhothetaphi_model" / "config" / "robots",  # colcon install prefix
-)
 
 
-def default_robot_file() -> Path:
-    """Path of ``config/robots/rhothetaphi.yaml``, the RHOTHETAPHI description.
+def package_file(package: str, relative, anchor) -> Path:
+    """Path of the file ``relative`` (e.g. ``config/robots/rhothetaphi.yaml``) that ``package``
+    ships, found from ``anchor``, a module file of that package.
 
-    Looks upwards from this module for the source tree's ``config/robots`` and for an install
-    prefix's ``share/rhothetaphi_model/config/robots``; falls back to the ament index.
+    Looks upwards from the anchor for the source tree's ``<folder>/<relative>`` and for an
+    install prefix's ``share/<package>/<relative>``; falls back to the ament index.
     Raises FileNotFoundError (listing the places searched) if none holds the file.
     """
-    here = Path(__file__)
+    relative = Path(relative)
+    candidates = (relative, Path("share") / package / relative)
+    anchor = Path(anchor)
     searched = []
-    for start in (here.resolve(), here.absolute()):
+    for start in (anchor.resolve(), anchor.absolute()):
         for folder in start.parents:
-            for relative in _RELATIVE_CANDIDATES:
-                candidate = folder / relative / ROBOT_FILE_NAME
+            for candidate in (folder / c for c in candidates):
                 if candidate.is_file():
                     return candidate
                 searched.append(str(candidate))
     try:  # installed workspace without the source tree beside it
         from ament_index_python.packages import get_package_share_directory
 
-        share = Path(get_package_share_directory("rhothetaphi_model"))
-        candidate = share / "config" / "robots" / ROBOT_FILE_NAME
+        candidate = Path(get_package_share_directory(package)) / relative
         if candidate.is_file():
             return candidate
         searched.append(str(candidate))
     except Exception:  # noqa: BLE001 - ament index missing or package not installed
         pass
     raise FileNotFoundError(
-        f"{ROBOT_FILE_NAME} not found; searched: {', '.join(dict.fromkeys(searched))}"
+        f"{relative.name} not found; searched: {', '.join(dict.fromkeys(searched))}"
     )
+
+
+def default_robot_file() -> Path:
+    """Path of ``config/robots/rhothetaphi.yaml``, the RHOTHETAPHI description (see
+    ``package_file``)."""
+    return package_file("rhothetaphi_model", Path("config") / "robots" / ROBOT_FILE_NAME, __file__)
