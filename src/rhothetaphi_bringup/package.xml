@@ -18,9 +18,11 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
-  <!-- only for the launch file, on a full ROS 2 install -->
+  <!-- only for the launch file, on a full ROS 2 install (its URDF and RViz config; it also
+       starts robot_state_publisher and rviz2, which rhothetaphi_description declares) -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <exec_depend>rhothetaphi_description</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -298,3 +298,14 @@ class CommandRelay(TestNode):
             return
         self.pub.publish(msg)
         self.forwarded += 1
+
+
+def parameter_file(path, source: str, node: str, **changes) -> str:
+    """A copy of the parameter file `source` with `changes` in node's ros__parameters (e.g. a
+    robot_description URDF text, which `-p` cannot carry: rcl parses it as YAML)."""
+    import yaml
+
+    data = yaml.safe_load(Path(source).read_text())
+    data[node]["ros__parameters"].update(changes)
+    Path(path).write_text(yaml.safe_dump(data))
+    return str(path)

@@ -1,7 +1,14 @@
-"""The launch file compiles everywhere and builds its description where `launch` exists."""
+"""The launch file compiles everywhere and builds its description where `launch` exists.
+
+Where `launch` is absent (these wheels), its description is built against stand-ins of the
+launch classes it uses, which record their arguments: which nodes it starts, with which
+parameters, with and without robot_state_publisher installed.
+"""
 
 import importlib.util
 import py_compile
+import sys
+import types
 from pathlib import Path
 
 import pytest
@@ -15,6 +22,13 @@ LAUNCH_FILE = (
 )
 
 
+def load_launch_module():
+    spec = importlib.util.spec_from_file_location("paper_experiment_launch", LAUNCH_FILE)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
 def test_launch_file_compiles():
     py_compile.compile(str(LAUNCH_FILE), doraise=True)
 
@@ -22,11 +36,108 @@ def test_launch_file_compiles():
 def test_launch_description_starts_both_nodes():
     pytest.importorskip("launch")
     pytest.importorskip("launch_ros")
-    spec = importlib.util.spec_from_file_location("paper_experiment_launch", LAUNCH_FILE)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = load_launch_module()
     description = module.generate_launch_description()
     from launch_ros.actions import Node
 
     nodes = [entity for entity in description.entities if isinstance(entity, Node)]
-    assert sorted(node.node_executable for node in nodes) == ["controller", "simulator"]
+    executables = sorted(node.node_executable for node in nodes)
+    assert {"controller", "simulator"} <= set(executables)
+    assert ("robot_state_publisher" in executables) == module.package_available(
+        "robot_state_publisher"
+    )
+
+
+class Recorded:
+    """A stand-in launch class: keeps its arguments."""
+
+    def __init__(self, *args, **kwargs):
+        self.args, self.kwargs = args, kwargs
+
+    def __eq__(self, other):
+        return type(self) is type(other) and (self.args, self.kwargs) == (other.args, other.kwargs)
+
+    def __repr__(self):
+        return f"{type(self).__name__}{self.args}{self.kwargs}"
+
+
+@pytest.fixture
+def stand_in_launch(monkeypatch):
+    """Modules launch, launch_ros and their submodules made of Recorded classes."""
+    classes = {}
+    layout = {
+        "launch": ["LaunchDescription"],
+        "launch.actions": ["DeclareLaunchArgument"],
+        "launch.conditions": ["IfCondition"],
+        "launch.substitutions": ["Command", "LaunchConfiguration", "PathJoinSubstitution"],
+        "launch_ros": [],
+        "launch_ros.actions": ["Node"],
+        "launch_ros.parameter_descriptions": ["ParameterValue"],
+        "launch_ros.substitutions": ["FindPackageShare"],
+    }
+    for name, members in layout.items():
+        module = types.ModuleType(name)
+        for member in members:
+            classes[member] = type(member, (Recorded,), {})
+            setattr(module, member, classes[member])
+        monkeypatch.setitem(sys.modules, name, module)
+    return types.SimpleNamespace(**classes)
+
+
+def built(stand_in_launch, installed):
+    module = load_launch_module()
+    module.package_available = lambda name: name in installed
+    description = module.generate_launch_description()
+    (entities,) = description.args
+    nodes = {
+        e.kwargs["executable"]: e.kwargs
+        for e in entities
+        if isinstance(e, Recorded) and type(e).__name__ == "Node"
+    }
+    arguments = {
+        e.args[0]: e.kwargs["default_value"]
+        for e in entities
+        if type(e).__name__ == "DeclareLaunchArgument"
+    }
+    return nodes, arguments
+
+
+def test_robot_state_publisher_gets_the_urdf_and_sim_time_and_feeds_the_controller(
+    stand_in_launch,
+):
+    s = stand_in_launch
+    nodes, arguments = built(s, {"robot_state_publisher", "rviz2"})
+    assert set(nodes) == {"simulator", "controller", "robot_state_publisher", "rviz2"}
+    from rhothetaphi_description import RVIZ_FILE, URDF_FILE
+
+    share = s.FindPackageShare("rhothetaphi_description")
+    assert arguments["urdf"] == s.PathJoinSubstitution([share, *URDF_FILE.parts])
+    urdf_text = s.ParameterValue(s.Command(["cat ", s.LaunchConfiguration("urdf")]), value_type=str)
+    (publisher,) = nodes["robot_state_publisher"]["parameters"]
+    assert publisher == {"robot_description": urdf_text, "use_sim_time": True}
+    simulator = nodes["simulator"]["parameters"][1]
+    assert simulator["robot_description"] == urdf_text and simulator["robot_description_file"] == ""
+    controller = nodes["controller"]["parameters"][1]
+    assert controller == {
+        "robot_description_source": "topic",
+        "robot_description": "",
+        "robot_description_file": "",
+    }
+    rviz = nodes["rviz2"]
+    assert rviz["arguments"] == [
+        "-d",
+        s.PathJoinSubstitution([share, *RVIZ_FILE.parts]),
+    ]
+    assert rviz["condition"] == s.IfCondition(s.LaunchConfiguration("rviz"))
+    assert arguments["rviz"] == "false"
+
+
+def test_without_robot_state_publisher_the_controller_takes_the_urdf_as_a_parameter(
+    stand_in_launch,
+):
+    s = stand_in_launch
+    nodes, _ = built(s, set())
+    assert set(nodes) == {"simulator", "controller"}
+    urdf_text = s.ParameterValue(s.Command(["cat ", s.LaunchConfiguration("urdf")]), value_type=str)
+    controller = nodes["controller"]["parameters"][1]
+    assert controller == {"robot_description": urdf_text, "robot_description_file": ""}

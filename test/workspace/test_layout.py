@@ -83,6 +83,7 @@ ROS_FREE_MODULES = {
     f"{ROS}.command_tag",
     f"{ROS}.parameter_files",
     f"{ROS}.parameter_schema",
+    f"{ROS}.robot_description",
     f"{SIM}.simulation",
 }
 

@@ -6,6 +6,8 @@
 controller:
   ros__parameters:
     robot_description_file: ""          # "" = rhothetaphi_model's config/robots/rhothetaphi.yaml
+    # or robot_description: URDF text, as robot_state_publisher takes it (not both)
+    # robot_description_source: "topic" waits for the URDF on /robot_description instead
     # Goal variable y1 = (l x3 + l') cos a1 cos a2: the end point's base-frame y coordinate
     # (the telescope frame's origin is at l*x3 on the boom, the end point l' = 0.29 m beyond).
     y_tasks: ["point telescope y 0.0 0.29 0.0"]

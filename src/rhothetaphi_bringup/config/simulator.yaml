@@ -4,6 +4,7 @@
 simulator:
   ros__parameters:
     robot_description_file: ""          # "" = rhothetaphi_model's config/robots/rhothetaphi.yaml
+    # or robot_description: URDF text, as robot_state_publisher takes it (not both)
     dt: 0.001                           # s, fixed integration step
     integrator: "rk4"                   # or "semi_implicit_euler"
     initial_positions: [-1.5707963267948966, 0.0, 0.5]   # x1 = -pi/2, x2 = 0, x3 = 0.5

@@ -1,51 +1,117 @@
-"""The paper's experiment (§5): simulator and controller with the packaged parameter files.
+"""The paper's experiment (§5): simulator and controller with the packaged parameter files,
+and the arm in RViz where robot_state_publisher is installed.
 
-    ros2 launch rhothetaphi_bringup paper_experiment.launch.py [mode:=lockstep]
+    ros2 launch rhothetaphi_bringup paper_experiment.launch.py [mode:=lockstep] [rviz:=true]
 
 Needs a full ROS 2 install (launch, launch_ros).  Without one, start the two nodes by hand
 (docs/NODES.md).  Goals change live with `ros2 param set /controller y_goal "[0.6]"`.
+
+The robot is the URDF `urdf:=` (default: rhothetaphi_description's urdf/rhothetaphi.urdf,
+equal to the YAML description the parameter files name): the simulator takes its text as
+`robot_description`.  Where robot_state_publisher is installed it runs too (use_sim_time: TF
+follows the simulator's /clock) and publishes the URDF on /robot_description, where the
+controller takes it (`robot_description_source: topic`, as the ros2_control controller
+manager does) and RViz finds it (`rviz:=true` starts rviz2 with rhothetaphi_description's
+rviz/rhothetaphi.rviz); without it the controller takes the text as a parameter too.
 """
 
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
-from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch.conditions import IfCondition
+from launch.substitutions import Command, LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
 from launch_ros.substitutions import FindPackageShare
+
+
+def package_available(name: str) -> bool:
+    """True if the ROS package `name` is installed (ament index)."""
+    from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+    try:
+        get_package_share_directory(name)
+    except PackageNotFoundError:
+        return False
+    return True
 
 
 def generate_launch_description() -> LaunchDescription:
     config = PathJoinSubstitution([FindPackageShare("rhothetaphi_bringup"), "config"])
-    return LaunchDescription(
-        [
-            DeclareLaunchArgument(
-                "mode", default_value="realtime", description="simulator mode: realtime or lockstep"
-            ),
-            DeclareLaunchArgument(
-                "simulator_params",
-                default_value=PathJoinSubstitution([config, "simulator.yaml"]),
-                description="simulator parameter file",
-            ),
-            DeclareLaunchArgument(
-                "controller_params",
-                default_value=PathJoinSubstitution([config, "controller.yaml"]),
-                description="controller parameter file",
-            ),
+    description = FindPackageShare("rhothetaphi_description")
+    urdf = LaunchConfiguration("urdf")
+    # The URDF text, read when the launch runs (as robot_state_publisher's launch files do).
+    robot_description = ParameterValue(Command(["cat ", urdf]), value_type=str)
+    state_publisher = package_available("robot_state_publisher")
+    if state_publisher:
+        controller_robot = {"robot_description_source": "topic", "robot_description": ""}
+    else:
+        controller_robot = {"robot_description": robot_description}
+    entities = [
+        DeclareLaunchArgument(
+            "mode", default_value="realtime", description="simulator mode: realtime or lockstep"
+        ),
+        DeclareLaunchArgument(
+            "simulator_params",
+            default_value=PathJoinSubstitution([config, "simulator.yaml"]),
+            description="simulator parameter file",
+        ),
+        DeclareLaunchArgument(
+            "controller_params",
+            default_value=PathJoinSubstitution([config, "controller.yaml"]),
+            description="controller parameter file",
+        ),
+        DeclareLaunchArgument(
+            "urdf",
+            default_value=PathJoinSubstitution([description, "urdf", "rhothetaphi.urdf"]),
+            description="URDF of the robot (simulator, controller, robot_state_publisher)",
+        ),
+        DeclareLaunchArgument(
+            "rviz", default_value="false", description="start rviz2 with the arm (true/false)"
+        ),
+        Node(
+            package="rhothetaphi_sim",
+            executable="simulator",
+            name="simulator",
+            output="screen",
+            parameters=[
+                LaunchConfiguration("simulator_params"),
+                {
+                    "mode": LaunchConfiguration("mode"),
+                    "robot_description": robot_description,
+                    "robot_description_file": "",
+                },
+            ],
+        ),
+        Node(
+            package="rhothetaphi_control",
+            executable="controller",
+            name="controller",
+            output="screen",
+            parameters=[
+                LaunchConfiguration("controller_params"),
+                {**controller_robot, "robot_description_file": ""},
+            ],
+        ),
+    ]
+    if state_publisher:
+        entities.append(
             Node(
-                package="rhothetaphi_sim",
-                executable="simulator",
-                name="simulator",
+                package="robot_state_publisher",
+                executable="robot_state_publisher",
+                name="robot_state_publisher",
                 output="screen",
-                parameters=[
-                    LaunchConfiguration("simulator_params"),
-                    {"mode": LaunchConfiguration("mode")},
-                ],
-            ),
+                parameters=[{"robot_description": robot_description, "use_sim_time": True}],
+            )
+        )
+    if package_available("rviz2"):
+        entities.append(
             Node(
-                package="rhothetaphi_control",
-                executable="controller",
-                name="controller",
-                output="screen",
-                parameters=[LaunchConfiguration("controller_params")],
-            ),
-        ]
-    )
+                package="rviz2",
+                executable="rviz2",
+                name="rviz2",
+                arguments=["-d", PathJoinSubstitution([description, "rviz", "rhothetaphi.rviz"])],
+                parameters=[{"use_sim_time": True}],
+                condition=IfCondition(LaunchConfiguration("rviz")),
+            )
+        )
+    return LaunchDescription(entities)

@@ -27,6 +27,8 @@ answer never changes a lockstep run.  SIGINT/SIGTERM: clean exit 0.
 
 from __future__ import annotations
 
+import json
+import signal
 import sys
 import time
 
@@ -34,13 +36,14 @@ import numpy as np
 import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_model.closed_form import paper_closed_form
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import format_answer_tag
 from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node
 from rhothetaphi_ros.parameter_schema import LOOP_QOS_CHOICES
+from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_TOPIC
 from rhothetaphi_ros.ros_parameters import (
     NODE_PARAMETERS,
     declare,
@@ -50,7 +53,7 @@ from rhothetaphi_ros.ros_parameters import (
     warn_undeclared_overrides,
 )
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
 from rhothetaphi_control.control_loop import (
     HardStopMonitor,
@@ -64,6 +67,7 @@ from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
     ParameterError,
+    robot_description_from_topic,
     robot_from_parameters,
 )
 from rhothetaphi_msgs.msg import ControllerState
@@ -80,6 +84,14 @@ PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 #: while lockstep runs flat out) still gets every message; see docs/NODES.md.
 PUBLISHER_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=PUBLISHER_DEPTH, reliability=ReliabilityPolicy.RELIABLE
+)
+
+#: As robot_state_publisher publishes /robot_description (and the controller manager reads it).
+DESCRIPTION_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 
 
@@ -105,27 +117,11 @@ class ControllerNode(Node):
                 f"unknown value {own['loop_qos']!r} (expected "
                 f"one of {', '.join(LOOP_QOS_CHOICES)})",
             )
-        description = robot_from_parameters(core)
-        # The paper's RHOTHETAPHI is evaluated in closed form (eqs. (12)-(13), the same
-        # equations to ~1e-15, compute ~3x cheaper: docs/LOOP_COST.md); any other
-        # description, an edited RHOTHETAPHI included, by its generic model.
-        closed_form = paper_closed_form(description)
-        self.model = "closed_form" if closed_form is not None else "description"
-        self.robot = robot = closed_form if closed_form is not None else description
-        self.controller = Controller(robot, ControllerParameters.from_dict(robot, core))
-        self.reader = JointStateReader(robot.joint_names)
-        self.sample_hold = SampleHold(self.controller.parameters.control_rate)
+        self.core, self.own = core, own
         self.watchdog = StateWatchdog(own["state_timeout"])
-        self.stop_monitor = HardStopMonitor(
-            robot.joint_names,
-            robot.lower_limits,
-            robot.upper_limits,
-            self.controller.parameters.convergence_tolerance,
-        )
         self.realtime_priority = int(own["realtime_priority"])
         self.lock_memory = bool(own["lock_memory"])
         self.state_publish_divider = int(own["state_publish_divider"])
-        self.held_effort = np.zeros(robot.n)
         self.stop_requested = False
         self.counts = {
             "states": 0,
@@ -142,6 +138,37 @@ class ControllerNode(Node):
             "rejected": Throttle(LOG_THROTTLE),
             "control_failure": Throttle(LOG_THROTTLE),
         }
+        self.controller = None  # until the robot is known (configure)
+        self.robot_description_text = None  # the URDF received on /robot_description
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        guard_parameter_services(self)  # a malformed request is answered, never fatal
+        warn_undeclared_overrides(self)
+        if robot_description_from_topic(core):
+            self.create_subscription(
+                String, ROBOT_DESCRIPTION_TOPIC, self._on_robot_description, DESCRIPTION_QOS
+            )
+        else:
+            self.configure(robot_from_parameters(core))
+
+    def configure(self, description) -> None:
+        """Build the controller for the robot `description` and start the loop's topics."""
+        core, own = self.core, self.own
+        # The paper's RHOTHETAPHI is evaluated in closed form (eqs. (12)-(13), the same
+        # equations to ~1e-15, compute ~3x cheaper: docs/LOOP_COST.md); any other
+        # description, an edited RHOTHETAPHI included, by its generic model.
+        closed_form = paper_closed_form(description)
+        self.model = "closed_form" if closed_form is not None else "description"
+        self.robot = robot = closed_form if closed_form is not None else description
+        self.controller = Controller(robot, ControllerParameters.from_dict(robot, core))
+        self.reader = JointStateReader(robot.joint_names)
+        self.sample_hold = SampleHold(self.controller.parameters.control_rate)
+        self.stop_monitor = HardStopMonitor(
+            robot.joint_names,
+            robot.lower_limits,
+            robot.upper_limits,
+            self.controller.parameters.convergence_tolerance,
+        )
+        self.held_effort = np.zeros(robot.n)
 
         n = robot.n
         self.command_msg = Float64MultiArray()
@@ -157,9 +184,61 @@ class ControllerNode(Node):
         self.create_subscription(
             JointState, STATE_TOPIC, self._on_joint_state, loop_qos(own["loop_qos"])
         )
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        guard_parameter_services(self)  # a malformed request is answered, never fatal
-        warn_undeclared_overrides(self)
+
+    # ---- the robot from /robot_description (robot_description_source 'topic') -------------
+
+    def _on_robot_description(self, msg: String) -> None:
+        if self.robot_description_text is None:
+            self.robot_description_text = msg.data
+        elif msg.data != self.robot_description_text:
+            self.get_logger().warning(
+                f"a new robot description on {ROBOT_DESCRIPTION_TOPIC} is ignored: the "
+                f"controller keeps the robot it started with (restart it to use the new one)"
+            )
+            self.robot_description_text = msg.data  # warn once per change
+
+    def wait_for_robot_description(self) -> bool:
+        """Spin until a URDF arrives on /robot_description, then configure (a malformed one
+        raises, naming the topic, the URDF element and field).  False if SIGINT/SIGTERM came
+        first.  Says what it waits for, and every NO_DATA_HINT s how many publishers it sees."""
+        from rclpy.executors import SingleThreadedExecutor
+
+        def request_stop(signum, frame):
+            self.stop_requested = True
+
+        for number in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(number, request_stop)
+        executor = SingleThreadedExecutor()
+        executor.add_node(self)
+        self.get_logger().info(
+            f"waiting for the robot description (URDF) on {ROBOT_DESCRIPTION_TOPIC} "
+            f"(std_msgs/String, transient local, as robot_state_publisher publishes it)"
+        )
+        next_hint = time.monotonic() + NO_DATA_HINT
+        try:
+            while self.robot_description_text is None and not self.stop_requested:
+                executor.spin_once(timeout_sec=MAX_WAIT)
+                now = time.monotonic()
+                if now >= next_hint:
+                    next_hint = now + NO_DATA_HINT
+                    self.get_logger().warning(
+                        f"still waiting for the robot description on {ROBOT_DESCRIPTION_TOPIC} "
+                        f"({self.count_publishers(ROBOT_DESCRIPTION_TOPIC)} publishers seen): "
+                        f"start robot_state_publisher with the URDF, or set robot_description "
+                        f"or robot_description_file with robot_description_source 'parameter'"
+                    )
+        finally:
+            executor.remove_node(self)
+            executor.shutdown(timeout_sec=1.0)
+        if self.robot_description_text is None:
+            return False
+        text = self.robot_description_text
+        self.configure(robot_from_parameters(self.core, received=text))
+        self.get_logger().info(
+            f"robot description received on {ROBOT_DESCRIPTION_TOPIC}: "
+            f"joints {', '.join(self.robot.joint_names)}"
+        )
+        return True
 
     # ---- control -------------------------------------------------------------------------
 
@@ -251,6 +330,11 @@ class ControllerNode(Node):
         changes = {
             p.name: plain_value(p.value) for p in parameters if p.name in PARAMETER_DESCRIPTIONS
         }
+        if changes and self.controller is None:
+            return SetParametersResult(
+                successful=False,
+                reason=f"waiting for the robot description on {ROBOT_DESCRIPTION_TOPIC}",
+            )
         try:
             updated = (
                 self.controller.parameters.with_updates(self.robot, changes) if changes else None
@@ -307,6 +391,11 @@ def main(args=None) -> int:
     try:
         node = ControllerNode()
         refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
+        if node.controller is None and not node.wait_for_robot_description():
+            print(json.dumps(node.statistics()), flush=True)  # stopped while waiting
+            node.destroy_node()
+            rclpy.try_shutdown()
+            return 0
     except (ParameterError, ValueError, FileNotFoundError) as error:
         print(f"controller: error: {error}", file=sys.stderr, flush=True)
         rclpy.try_shutdown()

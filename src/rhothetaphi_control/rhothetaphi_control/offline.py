@@ -36,6 +36,7 @@ from rhothetaphi_ros.parameter_files import (
     packaged_config_file,
     read_ros_parameters,
 )
+from rhothetaphi_ros.robot_description import load_robot_description
 
 from .controller import Controller
 from .parameters import ControllerParameters, ParameterError, unknown_parameters
@@ -214,18 +215,18 @@ def load_setup(robot_file: str, params_file, sim_params_file):
 
     note lists the controller file's parameters the control core does not use ('' if none).
     """
-    from rhothetaphi_model import default_robot_file, load_robot
+    from rhothetaphi_model import load_robot
 
     controller_dict = read_ros_parameters(params_file, "controller")
     sim_dict = read_ros_parameters(sim_params_file, "simulator")
-    chosen = (
-        robot_file
-        or controller_dict.get("robot_description_file", "")
-        or sim_dict.get("robot_description_file", "")
-    )
-    if not isinstance(chosen, str):
-        raise ParameterError("robot_description_file", f"expected a string, got {chosen!r}")
-    robot = load_robot(chosen or default_robot_file())
+    # --robot, else the first file that names a robot (robot_description URDF text or
+    # robot_description_file; a controller waiting on the topic names none), else RHOTHETAPHI
+    names = [
+        (d.get("robot_description", ""), d.get("robot_description_file", ""))
+        for d in (controller_dict, sim_dict)
+    ]
+    text, file = next((pair for pair in names if pair != ("", "")), ("", ""))
+    robot = load_robot(robot_file) if robot_file else load_robot_description(text, file)
     try:
         parameters = ControllerParameters.from_dict(robot, controller_dict)
     except ParameterError as error:

@@ -27,6 +27,14 @@ from rhothetaphi_ros.parameter_schema import (
     is_number,
     read_positive_number,
 )
+from rhothetaphi_ros.robot_description import (
+    ROBOT_DESCRIPTION_FILE_HELP,
+    ROBOT_DESCRIPTION_HELP,
+    ROBOT_DESCRIPTION_TOPIC,
+    load_robot_description,
+    robot_description_source,
+    robot_from_urdf_text,
+)
 
 from .damping import DAMPING_MODES
 from .tasks import REACH_TOLERANCE, TaskDefinitionError, TaskSet, parse_task
@@ -47,10 +55,16 @@ PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
     dict(
         [
             _description(
-                "robot_description_file",
-                "",
+                "robot_description_file", "", "string", ROBOT_DESCRIPTION_FILE_HELP, read_only=True
+            ),
+            _description("robot_description", "", "string", ROBOT_DESCRIPTION_HELP, read_only=True),
+            _description(
+                "robot_description_source",
+                "parameter",
                 "string",
-                "Robot description YAML; empty = the packaged RHOTHETAPHI description.",
+                "'parameter' (robot_description or robot_description_file) or 'topic' (wait "
+                f"for the URDF on {ROBOT_DESCRIPTION_TOPIC}, transient local, as "
+                "robot_state_publisher publishes it; both parameters empty).",
                 read_only=True,
             ),
             _description(
@@ -363,6 +377,8 @@ class ControllerParameters:
     convergence_tolerance: float
     # the robot the tasks were parsed for (weak: an id could be reused by a later robot)
     robot_reference: object = field(repr=False, compare=False, default=None)
+    robot_description: str = field(repr=False, default="")  # URDF text
+    robot_description_source: str = "parameter"
 
     def parsed_for(self, robot) -> bool:
         """True if the task sets were parsed for this very robot object."""
@@ -387,6 +403,8 @@ class ControllerParameters:
         """Flat ROS parameter names and plain Python values (lists for arrays)."""
         return {
             "robot_description_file": self.robot_description_file,
+            "robot_description": self.robot_description,
+            "robot_description_source": self.robot_description_source,
             "y_tasks": list(self.y_task_definitions),
             "z_tasks": list(self.z_task_definitions),
             "y_goal": self.y_goal.tolist(),
@@ -421,6 +439,8 @@ class ControllerParameters:
         read = values.__getitem__
 
         robot_file = _read_string("robot_description_file", read("robot_description_file"))
+        urdf_text = _read_string("robot_description", read("robot_description"))
+        source = robot_description_source(urdf_text, robot_file, read("robot_description_source"))
         y_defs = _read_string_array("y_tasks", read("y_tasks"))
         z_defs = _read_string_array("z_tasks", read("z_tasks"))
         if not y_defs:
@@ -485,6 +505,8 @@ class ControllerParameters:
             control_rate,
             tolerance,
             robot_reference=_weak_reference(robot),
+            robot_description=urdf_text,
+            robot_description_source=source,
         )
 
 
@@ -496,11 +518,32 @@ def _weak_reference(robot):
         return None
 
 
-def robot_from_parameters(params: Mapping):
-    """Load the robot named by params['robot_description_file'] ('' = packaged default)."""
-    from rhothetaphi_model import default_robot_file, load_robot
+def robot_from_parameters(params: Mapping, received: str | None = None):
+    """The robot of the parameters: robot_description (URDF text) or robot_description_file
+    ('' = the packaged RHOTHETAPHI), at most one set; with robot_description_source 'topic',
+    the URDF text ``received`` on /robot_description (rhothetaphi_ros.robot_description)."""
+    params = params if isinstance(params, Mapping) else {}
+    text = params.get("robot_description", "")
+    path = params.get("robot_description_file", "")
+    if robot_description_source(
+        text, path, params.get("robot_description_source", "parameter")
+    ) == ("topic"):
+        if received is None:
+            raise ParameterError(
+                "robot_description_source",
+                f"'topic': no robot description received on {ROBOT_DESCRIPTION_TOPIC} yet",
+            )
+        return robot_from_urdf_text(received, f"URDF on {ROBOT_DESCRIPTION_TOPIC}")
+    return load_robot_description(text, path)
 
-    path = params.get("robot_description_file", "") if isinstance(params, Mapping) else ""
-    if not isinstance(path, str):
-        raise ParameterError("robot_description_file", f"expected a string, got {path!r}")
-    return load_robot(path or default_robot_file())
+
+def robot_description_from_topic(params: Mapping) -> bool:
+    """True when the parameters say to wait for the URDF on /robot_description (checked)."""
+    return (
+        robot_description_source(
+            params.get("robot_description", ""),
+            params.get("robot_description_file", ""),
+            params.get("robot_description_source", "parameter"),
+        )
+        == "topic"
+    )

@@ -36,6 +36,11 @@ from rhothetaphi_ros.parameter_schema import (
     read_finite_number,
     read_positive_number,
 )
+from rhothetaphi_ros.robot_description import (
+    ROBOT_DESCRIPTION_FILE_HELP,
+    ROBOT_DESCRIPTION_HELP,
+    load_robot_description,
+)
 
 MODES = ("realtime", "lockstep")
 STEP_RATIO_TOLERANCE = 1e-9
@@ -59,17 +64,13 @@ class SimulatorParameter:
 
 
 SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
-    SimulatorParameter(
-        "robot_description_file",
-        "",
-        "string",
-        "Robot description YAML; empty = the packaged RHOTHETAPHI description.",
-    ),
+    SimulatorParameter("robot_description_file", "", "string", ROBOT_DESCRIPTION_FILE_HELP),
+    SimulatorParameter("robot_description", "", "string", ROBOT_DESCRIPTION_HELP),
     SimulatorParameter(
         "plant_model",
         "description",
         "string",
-        "'description': the generic model of robot_description_file (load_robot); "
+        "'description': the generic model of the robot description (load_robot); "
         "'closed_form': the paper's eqs. (12)-(13) (RhothetaphiClosedForm, "
         "RHOTHETAPHI only, same equations, several times faster).",
     ),
@@ -349,13 +350,14 @@ class SimulatorSettings:
         return self.steps_per_publish * self.dt
 
 
-def load_plant_model(robot_description_file: str, plant_model: str):
-    """The model the simulator integrates (see the plant_model parameter)."""
+def load_plant_model(robot_description_file: str, plant_model: str, robot_description: str = ""):
+    """The model the simulator integrates (see the plant_model parameter) of the robot of
+    robot_description (URDF text) or robot_description_file (rhothetaphi_ros.robot_description)."""
     from rhothetaphi_model.closed_form import closed_form_difference
 
-    from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot
+    from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file
 
-    robot = load_robot(robot_description_file or default_robot_file())
+    robot = load_robot_description(robot_description, robot_description_file)
     if plant_model == "closed_form":
         closed_form = RhothetaphiClosedForm()
         if tuple(robot.joint_names) != tuple(closed_form.joint_names):
@@ -366,11 +368,13 @@ def load_plant_model(robot_description_file: str, plant_model: str):
                 f"{', '.join(robot.joint_names)}",
             )
         difference = closed_form_difference(robot, closed_form)
+        source = robot_description_file or default_robot_file()
+        source = "robot_description (URDF text)" if robot_description.strip() else source
         if difference:
             raise SimulatorParameterError(
                 "plant_model",
                 f"'closed_form' is the paper's RHOTHETAPHI, but the description "
-                f"{robot_description_file or default_robot_file()} is another robot with "
+                f"{source} is another robot with "
                 f"the same joints ({difference}); use plant_model 'description'",
             )
         return closed_form

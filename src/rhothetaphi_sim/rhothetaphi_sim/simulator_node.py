@@ -174,7 +174,9 @@ class SimulatorNode(Node):
                 "plant_model",
                 f"unknown value {plant_model!r} (expected one of {', '.join(PLANT_MODELS)})",
             )
-        robot = load_plant_model(values["robot_description_file"], plant_model)
+        robot = load_plant_model(
+            values["robot_description_file"], plant_model, values["robot_description"]
+        )
         self.settings = settings = SimulatorSettings.from_dict(robot, values)
         self.robot = robot
         self.plant = Plant(robot, settings)

@@ -1,0 +1,95 @@
+"""Which robot a node runs: the ROS 2 robot_description convention beside our own file.
+
+ROS 2 tools pass the robot as URDF text: robot_state_publisher takes it as its
+``robot_description`` parameter and publishes it on ``/robot_description`` (std_msgs/String,
+reliable, transient local, keep last 1), where the controller manager (ros2_control, Jazzy)
+and RViz read it.  Both nodes take it the same way, besides ``robot_description_file``:
+
+- ``robot_description``: URDF text (``rhothetaphi_model.robot_from_urdf``);
+- ``robot_description_file``: a YAML description or a ``.urdf`` file (``load_robot``);
+- neither: the packaged RHOTHETAPHI (``config/robots/rhothetaphi.yaml``); both: refused.
+
+The controller can also wait for the URDF on the topic, as the controller manager does:
+``robot_description_source: topic`` (then both parameters must be empty, so that no robot is
+silently ignored).  Errors are ParameterErrors naming the parameter; a malformed URDF's
+message names the URDF element and field as well.  ROS-free: the nodes' ROS side subscribes.
+"""
+
+from __future__ import annotations
+
+from .parameter_schema import ParameterError
+
+#: Where robot_state_publisher publishes the URDF (std_msgs/String, transient local).
+ROBOT_DESCRIPTION_TOPIC = "/robot_description"
+#: robot_description_source: "parameter" (robot_description or robot_description_file) or
+#: "topic" (the URDF received on ROBOT_DESCRIPTION_TOPIC).
+ROBOT_DESCRIPTION_SOURCES = ("parameter", "topic")
+ROBOT_DESCRIPTION_HELP = (
+    "URDF text of the robot, as robot_state_publisher and the controller manager take it (from "
+    "a parameter or launch file: -p parses its value as YAML, which a URDF is not); set it or "
+    "robot_description_file, not both; both empty = the packaged RHOTHETAPHI description."
+)
+ROBOT_DESCRIPTION_FILE_HELP = (
+    "Robot description file, our YAML or a .urdf; empty = robot_description if set, else "
+    "the packaged RHOTHETAPHI description."
+)
+PREVIEW = 60  # characters of a non-URDF value quoted in the error
+
+
+def _string(name: str, value) -> str:
+    if not isinstance(value, str):
+        raise ParameterError(name, f"expected a string, got {value!r}")
+    return value
+
+
+def robot_description_source(text, file, source="parameter") -> str:
+    """Check the three parameters together; the source in force ("parameter" or "topic")."""
+    text = _string("robot_description", text)
+    file = _string("robot_description_file", file)
+    source = _string("robot_description_source", source)
+    if source not in ROBOT_DESCRIPTION_SOURCES:
+        raise ParameterError(
+            "robot_description_source",
+            f"unknown value {source!r} (expected one of {', '.join(ROBOT_DESCRIPTION_SOURCES)})",
+        )
+    if text.strip() and file:
+        raise ParameterError(
+            "robot_description",
+            f"set robot_description (URDF text) or robot_description_file ({file!r}), not both",
+        )
+    if source == "topic" and (text.strip() or file):
+        name = "robot_description" if text.strip() else "robot_description_file"
+        raise ParameterError(
+            name,
+            f"robot_description_source 'topic' takes the robot from {ROBOT_DESCRIPTION_TOPIC}: "
+            f"leave {name} empty, or set robot_description_source to 'parameter'",
+        )
+    return source
+
+
+def robot_from_urdf_text(text: str, origin: str):
+    """The model of URDF text from ``origin`` (e.g. "URDF text", "URDF on /robot_description");
+    RobotDescriptionError (a ValueError) naming origin, element and field if it is invalid."""
+    from rhothetaphi_model import RobotDescriptionError, robot_from_urdf
+
+    if not text.lstrip().startswith("<"):
+        preview = text if len(text) <= PREVIEW else text[:PREVIEW] + "..."
+        raise RobotDescriptionError(
+            f"{origin}: expected URDF text (an XML document <robot ...>), got {preview!r}; "
+            "a file name goes in robot_description_file"
+        )
+    return robot_from_urdf(text, source=origin)
+
+
+def load_robot_description(text="", file=""):
+    """The robot of the parameters robot_description and robot_description_file (see the
+    module docstring); ParameterError naming robot_description for an invalid URDF text."""
+    from rhothetaphi_model import RobotDescriptionError, default_robot_file, load_robot
+
+    robot_description_source(text, file)
+    if text.strip():
+        try:
+            return robot_from_urdf_text(text, "URDF text")
+        except RobotDescriptionError as error:
+            raise ParameterError("robot_description", str(error)) from None
+    return load_robot(file or default_robot_file())
