@@ -9,10 +9,13 @@
 
   <!-- robot_description(): the path finder of the model package -->
   <exec_depend>rhothetaphi_model</exec_depend>
+  <!-- the urdf command's parameter file -->
+  <exec_depend>python3-yaml</exec_depend>
   <!-- what reads the files: the URDF (robot_state_publisher), the RViz config (rviz2).  The
        ros2_control side (controller_manager, joint_state_broadcaster, effort_controllers,
        gz_ros2_control or mujoco_ros2_control) is needed only to swap the simulator, so it is
-       not declared: install it for that (README.md, "Another simulator"). -->
+       not declared: install it for that (README.md, "The arm in RViz, and another
+       simulator"). -->
   <exec_depend>robot_state_publisher</exec_depend>
   <exec_depend>rviz2</exec_depend>
 

@@ -21,4 +21,9 @@ setup(
     maintainer_email="dev@rhothetaphi.invalid",
     description="RHOTHETAPHI's URDF with a ros2_control block, its controllers and RViz config.",
     license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "urdf = rhothetaphi_description.urdf:main",
+        ],
+    },
 )

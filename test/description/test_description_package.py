@@ -202,3 +202,23 @@ def test_limits_in_the_urdf_are_the_documented_ones():
     robot = robot_from_urdf(URDF)
     assert robot.effort_limits.tolist() == [60.0, 80.0, 80.0]
     assert robot.upper_limits.tolist() == [math.pi, math.pi, 1.268]
+
+
+def test_the_urdf_command_prints_the_urdf_or_a_parameter_file(tmp_path, capsys):
+    from rhothetaphi_description.urdf import main
+
+    assert main(["--sim", "mock"]) == 0
+    assert capsys.readouterr().out == description.robot_description("mock")
+    out = tmp_path / "rsp.yaml"
+    assert main(["--sim", "gz", "--params-for", "robot_state_publisher", "-o", str(out)]) == 0
+    data = yaml.safe_load(out.read_text())
+    assert data == {
+        "robot_state_publisher": {
+            "ros__parameters": {
+                "robot_description": description.robot_description("gz"),
+                "use_sim_time": True,
+            }
+        }
+    }
+    assert main(["--sim", "mujoco"]) == 2
+    assert "mujoco_model (an MJCF scene file) is needed" in capsys.readouterr().err

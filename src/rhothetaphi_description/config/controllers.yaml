@@ -3,7 +3,7 @@
 # Our controller node then runs beside it unchanged: it reads /joint_states (published by
 # joint_state_broadcaster) and publishes the effort on /effort_controller/commands, the
 # command topic (~/commands) of the JointGroupEffortController named effort_controller.
-# README.md, "Another simulator", says how to start it and what changes.
+# README.md, "The arm in RViz, and another simulator": how to start it and what changes.
 controller_manager:
   ros__parameters:
     update_rate: 500  # Hz: one /joint_states per control period (controller.yaml control_rate)

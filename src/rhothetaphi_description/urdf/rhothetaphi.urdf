@@ -11,8 +11,9 @@
   No <dynamics> element: the YAML description has no joint damping or friction.
   <visual> elements are for RViz only (the model reads <inertial>).
 
-  The <ros2_control> block is for ros2_control simulators and hardware (README, "Another
-  simulator"); our simulator ignores it.  Its plugin as shipped is gz_ros2_control's;
+  The <ros2_control> block is for ros2_control simulators and hardware (README.md, "The arm
+  in RViz, and another simulator"); our simulator ignores it.  Its plugin as shipped is
+  gz_ros2_control's;
   rhothetaphi_description.robot_description(sim) gives the URDF for "gz" (with the <gazebo>
   plugin block and a world link), "mujoco" or "mock" (ros2_control's mock_components).
   Plain URDF (no xacro), so robot_state_publisher, our loader and urdf_parser read it as is.
