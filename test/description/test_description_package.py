@@ -62,6 +62,21 @@ def test_the_controller_evaluates_the_urdf_in_closed_form():
     assert isinstance(paper_closed_form(robot_from_urdf(URDF)), RhothetaphiClosedForm)
 
 
+def test_a_urdf_with_a_tool_frame_keeps_the_generic_model_whose_tasks_may_name_it():
+    """The same arm with a fixed `tip` link: the closed form knows no `tip`, so a controller
+    swapping it in would refuse the task `point tip y` (it did: unknown body 'tip')."""
+    from rhothetaphi_control.tasks import parse_task
+    from rhothetaphi_model.closed_form import paper_closed_form
+
+    tip = (
+        '<link name="tip"/><joint name="tip_joint" type="fixed"><parent link="telescope"/>'
+        '<child link="tip"/><origin xyz="0 0.29 0"/></joint></robot>'
+    )
+    robot = robot_from_urdf(URDF.replace("</robot>", tip))
+    assert paper_closed_form(robot) is None
+    parse_task(robot, "point tip y 0 0 0")
+
+
 def moving_joints(text):
     root = ElementTree.fromstring(text)
     return [j.get("name") for j in root.findall("joint") if j.get("type") != "fixed"]

@@ -302,11 +302,14 @@ def closed_form_difference(robot, closed_form) -> str:
 
 def paper_closed_form(robot):
     """RhothetaphiClosedForm() when `robot` is the paper's RHOTHETAPHI (same joints, limits,
-    inertia, coriolis and gravity as closed_form_difference checks), else None: the same
-    equations, several times cheaper to evaluate."""
+    inertia, coriolis and gravity as closed_form_difference checks, and no frames but its
+    bodies), else None: the same equations, several times cheaper to evaluate."""
     if isinstance(robot, RhothetaphiClosedForm):
         return robot
     closed_form = RhothetaphiClosedForm()
     if tuple(robot.joint_names) != tuple(closed_form.joint_names):
         return None
+    frames = tuple(getattr(robot, "frame_names", ()))
+    if set(frames[1:]) - set(closed_form.frame_names):  # frames[0]: the fixed root
+        return None  # frames of its own (e.g. a URDF's tool link), which tasks may name
     return None if closed_form_difference(robot, closed_form) else closed_form
