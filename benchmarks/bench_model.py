@@ -1,20 +1,25 @@
 """Benchmark: microseconds per call of the model's dynamics next to Pinocchio's, same run.
 
     .venv/bin/python benchmarks/bench_model.py [--block-ms B] [--repeats R] [--quick]
+                                               [--only LABEL[,LABEL...]]
 
 Models: RHOTHETAPHI (closed form and generic TreeRobot from config/robots/rhothetaphi.yaml)
-random serial chains of 3, 7, 12 and 30 joints (revolute and prismatic, non-unit l), and the
-Franka Panda URDF of example-robot-data (7 arm joints + one finger, the mimic finger locked:
-load_robot(..., mimic="fixed")) against pin.buildModelFromUrdf of the same file.
+random serial chains of 3, 7, 12 and 30 joints (revolute and prismatic, non-unit l), and real
+arms from the URDFs of example-robot-data against pin.buildModelFromUrdf of the same file:
+the Franka Panda (7 arm joints + one finger, the mimic finger locked: load_robot(...,
+mimic="fixed")), the Panda arm alone (both fingers fixed: n = 7) and the UR5 (n = 6).
 Each function is called on a pool of different states (so no per-q cache helps) and the best
 of R repeats of B ms is reported, ours and Pinocchio's repeats alternating.  References:
-Pinocchio crba (inertia), rnea (coriolis, gravity), aba (forward_dynamics) on the same model,
-same states.
+Pinocchio crba (inertia), rnea (coriolis, gravity), aba (forward_dynamics) and
+computeCoriolisMatrix (christoffel: our b^{l,jk}, n^3 numbers; Pinocchio's C(q, qd) = b qd,
+n^2) on the same model, same states.  ``--only`` keeps the models whose label contains one
+of the given words (e.g. ``--only Panda,UR5``).
 """
 
 import argparse
 import importlib.metadata
 import platform
+import re
 import sys
 import timeit
 from pathlib import Path
@@ -27,10 +32,18 @@ sys.path[:0] = [str(REPO / "src" / "rhothetaphi_model"), str(REPO / "test" / "mo
 
 from model_trees import PinocchioTwin, random_tree  # noqa: E402
 
-from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot  # noqa: E402
+from rhothetaphi_model import (  # noqa: E402
+    RhothetaphiClosedForm,
+    default_robot_file,
+    load_robot,
+    robot_from_urdf,
+)
 
 POOL = 64
-PANDA = "cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+ROBOTS = "cmeel.prefix/share/example-robot-data/robots"
+PANDA = f"{ROBOTS}/panda_description/urdf/panda.urdf"
+UR5 = f"{ROBOTS}/ur_description/urdf/ur5_robot.urdf"
+PANDA_FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
 
 
 class UrdfTwin:
@@ -41,8 +54,10 @@ class UrdfTwin:
 
     def __init__(self, path, robot, locked=()):
         model = pin.buildModelFromUrdf(str(path))
-        ids = [model.getJointId(name) for name in locked]
-        self.model = pin.buildReducedModel(model, ids, pin.neutral(model))
+        if locked:
+            ids = [model.getJointId(name) for name in locked]
+            model = pin.buildReducedModel(model, ids, pin.neutral(model))
+        self.model = model
         self.data = self.model.createData()
         joints = [self.model.joints[self.model.getJointId(name)] for name in robot.joint_names]
         assert self.model.nq == self.model.nv == robot.n and all(j.nq == 1 for j in joints)
@@ -52,6 +67,22 @@ class UrdfTwin:
         out = np.zeros(self.model.nv)
         out[self.index] = x
         return out
+
+    def check(self, robot, q, qd, tau):
+        """Both sides compute the same forward dynamics (a wrong twin would time nothing)."""
+        args = self.to_pin(q), self.to_pin(qd), self.to_pin(tau)
+        expected = pin.aba(self.model, self.data, *args)[self.index]
+        np.testing.assert_allclose(robot.forward_dynamics(q, qd, tau), expected, rtol=1e-8)
+
+
+def panda_arm_urdf(text):
+    """The Panda URDF with both finger joints fixed (their mimic element dropped): the 7-DOF
+    arm carrying a rigid hand, as Pinocchio's model with the fingers locked at 0."""
+    for name in PANDA_FINGERS:
+        pattern = rf'(<joint name="{name}"[^>]*type=)"prismatic"(.*?</joint>)'
+        text, count = re.subn(pattern, r'\1"fixed"\2', text, flags=re.S)
+        assert count == 1, name
+    return re.sub(r"<mimic[^>]*/>", "", text)
 
 
 def per_call_us(functions, state_lists, block_seconds, repeats):
@@ -88,6 +119,8 @@ def bench(label, robot, twin, block_seconds, repeats, rng):
         (rng.uniform(lower, upper), rng.normal(size=n), rng.normal(size=n)) for _ in range(POOL)
     ]
     theirs = [(twin.to_pin(q), twin.to_pin(qd), tau / twin.scale) for q, qd, tau in ours]
+    if hasattr(twin, "check"):
+        twin.check(robot, *ours[0])
     model, data = twin.model, twin.data
     zero = np.zeros(n)
     rows = [
@@ -115,6 +148,12 @@ def bench(label, robot, twin, block_seconds, repeats, rng):
             lambda q, v, t: pin.aba(model, data, q, v, t),
             "aba",
         ),
+        (
+            "christoffel",
+            lambda q, qd, t: robot.christoffel(q),
+            lambda q, v, t: pin.computeCoriolisMatrix(model, data, q, v),
+            "ccm",
+        ),
     ]
     results = []
     for name, our_call, their_call, reference in rows:
@@ -128,6 +167,7 @@ def main(argv=None):
     parser.add_argument("--block-ms", type=float, default=0.5, help="duration of one repeat")
     parser.add_argument("--repeats", type=int, default=200, help="repeats (best is reported)")
     parser.add_argument("--quick", action="store_true", help="30 repeats (for make bench)")
+    parser.add_argument("--only", default="", help="comma-separated words of model labels")
     arguments = parser.parse_args(argv)
     if arguments.quick:
         arguments.repeats = min(arguments.repeats, 30)
@@ -141,9 +181,17 @@ def main(argv=None):
     for n in (3, 7, 12, 30):
         chain = random_tree(n, 100 + n, serial=True, prismatic_share=0.3)
         cases.append((f"serial chain {n}", chain, PinocchioTwin(chain)))
-    panda_path = importlib.metadata.distribution("example-robot-data").locate_file(PANDA)
+    files = importlib.metadata.distribution("example-robot-data")
+    panda_path, ur5_path = files.locate_file(PANDA), files.locate_file(UR5)
     panda = load_robot(panda_path, mimic="fixed")
     cases.append(("Panda (URDF)", panda, UrdfTwin(panda_path, panda, ["panda_finger_joint2"])))
+    arm = robot_from_urdf(panda_arm_urdf(panda_path.read_text()), str(panda_path))
+    cases.append(("Panda arm (URDF)", arm, UrdfTwin(panda_path, arm, PANDA_FINGERS)))
+    ur5 = load_robot(ur5_path)
+    cases.append(("UR5 (URDF)", ur5, UrdfTwin(ur5_path, ur5)))
+    words = [word for word in arguments.only.split(",") if word]
+    if words:
+        cases = [case for case in cases if any(word in case[0] for word in words)]
     print(
         f"python {platform.python_version()}, numpy {np.__version__}, pinocchio "
         f"{pin.__version__}, {platform.machine()}"
