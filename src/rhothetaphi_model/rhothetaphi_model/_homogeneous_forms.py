@@ -14,7 +14,7 @@ base frame, two body-fixed 4x4 matrices transform the same way, X -> T_i X T_i^T
 
 So one batched congruence and one constant ``readout`` matrix give s_j, I_i and I_i a_g
 (a_g = (0, -g), the base acceleration that stands for gravity) and the 4x4 twist matrix
-hat(s_j) = [[[d]x, m], [0, 0]] (and its transpose) for all bodies at once.
+hat(s_j) = [[[d]x, m], [0, 0]] for all bodies at once.
 """
 
 import numpy as np
@@ -25,7 +25,7 @@ EPSILON[0, 2, 1] = EPSILON[2, 1, 0] = EPSILON[1, 0, 2] = -1.0
 
 MOTION_SIZE = 6  # columns 0..5 of the readout: s_j
 INERTIA_SIZE = 36  # columns 6..41: I_i (6x6, row major); columns 42..47: I_i a_g
-HAT_START = MOTION_SIZE + INERTIA_SIZE + 6  # columns 48..63: hat(s_j); 64..79: hat(s_j)^T
+HAT_START = MOTION_SIZE + INERTIA_SIZE + 6  # columns 48..63: hat(s_j)
 
 
 def hat(twist) -> np.ndarray:
@@ -60,7 +60,7 @@ def pseudo_inertia(mass: float, com: np.ndarray, inertia: np.ndarray) -> np.ndar
 
 
 def readout(gravity: np.ndarray) -> np.ndarray:
-    """(32, 80) map from flattened (T L T^T, T J T^T) to (s_j, I_i, I_i a_g, hat s_j, ^T)."""
+    """(32, 64) map from flattened (T L T^T, T J T^T) to (s_j, I_i, I_i a_g, hat s_j)."""
     screw = np.zeros((4, 4, MOTION_SIZE))  # antisymmetric parts averaged
     for k in range(3):
         screw[3, k, k], screw[k, 3, k] = 0.5, -0.5  # d_k
@@ -81,11 +81,9 @@ def readout(gravity: np.ndarray) -> np.ndarray:
     spatial[3, 3, 3:, 3:] = np.eye(3)
     gravity_force = spatial[:, :, :, 3:] @ -np.asarray(gravity, dtype=float)  # I (0, -g)
     hats = np.array([hat(unit) for unit in np.eye(6)])  # (6, 4, 4), linear in the twist
-    out = np.zeros((2, 16, HAT_START + 32))
+    out = np.zeros((2, 16, HAT_START + 16))
     out[0, :, :MOTION_SIZE] = screw.reshape(16, MOTION_SIZE)
     out[1, :, MOTION_SIZE : MOTION_SIZE + INERTIA_SIZE] = spatial.reshape(16, INERTIA_SIZE)
     out[1, :, MOTION_SIZE + INERTIA_SIZE : HAT_START] = gravity_force.reshape(16, 6)
-    out[0, :, HAT_START : HAT_START + 16] = out[0, :, :MOTION_SIZE] @ hats.reshape(6, 16)
-    hats_transposed = hats.transpose(0, 2, 1).reshape(6, 16)
-    out[0, :, HAT_START + 16 :] = out[0, :, :MOTION_SIZE] @ hats_transposed
+    out[0, :, HAT_START:] = out[0, :, :MOTION_SIZE] @ hats.reshape(6, 16)
     return out.reshape(32, -1)

@@ -48,6 +48,7 @@ The per-q kinematics of the last q is cached (keyed by its bytes); every returne
 from pathlib import Path
 
 import numpy as np
+from scipy.linalg.blas import dtrsm
 from scipy.linalg.lapack import dposv
 
 from . import _homogeneous_forms as forms
@@ -77,7 +78,7 @@ CROSS_MOTION[3:, 3:, :3] = _EPS
 _rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i", a, b))
 _S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
 _H = forms.HAT_START
-_BLOCK_BASIS_MAX_N = 8  # up to this n the transform basis is applied as one block-diagonal dot
+_SOLVE_MAX_N = 16  # up to this n the placements come from one triangular solve (dtrsm)
 
 
 class _Kinematics:
@@ -90,19 +91,17 @@ class _Kinematics:
         "composite_all",
         "composite",
         "twist",
-        "twist_transposed",
         "pseudo_inertia",
     )
 
     def __init__(self, transform, world, body, composite):
         self.transform = transform  # (n, 4, 4) body placements T_i in the base frame
-        self.body = body  # (n, 80) readout: s_j, I_i, I_i a_g, hat(s_j), hat(s_j)^T
+        self.body = body  # (n, 64) readout: s_j, I_i, I_i a_g, hat(s_j)
         self.motion = body[:, :_S]  # (n, 6) joint motion vectors s_j
         self.composite_all = composite  # (n, 42) I^c_j = sum_i E_ji I_i, I^c_j a_g
         self.composite = composite[:, : _I - _S].reshape(len(body), 6, 6)  # I^c_j
-        self.twist = body[:, _H : _H + 16]  # (n, 16) hat(s_j), flattened
-        self.twist_transposed = body[:, _H + 16 :]  # (n, 16) hat(s_j)^T, flattened
-        self.pseudo_inertia = world[:, 1]  # (n, 4, 4) J_i in the base frame
+        self.twist = body[:, _H:]  # (n, 16) hat(s_j), flattened
+        self.pseudo_inertia = world[:, :, 4:]  # (n, 4, 4) J_i in the base frame
 
     @property
     def inertia(self):  # (n, 6, 6) spatial inertias I_i at O, base axes
@@ -159,10 +158,15 @@ class TreeRobot:
         self._E = np.ascontiguousarray(ancestors)
         self._Et = np.ascontiguousarray(ancestors.T)
         self._E_strict = self._E - np.eye(n)
+        # rows [i, k] = E_ki (velocity V_i = sum_k E_ki qd_k s_k), then [k, m] = 2 E_mk - delta_mk
+        # (V_k + V_parent(k) = sum_m (2 E_mk - delta_mk) qd_m s_m), both scaled by qd_m at once
+        self._velocity_weights = np.vstack([self._Et, (2.0 * self._E - np.eye(n)).T])
         # parents listed before children: E is upper triangular, so is the masked s^T I^c s
         self._topological = bool((np.triu(ancestors) == ancestors).all())
+        # a serial chain in that order: every upper-triangle pair is ancestor and descendant
+        self._chain = bool((ancestors == np.triu(np.ones((n, n)))).all())
 
-        # pointer-jumping schedule on slots (0 = E_0, i + 1 = body i)
+        # pointer-jumping schedule on slots (0 = E_0, i + 1 = body i), for n > _SOLVE_MAX_N
         jump = np.concatenate([[0], parent + 1])
         self._jumps = []
         cover = 1
@@ -188,19 +192,9 @@ class TreeRobot:
         basis[1:, 2, :3, :3] = -(place[:, :3, :3] @ skew @ skew)
         basis[1:, 0, :3, :3] -= basis[1:, 2, :3, :3]
         basis[1:, 3, :3, 3] = np.einsum("nij,nj->ni", place[:, :3, :3], axes) * slide[:, None]
-        self._transform_basis = np.ascontiguousarray(basis.reshape(n + 1, 4, 16))
-        if n <= _BLOCK_BASIS_MAX_N:  # one 2D product beats the batched one at small n
-            self._block_basis = np.zeros((n + 1, 4, n + 1, 16))
-            for slot in range(n + 1):
-                self._block_basis[slot, :, slot] = self._transform_basis[slot]
-            self._block_basis = self._block_basis.reshape(4 * (n + 1), 16 * (n + 1))
-        else:
-            self._block_basis = None
-        coefficients = np.zeros((n + 1, 4))
-        coefficients[:, 0] = 1.0
-        self._coefficients = coefficients
-        # body-fixed forms L_j (joint screw) and J_i (pseudo-inertia), see _homogeneous_forms
-        self._forms = np.array(
+        basis = basis.reshape(n + 1, 4, 16)
+        # body-fixed forms F_i0 = L_i (joint screw), F_i1 = J_i (pseudo-inertia)
+        body_forms = np.array(
             [
                 [
                     forms.screw_form(b.axis, lam, b.length),
@@ -209,7 +203,48 @@ class TreeRobot:
                 for b, lam in zip(bodies, prismatic, strict=True)
             ]
         ).reshape(n, 2, 4, 4)
-        self._readout = forms.readout(description.gravity)
+        # The congruence gives W_i = [X_i F_i0 X_i^T | X_i F_i1 X_i^T] (4 x 8, [a, (k, b)]):
+        # the readout's rows are put in that order.
+        self._readout = np.ascontiguousarray(
+            forms.readout(description.gravity).reshape(2, 4, 4, -1).transpose(1, 0, 2, 3)
+        ).reshape(32, -1)
+        self._solve = n <= _SOLVE_MAX_N
+        if self._solve:
+            # M-slots in a topological order (0 = E_0): body i in slot rank[i]
+            order = np.argsort(depth, kind="stable")
+            rank = np.empty(n, dtype=int)
+            rank[order] = np.arange(1, n + 1)
+            self._slot_order = None if (order == np.arange(n)).all() else rank
+            size = 4 * (n + 1)
+            # coefficients (1, sin q, cos q, q) as four blocks of n; output: -T_i, flattened
+            self._solve_basis = np.zeros((4, n, n, 16))
+            for i in range(n):
+                self._solve_basis[:, i, i] = -basis[i + 1]
+            self._solve_basis = self._solve_basis.reshape(4 * n, 16 * n)
+            self._ones = np.ones(n)
+            # positions of -T_i[a, b] in M^T (C order): M[4 r_i + b, 4 r_p + a]
+            parent_rank = np.where(parent < 0, 0, rank[np.maximum(parent, 0)])
+            a, b = np.divmod(np.arange(16), 4)
+            self._solve_index = (
+                (4 * parent_rank[:, None] + a) * size + 4 * rank[:, None] + b
+            ).reshape(-1)
+            self._system = np.eye(size)  # M^T, unit diagonal; copied before each fill
+            self._system_rhs = np.zeros((size, 4), order="F")
+            self._system_rhs[:4] = np.eye(4)  # Y_0 = X_0^T = 1
+            # H_i = [F_i0 Y_i | F_i1 Y_i] (rows (i, a, k)) from the solution Y in one product
+            spread = np.zeros((n, 4, 2, size))
+            for i in range(n):
+                spread[i, :, :, 4 * rank[i] : 4 * rank[i] + 4] = body_forms[i].transpose(1, 0, 2)
+            self._forms_spread = spread.reshape(8 * n, size)
+        else:
+            self._transform_basis = np.ascontiguousarray(basis)
+            coefficients = np.zeros((n + 1, 4))
+            coefficients[:, 0] = 1.0
+            self._coefficients = coefficients
+            # F_i stacked as rows (a, k): H_i = F_rows_i Y_i, (8, 4)
+            self._forms_rows = np.ascontiguousarray(body_forms.transpose(0, 2, 1, 3)).reshape(
+                n, 8, 4
+            )
         self._masses = np.array([b.mass for b in bodies])
         self._coms = np.array([b.com for b in bodies])
         self._gravity_hat = forms.hat(np.concatenate([np.zeros(3), -description.gravity]))
@@ -230,32 +265,51 @@ class TreeRobot:
 
     # -- kinematics -----------------------------------------------------------------------
     def _placements(self, q: np.ndarray) -> np.ndarray:
-        """T_i, the 4x4 placements of E_0 (slot 0) and of every body (slot i + 1) at q."""
+        """X_i, the 4x4 placements of E_0 (slot 0) and of every body (slot i + 1) at q, by
+        pointer jumping (n > _SOLVE_MAX_N): ceil(log2(depth)) batched products."""
         coefficients = self._coefficients.copy()  # rows (1, sin q_i, cos q_i, q_i)
         np.sin(q, out=coefficients[1:, 1])
         np.cos(q, out=coefficients[1:, 2])
         coefficients[1:, 3] = q
-        if self._block_basis is None:
-            transform = coefficients[:, None, :] @ self._transform_basis
-        else:
-            transform = coefficients.reshape(-1).dot(self._block_basis)
-        transform = transform.reshape(self.n + 1, 4, 4)
-        for jump in self._jumps:  # compose along the tree: T_i <- T_jump(i) T_i
+        transform = (coefficients[:, None, :] @ self._transform_basis).reshape(self.n + 1, 4, 4)
+        for jump in self._jumps:  # compose along the tree: X_i <- X_jump(i) X_i
             transform = transform.take(jump, axis=0) @ transform
         return transform
 
     def _kinematics(self, q: np.ndarray) -> _Kinematics:
-        """s_j, I_i, I^c_j from one congruence T_i (L_j, J_i) T_i^T and one readout product."""
+        """s_j, I_i, I^c_j from one congruence X_i (L_j, J_i) X_i^T and one readout product.
+
+        n <= _SOLVE_MAX_N: the composition X_i = X_parent(i) T_i(q_i) of the whole tree is one
+        linear system for Y_s = X_s^T (slots s in a topological order, Y_0 = 1):
+        Y_i - T_i^T Y_parent(i) = 0, unit lower triangular, so one BLAS dtrsm (forward
+        substitution: the same products as composing one joint after the other).  Its matrix
+        is a constant with the -T_i^T blocks put in, T_i from one product with the transform
+        basis.  Then H_i = [L_i Y_i | J_i Y_i] is one product of Y with a constant spread of the
+        body forms, and W_i = X_i H_i one batched product (n > _SOLVE_MAX_N: pointer jumping,
+        then two batched products).
+        """
         key = q.tobytes()
         cached_key, cached = self._cached
         if key == cached_key:
             return cached
         n = self.n
-        transform = self._placements(q)[1:, None]
-        world = transform @ self._forms @ transform.transpose(0, 1, 3, 2)
-        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g)
+        if self._solve:
+            local = np.concatenate((self._ones, np.sin(q), np.cos(q), q)).dot(self._solve_basis)
+            system = self._system.copy()
+            system.put(self._solve_index, local)
+            solution = dtrsm(1.0, system.T, self._system_rhs, lower=1, diag=1)  # Y, (4(n+1), 4)
+            spread = self._forms_spread.dot(solution).reshape(n, 4, 8)
+            # X_s = Y_s^T: solution.T is C-ordered [b, (s, c)] = X_s[b, c]
+            transform = solution.T.reshape(4, n + 1, 4).transpose(1, 0, 2)[1:]
+            if self._slot_order is not None:
+                transform = transform.take(self._slot_order - 1, axis=0)
+        else:
+            transform = self._placements(q)[1:]
+            spread = (self._forms_rows @ transform.transpose(0, 2, 1)).reshape(n, 4, 8)
+        world = transform @ spread  # W_i = [X_i L_i X_i^T | X_i J_i X_i^T]
+        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g, hat s_j)
         composite = self._E.dot(body[:, _S:_H])  # (I^c_j, I^c_j a_g)
-        kinematics = _Kinematics(transform[:, 0], world, body, composite)
+        kinematics = _Kinematics(transform, world, body, composite)
         self._cached = (key, kinematics)
         return kinematics
 
@@ -309,11 +363,14 @@ class TreeRobot:
         return (columns * self._E[:, i : i + 1]).T
 
     # -- dynamics --------------------------------------------------------------------------
-    def _ancestor_products(self, kinematics: _Kinematics) -> np.ndarray:
-        """a^{jk} = s_j^T I^c_k s_k where joint j is an ancestor of (or is) joint k, else 0."""
+    def _ancestor_products(self, kinematics: _Kinematics, masked=True) -> np.ndarray:
+        """a^{jk} = s_j^T I^c_k s_k where joint j is an ancestor of (or is) joint k, else 0
+        (``masked=False``: s_j^T I^c_k s_k for every pair, for a reader of the entries where
+        j is an ancestor of k only)."""
         motion = kinematics.motion
         momentum = (kinematics.composite @ motion[:, :, None]).reshape(self.n, 6)  # I^c_k s_k
-        return motion.dot(momentum.T) * self._E
+        products = motion.dot(momentum.T)
+        return products * self._E if masked else products
 
     def _inertia(self, kinematics: _Kinematics) -> np.ndarray:
         """A: the ancestor products s_j^T I^c_k s_k mirrored, 0 for different branches."""
@@ -327,20 +384,23 @@ class TreeRobot:
         tau_j = sum_i E_ji tr(hat(s_j) J_i Acc_i^T), where d^2 T_i / dt^2 = Acc_i T_i,
         Acc_i = hat(a_i) + hat(V_i)^2, V_i = sum_k E_ki s_k qd_k and
         a_i = sum_k E_ki (V_k x s_k) qd_k + a_0 (hat(V x s) = [hat V, hat s]).
+        Summed along the chain (V_i = V_p + qd_i s_i, p = parent(i), V_0 = 0):
+        hat(V_i)^2 + sum_k E_ki qd_k [hat V_k, hat s_k]
+        = sum_k E_ki qd_k hat(V_k + V_parent(k)) hat(s_k), so
+        Acc_i = hat(a_0) + sum_k E_ki qd_k hat(V_k + V_parent(k)) hat(s_k): one batched product.
         a_0 = 0 gives coriolis = -S; a_0 = (0, -g) adds gravity.
         """
         n, twist = self.n, kinematics.twist
-        twist_matrices = twist.reshape(n, 4, 4)
-        weighted = self._Et * qd  # [i, k] = E_ki qd_k
-        velocity = weighted.dot(twist).reshape(n, 4, 4)  # hat(V_i)
-        rates = velocity @ twist_matrices - twist_matrices @ velocity  # hat(V_k x s_k)
-        acceleration = weighted.dot(rates.reshape(n, 16))
+        weights = self._velocity_weights * qd  # [i, k] = E_ki qd_k; [n + k, m]: V_k + V_p(k)
+        pairs = weights[n:].dot(twist).reshape(n, 4, 4)  # hat(V_k + V_parent(k))
+        products = pairs @ twist.reshape(n, 4, 4)
+        acceleration = weights[:n].dot(products.reshape(n, 16))
         if base_acceleration is not None:
             acceleration += base_acceleration
-        acceleration = acceleration.reshape(n, 4, 4) + velocity @ velocity  # Acc_i
-        moments = kinematics.pseudo_inertia @ acceleration.transpose(0, 2, 1)  # J_i Acc_i^T
-        subtree = self._E.dot(moments.reshape(n, 16))
-        return _rowwise_dot(kinematics.twist_transposed, subtree)  # tr(hat(s_j) M_j)
+        # tr(hat(s_j) J_i Acc_i^T) = hat(s_j) : (Acc_i J_i), J_i symmetric
+        moments = acceleration.reshape(n, 4, 4) @ kinematics.pseudo_inertia  # Acc_i J_i
+        subtree = self._E.dot(moments.reshape(n, 16))  # M_j = sum_i E_ji Acc_i J_i
+        return _rowwise_dot(twist, subtree)
 
     def _bias(self, kinematics: _Kinematics, qd: np.ndarray) -> np.ndarray:
         """coriolis + gravity (base acceleration a_0 = (0, -g)), (n,)."""
@@ -364,18 +424,19 @@ class TreeRobot:
         """qdd solving A qdd + coriolis + gravity = tau (LAPACK Cholesky dposv).
 
         dposv reads one triangle of A only: with parents before children the upper triangle
-        of A is ``_ancestor_products``, and the symmetrisation of ``_inertia`` is skipped.
+        of A is ``_ancestor_products``, and the symmetrisation of ``_inertia`` is skipped (for
+        a serial chain so is the ancestor mask: every upper pair is ancestor, descendant).
         """
-        q = self._q(q)
+        n = self.n
+        q = fast_vector(q, n, "q")
         kinematics = self._kinematics(q)
-        qd = fast_vector(qd, self.n, "qd")
-        tau = fast_vector(tau, self.n, "tau")
-        rhs = tau - self._bias(kinematics, qd)
+        qd = fast_vector(qd, n, "qd")
+        rhs = fast_vector(tau, n, "tau") - self._bias(kinematics, qd)
         if self._topological:
-            upper = self._ancestor_products(kinematics)
+            upper = self._ancestor_products(kinematics, masked=not self._chain)
         else:
             upper = self._inertia(kinematics)
-        _, qdd, info = dposv(upper, rhs, lower=0, overwrite_a=1, overwrite_b=1)
+        _, qdd, info = dposv(upper, rhs, 0, 1, 1)  # lower=0, overwrite_a, overwrite_b
         if info != 0:
             raise np.linalg.LinAlgError(
                 f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
