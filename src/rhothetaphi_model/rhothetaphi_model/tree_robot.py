@@ -60,6 +60,7 @@ from .description import (
 )
 from .urdf import read_urdf_description, urdf_description
 from .validation import (
+    _FLOAT64,
     body_index,
     fast_vector,
     inertia_problem,
@@ -76,8 +77,12 @@ CROSS_MOTION[3:, :3, 3:] = _EPS
 CROSS_MOTION[3:, 3:, :3] = _EPS
 # row-wise dot product sum_x a[i, x] b[i, x] in one call (np.vecdot needs numpy >= 2.0)
 _rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i", a, b))
+# [[p]x; 1] (6 x 3, flattened) = _LEVER p + _LEVER_CONSTANT; s_j^T [[p]x; 1] = (w_j x p + v_j)^T
+_LEVER = np.concatenate([-_EPS.reshape(9, 3), np.zeros((9, 3))])
+_LEVER_CONSTANT = np.concatenate([np.zeros(9), np.eye(3).reshape(9)])
 _S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
 _H = forms.HAT_START
+_MEMO_SIZE = 64  # entries of the point memos (see TreeRobot._point)
 _SOLVE_MAX_N = 16  # up to this n the placements come from one triangular solve (dtrsm)
 
 
@@ -92,6 +97,7 @@ class _Kinematics:
         "composite",
         "twist",
         "pseudo_inertia",
+        "points",
     )
 
     def __init__(self, transform, world, body, composite):
@@ -102,6 +108,7 @@ class _Kinematics:
         self.composite = composite[:, : _I - _S].reshape(len(body), 6, 6)  # I^c_j
         self.twist = body[:, _H:]  # (n, 16) hat(s_j), flattened
         self.pseudo_inertia = world[:, :, 4:]  # (n, 4, 4) J_i in the base frame
+        self.points = {}  # (body, offset bytes) -> (body index, base-frame point) at this q
 
     @property
     def inertia(self):  # (n, 6, 6) spatial inertias I_i at O, base axes
@@ -259,6 +266,7 @@ class TreeRobot:
         self.frame_names = (self.root_name,) + self.body_names
         self.frame_names += tuple(f.name for f in description.frames)
         self._cached = (None, None)  # (q bytes, _Kinematics): one attribute, swapped at once
+        self._located = {}  # (body, offset bytes) -> _locate's (body index, offset in its frame)
 
     def __repr__(self) -> str:
         return f"TreeRobot({self.name!r}, n={self.n}, joints={list(self.joint_names)})"
@@ -340,27 +348,57 @@ class TreeRobot:
         local[:3, :3], local[:3, 3] = rotation, origin
         return local if i < 0 else kinematics.transform[i] @ local
 
+    def _point(self, q, body, offset):
+        """(kinematics at q, body index or -1, base-frame point) of ``offset`` on ``body``.
+
+        Memoised, keyed by (body, offset bytes) for a float64 (3,) offset and a name or index:
+        ``_located`` keeps where a point sits on its body (the validated _locate result, at
+        most _MEMO_SIZE entries, constant), ``_Kinematics.points`` its base-frame position at
+        the cached q (so point and point_jacobian at one q place it once).  Callers get copies.
+        """
+        kinematics = self._kinematics(self._q(q))
+        key = None
+        if (
+            type(offset) is np.ndarray
+            and offset.dtype is _FLOAT64
+            and offset.shape == (3,)
+            and isinstance(body, (str, int))
+        ):
+            key = (body, offset.tobytes())
+            placed = kinematics.points.get(key)
+            if placed is not None:
+                return kinematics, *placed
+            located = self._located.get(key)
+        else:
+            located = None
+        if located is None:
+            located = self._locate(body, offset)
+            if key is not None and len(self._located) < _MEMO_SIZE:
+                self._located[key] = located
+        i, local = located
+        if i < 0:
+            placed = (i, local)
+        else:
+            frame = kinematics.transform[i]
+            placed = (i, frame[:3, :3].dot(local) + frame[:3, 3])
+        if key is not None and len(kinematics.points) < _MEMO_SIZE:
+            kinematics.points[key] = placed
+        return kinematics, *placed
+
     def point(self, q, body, offset) -> np.ndarray:
         """Base-frame position of the point at ``offset`` (frame axes) on ``body``, (3,).
 
         ``body``: a body name or index, the root, or a named frame fixed on a body (URDF links
         merged through fixed joints); see ``frame_names``."""
-        kinematics = self._kinematics(self._q(q))
-        i, offset = self._locate(body, offset)
-        if i < 0:
-            return offset.copy()
-        return kinematics.origin[i] + kinematics.rotation[i] @ offset
+        return self._point(q, body, offset)[2].copy()
 
     def point_jacobian(self, q, body, offset) -> np.ndarray:
         """d point / dq, (3, n): column j = E_ji (omega_j x point + v_j) from s_j."""
-        kinematics = self._kinematics(self._q(q))
-        i, offset = self._locate(body, offset)
+        kinematics, i, point = self._point(q, body, offset)
         if i < 0:
             return np.zeros((3, self.n))
-        point = kinematics.origin[i] + kinematics.rotation[i] @ offset
-        motion = kinematics.motion
-        columns = np.cross(motion[:, :3], point) + motion[:, 3:]
-        return (columns * self._E[:, i : i + 1]).T
+        lever = (_LEVER.dot(point) + _LEVER_CONSTANT).reshape(6, 3)  # [[p]x; 1]
+        return (kinematics.motion.dot(lever) * self._E[:, i : i + 1]).T
 
     # -- dynamics --------------------------------------------------------------------------
     def _ancestor_products(self, kinematics: _Kinematics, masked=True) -> np.ndarray:
