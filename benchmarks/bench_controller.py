@@ -6,13 +6,18 @@ Printed side by side, in the same run and on the same random states, with two re
 the model's forward_dynamics call and a plain joint-space PD with gravity compensation
 (tau = -Kp (q - q*) - Kd qd + g(q)), the cheapest controller one could write with the model.
 Target: critical median below 100 us.  Run on both RHOTHETAPHI models (closed form and the
-generic TreeRobot loaded from config/robots/rhothetaphi.yaml) when available.
+generic TreeRobot loaded from config/robots/rhothetaphi.yaml) when available, and on the
+Franka Panda URDF of example-robot-data (issue 12: critical damping, gravity compensation,
+an end-point goal on panda_hand_tcp; mimic finger locked, n = 8, and coupled, n = 8 of 9
+tree joints) beside our forward_dynamics and Pinocchio's aba of the same file, the cases'
+calls interleaved in chunks of 50 states so that the machine's load falls on all alike.
 """
 
 from __future__ import annotations
 
 import argparse
 import gc
+import importlib.metadata
 import platform
 import sys
 import time
@@ -46,6 +51,77 @@ def time_calls(function, states, repeats: int = 1) -> np.ndarray:
             samples[i] = (timer() - start) * 1e-3
             i += 1
     return samples
+
+
+PANDA = "cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf"
+PANDA_TASKS = {
+    "y_tasks": [f"point panda_hand_tcp {axis}" for axis in "xyz"],
+    "y_goal": [0.45, 0.2, 0.5],
+    "y_weights": [100.0, 100.0, 100.0],
+    "z_tasks": [],
+    "z_goal": [],
+    "z_weights": [],
+    "damping.mode": "critical",
+    "gravity_compensation": True,
+}
+
+
+def time_interleaved(functions, states, chunk: int = 50) -> list[np.ndarray]:
+    """Microseconds of each call of each function(q, qd), the functions taking turns on
+    chunks of the states (so a change of the machine's load falls on all of them)."""
+    timer = time.perf_counter_ns
+    samples = [[] for _ in functions]
+    for start in range(0, len(states), chunk):
+        for function, out in zip(functions, samples, strict=True):
+            for q, qd in states[start : start + chunk]:
+                begin = timer()
+                function(q, qd)
+                out.append((timer() - begin) * 1e-3)
+    return [np.array(out) for out in samples]
+
+
+def bench_panda(calls: int) -> list[tuple[str, float, float]]:
+    """Controller.compute on the Panda (mimic finger locked, and coupled) with references."""
+    import pinocchio as pin
+
+    path = importlib.metadata.distribution("example-robot-data").locate_file(PANDA)
+    model = pin.buildModelFromUrdf(str(path))
+    finger = model.getJointId("panda_finger_joint2")
+    model = pin.buildReducedModel(model, [finger], pin.neutral(model))
+    data = model.createData()
+    rng = np.random.default_rng(7)
+    functions = []
+    for label, mimic in (("Panda, mimic fixed", "fixed"), ("Panda, mimic coupled", "couple")):
+        robot = load_robot(path, mimic=mimic)
+        if not functions:
+            index = [model.joints[model.getJointId(name)].idx_v for name in robot.joint_names]
+            assert index == list(range(robot.n)), index  # same joint order: no mapping
+            lower = np.maximum(robot.lower_limits, -np.pi)
+            upper = np.minimum(robot.upper_limits, np.pi)
+            states = [(rng.uniform(lower, upper), rng.normal(size=robot.n)) for _ in range(calls)]
+            zero = np.zeros(robot.n)
+            functions.append(
+                ("ref: Pinocchio aba", lambda q, qd, z=zero: pin.aba(model, data, q, qd, z))
+            )
+            functions.append(
+                (
+                    "ref: model forward_dynamics",
+                    lambda q, qd, r=robot, z=zero: r.forward_dynamics(q, qd, z),
+                )
+            )
+        parameters = {**PANDA_TASKS, "damping.gains": [1.0] * robot.n}
+        controller = Controller(robot, ControllerParameters.from_dict(robot, parameters))
+        functions.append((f"{label}: critical (weighted sum)", controller.compute))
+    calls_only = [function for _, function in functions]
+    time_interleaved(calls_only, states[:200])  # warm-up
+    gc.collect()
+    gc.disable()
+    samples = time_interleaved(calls_only, states)
+    gc.enable()
+    return [
+        (f"Panda URDF: {name}", float(np.median(times)), float(np.percentile(times, 99)))
+        for (name, _), times in zip(functions, samples, strict=True)
+    ]
 
 
 def bench_robot(label: str, robot, calls: int) -> list[tuple[str, float, float]]:
@@ -104,6 +180,8 @@ def main(argv=None) -> int:
     for label, robot in robots:
         for name, median, p99 in bench_robot(label, robot, args.calls):
             print(f"{name:62s} {median:10.1f} {p99:10.1f}")
+    for name, median, p99 in bench_panda(args.calls):
+        print(f"{name:62s} {median:10.1f} {p99:10.1f}")
     return 0
 
 
