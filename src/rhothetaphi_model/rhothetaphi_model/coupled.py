@@ -21,11 +21,11 @@ when no joint mimics another.
 """
 
 import numpy as np
-from scipy.linalg import cho_factor, cho_solve
+from scipy.linalg.lapack import dposv
 
 from .description import RobotDescription
 from .tree_robot import TreeRobot
-from .validation import as_vector, read_only
+from .validation import as_vector, fast_vector, read_only
 
 
 class CoupledRobot:
@@ -85,10 +85,10 @@ class CoupledRobot:
 
     def full_state(self, q, qd=None):
         """q_full = G q + b (and qd_full = G qd) of the whole tree."""
-        q_full = self._G @ as_vector(q, self.n, "q") + self._b
+        q_full = self._G.dot(fast_vector(q, self.n, "q")) + self._b
         if qd is None:
             return q_full
-        return q_full, self._G @ as_vector(qd, self.n, "qd")
+        return q_full, self._G.dot(fast_vector(qd, self.n, "qd"))
 
     def inertia(self, q) -> np.ndarray:
         return self._Gt @ self.full.inertia(self.full_state(q)) @ self._G
@@ -113,14 +113,14 @@ class CoupledRobot:
         # bias = coriolis + gravity of the tree: its inverse dynamics at qdd_full = 0
         bias = self.full.inverse_dynamics(q_full, qd_full, np.zeros(self.full.n))
         inertia = self._Gt @ self.full.inertia(q_full) @ self._G
-        try:
-            factor = cho_factor(inertia, check_finite=False)
-        except np.linalg.LinAlgError:
+        # LAPACK Cholesky solve (as TreeRobot.forward_dynamics; no scipy wrapper overhead)
+        _, qdd, info = dposv(inertia, tau - self._Gt @ bias, 0, 1, 1)
+        if info != 0:
             raise np.linalg.LinAlgError(
                 f"{self.name}: inertia matrix A is not positive definite at q = "
                 f"{np.asarray(q).tolist()}"
-            ) from None
-        return cho_solve(factor, tau - self._Gt @ bias, check_finite=False)
+            )
+        return qdd
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
         q_full, qd_full = self.full_state(q, qd)

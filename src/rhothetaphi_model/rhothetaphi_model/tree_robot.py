@@ -164,7 +164,12 @@ class TreeRobot:
         self.ancestors = read_only(ancestors)
         self._E = np.ascontiguousarray(ancestors)
         self._Et = np.ascontiguousarray(ancestors.T)
-        self._E_strict = self._E - np.eye(n)
+        # A from the unmasked products P[j, k] = s_j^T I^c_k s_k: A_jk = P[j, k] if E_jk, P[k, j]
+        # if E_kj (mirrored), 0 on different branches: one take (and a mask unless all related)
+        index = np.arange(n * n).reshape(n, n)
+        self._mirror = np.where(ancestors > 0, index, index.T).reshape(-1)
+        related = np.minimum(ancestors + ancestors.T, 1.0)
+        self._mirror_mask = None if related.all() else related
         # rows [i, k] = E_ki (velocity V_i = sum_k E_ki qd_k s_k), then [k, m] = 2 E_mk - delta_mk
         # (V_k + V_parent(k) = sum_m (2 E_mk - delta_mk) qd_m s_m), both scaled by qd_m at once
         self._velocity_weights = np.vstack([self._Et, (2.0 * self._E - np.eye(n)).T])
@@ -412,8 +417,9 @@ class TreeRobot:
 
     def _inertia(self, kinematics: _Kinematics) -> np.ndarray:
         """A: the ancestor products s_j^T I^c_k s_k mirrored, 0 for different branches."""
-        products = self._ancestor_products(kinematics)
-        return products + (products * self._E_strict).T
+        products = self._ancestor_products(kinematics, masked=False)
+        inertia = products.take(self._mirror).reshape(self.n, self.n)
+        return inertia if self._mirror_mask is None else inertia * self._mirror_mask
 
     def _joint_forces(self, kinematics: _Kinematics, qd, base_acceleration) -> np.ndarray:
         """Generalised forces with qdd = 0 in the Lagrange form of Uicker and Kahn, (n,).
