@@ -13,11 +13,13 @@ symbols of the first kind and S_l = -sum_jk b^{l,jk} qd_j qd_k (eq. 4).
 Method (exact, no augmented bodies; all quantities in the base frame, spatial vectors
 (omega, v_O) referred to the base origin O):
 
-1. Forward kinematics: the parent-to-body transforms of all joints are computed at once,
-   linear in (1, sin q_i, cos q_i, q_i) (Rodrigues for lambda_i = 0, translation l_i q_i
-   along the axis for lambda_i = 1), then composed along the tree by pointer jumping:
-   ceil(log2(depth)) batched 4x4 products instead of one product per body.
-2. One batched congruence T_i X T_i^T of two body-fixed 4x4 forms (``_homogeneous_forms``):
+1. Forward kinematics: the parent-to-body transforms T_i(q_i) of all joints are computed at
+   once, linear in (1, sin q_i, cos q_i, q_i) (Rodrigues for lambda_i = 0, translation l_i q_i
+   along the axis for lambda_i = 1), then composed along the tree, X_i = X_parent(i) T_i:
+   for n <= _SOLVE_MAX_N as one unit lower-triangular linear system in Y_i = X_i^T
+   (Y_i - T_i^T Y_parent(i) = 0, Y_0 = 1; one BLAS dtrsm, i.e. forward substitution), else
+   by pointer jumping (ceil(log2(depth)) batched 4x4 products).
+2. One congruence X_i F X_i^T of two body-fixed 4x4 forms (``_homogeneous_forms``):
    the joint's Pluecker matrix L_j and the body's pseudo-inertia J_i.  A constant linear
    readout of the results gives the joint motion vectors
    s_j = ((1 - lambda_j) z_j, (1 - lambda_j) o_j x z_j + lambda_j l_j z_j) (z_j: world joint
@@ -31,7 +33,9 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    form of Uicker and Kahn, tau_j = sum_i E_ji tr(hat(s_j) J_i (d^2 T_i/dt^2 T_i^-1)^T) with
    qdd = 0, where d^2 T_i/dt^2 T_i^-1 = hat(a_i) + hat(V_i)^2, body velocities
    V_i = sum_k E_ki s_k qd_k, accelerations a_i = sum_k E_ki (V_k x s_k) qd_k (+ a_g), and
-   hat(V x s) = hat(V) hat(s) - hat(s) hat(V): a handful of batched 4x4 products.
+   hat(V x s) = hat(V) hat(s) - hat(s) hat(V).  Summed along the chain these give
+   hat(a_i) + hat(V_i)^2 = hat(a_g) + sum_k E_ki qd_k hat(V_k + V_parent(k)) hat(s_k): two
+   batched 4x4 products in all.
 5. b^{l,jk}: the velocity terms of 4 are a quadratic form in qd; polarising it
    (replacing qd_j qd_k by unit vectors e_j, e_k) gives, exactly,
    B[l,j,k] = E_jk s_l^T I^c_{lk} (s_j x s_k) - (s_j x s_l)^T I^c_{ljk} s_k with
@@ -41,8 +45,9 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    reads one triangle of A only.
 
 Every step is a fixed number of numpy calls whatever n (pointer jumping: ceil(log2(depth))):
-at small n their ~0.5-1 us overhead each dominates, so the code keeps that number low.
-The per-q kinematics of the last q is cached (keyed by its bytes); every returned array is new.
+at small n their ~0.5-1 us overhead each dominates, so the code keeps that number low
+(forward_dynamics: about 25).  The per-q kinematics of the last q is cached (keyed by its
+bytes), with the points placed at that q (``_point``); every returned array is new.
 """
 
 from pathlib import Path
@@ -83,7 +88,7 @@ _LEVER_CONSTANT = np.concatenate([np.zeros(9), np.eye(3).reshape(9)])
 _S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
 _H = forms.HAT_START
 _MEMO_SIZE = 64  # entries of the point memos (see TreeRobot._point)
-_SOLVE_MAX_N = 16  # up to this n the placements come from one triangular solve (dtrsm)
+_SOLVE_MAX_N = 20  # up to this n the placements come from one triangular solve (dtrsm)
 
 
 class _Kinematics:
