@@ -313,9 +313,15 @@ class TreeRobot:
         n = self.n
         if self._solve:
             local = np.concatenate((self._ones, np.sin(q), np.cos(q), q)).dot(self._solve_basis)
-            system = self._system.copy()
+            # M^T: the constant identity with the -T_i entries put in (every call puts all of
+            # them).  A spare copy is taken atomically (dict.pop), so threads never share one.
+            system = self.__dict__.pop("_system_spare", None)
+            if system is None:
+                system = self._system.copy()
             system.put(self._solve_index, local)
-            solution = dtrsm(1.0, system.T, self._system_rhs, lower=1, diag=1)  # Y, (4(n+1), 4)
+            # Y, (4(n+1), 4): side=0, lower=1, trans_a=0, diag=1 (unit), positional (cheaper)
+            solution = dtrsm(1.0, system.T, self._system_rhs, 0, 1, 0, 1)
+            self._system_spare = system
             spread = self._forms_spread.dot(solution).reshape(n, 4, 8)
             # X_s = Y_s^T: solution.T is C-ordered [b, (s, c)] = X_s[b, c]
             transform = solution.T.reshape(4, n + 1, 4).transpose(1, 0, 2)[1:]
@@ -480,7 +486,7 @@ class TreeRobot:
         q = fast_vector(q, n, "q")
         kinematics = self._kinematics(q)
         qd = fast_vector(qd, n, "qd")
-        rhs = fast_vector(tau, n, "tau") - self._bias(kinematics, qd)
+        rhs = fast_vector(tau, n, "tau") - self._joint_forces(kinematics, qd, self._gravity_hat)
         if self._topological:
             upper = self._ancestor_products(kinematics, masked=not self._chain)
         else:
