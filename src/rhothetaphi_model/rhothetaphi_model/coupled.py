@@ -76,12 +76,24 @@ class CoupledRobot:
         self.body_names = full.body_names
         self.frame_names = full.frame_names
         self.root_name = full.root_name
+        self._last_full_q = (None, None)  # (q bytes, q_full): one attribute, swapped at once
 
     def __repr__(self) -> str:
         return (
             f"CoupledRobot({self.name!r}, n={self.n}, joints={list(self.joint_names)}, "
             f"mimic={list(self.mimic_joint_names)})"
         )
+
+    def _full_q(self, q):
+        """q_full = G q + b for the model's own calls, memoised for the last q (by its bytes;
+        never handed out, the TreeRobot calls do not mutate it)."""
+        q = fast_vector(q, self.n, "q")
+        key = q.tobytes()
+        cached_key, q_full = self._last_full_q
+        if key != cached_key:
+            q_full = self._G.dot(q) + self._b
+            self._last_full_q = (key, q_full)
+        return q_full
 
     def full_state(self, q, qd=None):
         """q_full = G q + b (and qd_full = G qd) of the whole tree."""
@@ -91,10 +103,10 @@ class CoupledRobot:
         return q_full, self._G.dot(fast_vector(qd, self.n, "qd"))
 
     def inertia(self, q) -> np.ndarray:
-        return self._Gt @ self.full.inertia(self.full_state(q)) @ self._G
+        return self._Gt @ self.full.inertia(self._full_q(q)) @ self._G
 
     def christoffel(self, q) -> np.ndarray:
-        b = self.full.christoffel(self.full_state(q))
+        b = self.full.christoffel(self._full_q(q))
         return np.einsum("al,bj,ck,abc->ljk", self._G, self._G, self._G, b, optimize=True)
 
     def inertia_derivative(self, q) -> np.ndarray:
@@ -105,7 +117,7 @@ class CoupledRobot:
         return self._Gt @ self.full.coriolis(*self.full_state(q, qd))
 
     def gravity(self, q) -> np.ndarray:
-        return self._Gt @ self.full.gravity(self.full_state(q))
+        return self._Gt @ self.full.gravity(self._full_q(q))
 
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         q_full, qd_full = self.full_state(q, qd)
@@ -131,16 +143,16 @@ class CoupledRobot:
         return self.full.kinetic_energy(*self.full_state(q, qd))
 
     def potential_energy(self, q) -> float:
-        return self.full.potential_energy(self.full_state(q))
+        return self.full.potential_energy(self._full_q(q))
 
     def point(self, q, body, offset) -> np.ndarray:
-        return self.full.point(self.full_state(q), body, offset)
+        return self.full.point(self._full_q(q), body, offset)
 
     def point_jacobian(self, q, body, offset) -> np.ndarray:
-        return self.full.point_jacobian(self.full_state(q), body, offset) @ self._G
+        return self.full.point_jacobian(self._full_q(q), body, offset) @ self._G
 
     def frame_transform(self, q, frame) -> np.ndarray:
-        return self.full.frame_transform(self.full_state(q), frame)
+        return self.full.frame_transform(self._full_q(q), frame)
 
 
 def build_robot(description: RobotDescription):
