@@ -28,7 +28,7 @@ BENCHMARKS = {
         "bench_model.py",
         [],
         ["--quick"],
-        "Dynamics per call (us) against Pinocchio's crba / rnea / aba",
+        "Dynamics per call (us) against Pinocchio's crba / rnea / aba / computeCoriolisMatrix",
     ),
     "controller": (
         "bench_controller.py",
