@@ -78,6 +78,20 @@ def test_point_memos_follow_q_and_hand_out_fresh_arrays():
                     robot.point_jacobian(q, frame, list(offset)),  # the unmemoised path too
                     fresh.point_jacobian(q, frame, offset),
                 )
+    offset = np.array([0.1, 0.2, 0.3])  # a caller reusing its offset array
+    first = robot.point(q, 3, offset)
+    offset[:] = (0.0, 0.0, 0.0)
+    robot.point(q, 3, offset)
+    offset[:] = (0.1, 0.2, 0.3)
+    np.testing.assert_array_equal(robot.point(q, 3, offset), first)
+    for frame in (3, robot.root_name):
+        offset = np.array([0.3, 0.2, 0.1])
+        robot.point_jacobian(q + 1.0, frame, offset)
+        offset[:] = 0.5
+        np.testing.assert_array_equal(
+            robot.point(q, frame, np.array([0.3, 0.2, 0.1])),
+            fresh.point(q, frame, np.array([0.3, 0.2, 0.1])),
+        )
     with pytest.raises(ValueError, match="finite"):
         robot.point(q, "panda_hand_tcp", np.array([np.nan, 0.0, 0.0]))
     with pytest.raises(ValueError, match="unknown body or frame"):

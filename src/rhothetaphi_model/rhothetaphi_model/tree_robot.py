@@ -388,7 +388,8 @@ class TreeRobot:
         else:
             located = None
         if located is None:
-            located = self._locate(body, offset)
+            i, local = self._locate(body, offset)
+            located = (i, local.copy())  # never the caller's offset array (it may change)
             if key is not None and len(self._located) < _MEMO_SIZE:
                 self._located[key] = located
         i, local = located
