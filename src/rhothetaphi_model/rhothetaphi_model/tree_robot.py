@@ -13,11 +13,13 @@ symbols of the first kind and S_l = -sum_jk b^{l,jk} qd_j qd_k (eq. 4).
 Method (exact, no augmented bodies; all quantities in the base frame, spatial vectors
 (omega, v_O) referred to the base origin O):
 
-1. Forward kinematics: the parent-to-body transforms of all joints are computed at once,
-   linear in (1, sin q_i, cos q_i, q_i) (Rodrigues for lambda_i = 0, translation l_i q_i
-   along the axis for lambda_i = 1), then composed along the tree by pointer jumping:
-   ceil(log2(depth)) batched 4x4 products instead of one product per body.
-2. One batched congruence T_i X T_i^T of two body-fixed 4x4 forms (``_homogeneous_forms``):
+1. Forward kinematics: the parent-to-body transforms T_i(q_i) of all joints are computed at
+   once, linear in (1, sin q_i, cos q_i, q_i) (Rodrigues for lambda_i = 0, translation l_i q_i
+   along the axis for lambda_i = 1), then composed along the tree, X_i = X_parent(i) T_i:
+   for n <= _SOLVE_MAX_N as one unit lower-triangular linear system in Y_i = X_i^T
+   (Y_i - T_i^T Y_parent(i) = 0, Y_0 = 1; one BLAS dtrsm, i.e. forward substitution), else
+   by pointer jumping (ceil(log2(depth)) batched 4x4 products).
+2. One congruence X_i F X_i^T of two body-fixed 4x4 forms (``_homogeneous_forms``):
    the joint's Pluecker matrix L_j and the body's pseudo-inertia J_i.  A constant linear
    readout of the results gives the joint motion vectors
    s_j = ((1 - lambda_j) z_j, (1 - lambda_j) o_j x z_j + lambda_j l_j z_j) (z_j: world joint
@@ -31,7 +33,9 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    form of Uicker and Kahn, tau_j = sum_i E_ji tr(hat(s_j) J_i (d^2 T_i/dt^2 T_i^-1)^T) with
    qdd = 0, where d^2 T_i/dt^2 T_i^-1 = hat(a_i) + hat(V_i)^2, body velocities
    V_i = sum_k E_ki s_k qd_k, accelerations a_i = sum_k E_ki (V_k x s_k) qd_k (+ a_g), and
-   hat(V x s) = hat(V) hat(s) - hat(s) hat(V): a handful of batched 4x4 products.
+   hat(V x s) = hat(V) hat(s) - hat(s) hat(V).  Summed along the chain these give
+   hat(a_i) + hat(V_i)^2 = hat(a_g) + sum_k E_ki qd_k hat(V_k + V_parent(k)) hat(s_k): two
+   batched 4x4 products in all.
 5. b^{l,jk}: the velocity terms of 4 are a quadratic form in qd; polarising it
    (replacing qd_j qd_k by unit vectors e_j, e_k) gives, exactly,
    B[l,j,k] = E_jk s_l^T I^c_{lk} (s_j x s_k) - (s_j x s_l)^T I^c_{ljk} s_k with
@@ -41,13 +45,15 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    reads one triangle of A only.
 
 Every step is a fixed number of numpy calls whatever n (pointer jumping: ceil(log2(depth))):
-at small n their ~0.5-1 us overhead each dominates, so the code keeps that number low.
-The per-q kinematics of the last q is cached (keyed by its bytes); every returned array is new.
+at small n their ~0.5-1 us overhead each dominates, so the code keeps that number low
+(forward_dynamics: about 25).  The per-q kinematics of the last q is cached (keyed by its
+bytes), with the points placed at that q (``_point``); every returned array is new.
 """
 
 from pathlib import Path
 
 import numpy as np
+from scipy.linalg.blas import dtrsm
 from scipy.linalg.lapack import dposv
 
 from . import _homogeneous_forms as forms
@@ -59,6 +65,7 @@ from .description import (
 )
 from .urdf import read_urdf_description, urdf_description
 from .validation import (
+    _FLOAT64,
     body_index,
     fast_vector,
     inertia_problem,
@@ -75,9 +82,13 @@ CROSS_MOTION[3:, :3, 3:] = _EPS
 CROSS_MOTION[3:, 3:, :3] = _EPS
 # row-wise dot product sum_x a[i, x] b[i, x] in one call (np.vecdot needs numpy >= 2.0)
 _rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i", a, b))
+# [[p]x; 1] (6 x 3, flattened) = _LEVER p + _LEVER_CONSTANT; s_j^T [[p]x; 1] = (w_j x p + v_j)^T
+_LEVER = np.concatenate([-_EPS.reshape(9, 3), np.zeros((9, 3))])
+_LEVER_CONSTANT = np.concatenate([np.zeros(9), np.eye(3).reshape(9)])
 _S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
 _H = forms.HAT_START
-_BLOCK_BASIS_MAX_N = 8  # up to this n the transform basis is applied as one block-diagonal dot
+_MEMO_SIZE = 64  # entries of the point memos (see TreeRobot._point)
+_SOLVE_MAX_N = 20  # up to this n the placements come from one triangular solve (dtrsm)
 
 
 class _Kinematics:
@@ -90,19 +101,19 @@ class _Kinematics:
         "composite_all",
         "composite",
         "twist",
-        "twist_transposed",
         "pseudo_inertia",
+        "points",
     )
 
     def __init__(self, transform, world, body, composite):
         self.transform = transform  # (n, 4, 4) body placements T_i in the base frame
-        self.body = body  # (n, 80) readout: s_j, I_i, I_i a_g, hat(s_j), hat(s_j)^T
+        self.body = body  # (n, 64) readout: s_j, I_i, I_i a_g, hat(s_j)
         self.motion = body[:, :_S]  # (n, 6) joint motion vectors s_j
         self.composite_all = composite  # (n, 42) I^c_j = sum_i E_ji I_i, I^c_j a_g
         self.composite = composite[:, : _I - _S].reshape(len(body), 6, 6)  # I^c_j
-        self.twist = body[:, _H : _H + 16]  # (n, 16) hat(s_j), flattened
-        self.twist_transposed = body[:, _H + 16 :]  # (n, 16) hat(s_j)^T, flattened
-        self.pseudo_inertia = world[:, 1]  # (n, 4, 4) J_i in the base frame
+        self.twist = body[:, _H:]  # (n, 16) hat(s_j), flattened
+        self.pseudo_inertia = world[:, :, 4:]  # (n, 4, 4) J_i in the base frame
+        self.points = {}  # (body, offset bytes) -> (body index, base-frame point) at this q
 
     @property
     def inertia(self):  # (n, 6, 6) spatial inertias I_i at O, base axes
@@ -158,11 +169,21 @@ class TreeRobot:
         self.ancestors = read_only(ancestors)
         self._E = np.ascontiguousarray(ancestors)
         self._Et = np.ascontiguousarray(ancestors.T)
-        self._E_strict = self._E - np.eye(n)
+        # A from the unmasked products P[j, k] = s_j^T I^c_k s_k: A_jk = P[j, k] if E_jk, P[k, j]
+        # if E_kj (mirrored), 0 on different branches: one take (and a mask unless all related)
+        index = np.arange(n * n).reshape(n, n)
+        self._mirror = np.where(ancestors > 0, index, index.T).reshape(-1)
+        related = np.minimum(ancestors + ancestors.T, 1.0)
+        self._mirror_mask = None if related.all() else related
+        # rows [i, k] = E_ki (velocity V_i = sum_k E_ki qd_k s_k), then [k, m] = 2 E_mk - delta_mk
+        # (V_k + V_parent(k) = sum_m (2 E_mk - delta_mk) qd_m s_m), both scaled by qd_m at once
+        self._velocity_weights = np.vstack([self._Et, (2.0 * self._E - np.eye(n)).T])
         # parents listed before children: E is upper triangular, so is the masked s^T I^c s
         self._topological = bool((np.triu(ancestors) == ancestors).all())
+        # a serial chain in that order: every upper-triangle pair is ancestor and descendant
+        self._chain = bool((ancestors == np.triu(np.ones((n, n)))).all())
 
-        # pointer-jumping schedule on slots (0 = E_0, i + 1 = body i)
+        # pointer-jumping schedule on slots (0 = E_0, i + 1 = body i), for n > _SOLVE_MAX_N
         jump = np.concatenate([[0], parent + 1])
         self._jumps = []
         cover = 1
@@ -188,19 +209,9 @@ class TreeRobot:
         basis[1:, 2, :3, :3] = -(place[:, :3, :3] @ skew @ skew)
         basis[1:, 0, :3, :3] -= basis[1:, 2, :3, :3]
         basis[1:, 3, :3, 3] = np.einsum("nij,nj->ni", place[:, :3, :3], axes) * slide[:, None]
-        self._transform_basis = np.ascontiguousarray(basis.reshape(n + 1, 4, 16))
-        if n <= _BLOCK_BASIS_MAX_N:  # one 2D product beats the batched one at small n
-            self._block_basis = np.zeros((n + 1, 4, n + 1, 16))
-            for slot in range(n + 1):
-                self._block_basis[slot, :, slot] = self._transform_basis[slot]
-            self._block_basis = self._block_basis.reshape(4 * (n + 1), 16 * (n + 1))
-        else:
-            self._block_basis = None
-        coefficients = np.zeros((n + 1, 4))
-        coefficients[:, 0] = 1.0
-        self._coefficients = coefficients
-        # body-fixed forms L_j (joint screw) and J_i (pseudo-inertia), see _homogeneous_forms
-        self._forms = np.array(
+        basis = basis.reshape(n + 1, 4, 16)
+        # body-fixed forms F_i0 = L_i (joint screw), F_i1 = J_i (pseudo-inertia)
+        body_forms = np.array(
             [
                 [
                     forms.screw_form(b.axis, lam, b.length),
@@ -209,7 +220,49 @@ class TreeRobot:
                 for b, lam in zip(bodies, prismatic, strict=True)
             ]
         ).reshape(n, 2, 4, 4)
-        self._readout = forms.readout(description.gravity)
+        # The congruence gives W_i = [X_i F_i0 X_i^T | X_i F_i1 X_i^T] (4 x 8, [a, (k, b)]):
+        # the readout's rows are put in that order.
+        self._readout = np.ascontiguousarray(
+            forms.readout(description.gravity).reshape(2, 4, 4, -1).transpose(1, 0, 2, 3)
+        ).reshape(32, -1)
+        # T_i of every slot from (1, sin q_i, cos q_i, q_i): pointer jumping (n > _SOLVE_MAX_N)
+        # and the batched workspace sampling of ``points`` use it
+        self._transform_basis = np.ascontiguousarray(basis)
+        self._coefficients = np.zeros((n + 1, 4))
+        self._coefficients[:, 0] = 1.0
+        self._solve = n <= _SOLVE_MAX_N
+        if self._solve:
+            # M-slots in a topological order (0 = E_0): body i in slot rank[i]
+            order = np.argsort(depth, kind="stable")
+            rank = np.empty(n, dtype=int)
+            rank[order] = np.arange(1, n + 1)
+            self._slot_order = None if (order == np.arange(n)).all() else rank
+            size = 4 * (n + 1)
+            # coefficients (1, sin q, cos q, q) as four blocks of n; output: -T_i, flattened
+            self._solve_basis = np.zeros((4, n, n, 16))
+            for i in range(n):
+                self._solve_basis[:, i, i] = -basis[i + 1]
+            self._solve_basis = self._solve_basis.reshape(4 * n, 16 * n)
+            self._ones = np.ones(n)
+            # positions of -T_i[a, b] in M^T (C order): M[4 r_i + b, 4 r_p + a]
+            parent_rank = np.where(parent < 0, 0, rank[np.maximum(parent, 0)])
+            a, b = np.divmod(np.arange(16), 4)
+            self._solve_index = (
+                (4 * parent_rank[:, None] + a) * size + 4 * rank[:, None] + b
+            ).reshape(-1)
+            self._system = np.eye(size)  # M^T, unit diagonal; copied before each fill
+            self._system_rhs = np.zeros((size, 4), order="F")
+            self._system_rhs[:4] = np.eye(4)  # Y_0 = X_0^T = 1
+            # H_i = [F_i0 Y_i | F_i1 Y_i] (rows (i, a, k)) from the solution Y in one product
+            spread = np.zeros((n, 4, 2, size))
+            for i in range(n):
+                spread[i, :, :, 4 * rank[i] : 4 * rank[i] + 4] = body_forms[i].transpose(1, 0, 2)
+            self._forms_spread = spread.reshape(8 * n, size)
+        else:
+            # F_i stacked as rows (a, k): H_i = F_rows_i Y_i, (8, 4)
+            self._forms_rows = np.ascontiguousarray(body_forms.transpose(0, 2, 1, 3)).reshape(
+                n, 8, 4
+            )
         self._masses = np.array([b.mass for b in bodies])
         self._coms = np.array([b.com for b in bodies])
         self._gravity_hat = forms.hat(np.concatenate([np.zeros(3), -description.gravity]))
@@ -224,38 +277,64 @@ class TreeRobot:
         self.frame_names = (self.root_name,) + self.body_names
         self.frame_names += tuple(f.name for f in description.frames)
         self._cached = (None, None)  # (q bytes, _Kinematics): one attribute, swapped at once
+        self._located = {}  # (body, offset bytes) -> _locate's (body index, offset in its frame)
 
     def __repr__(self) -> str:
         return f"TreeRobot({self.name!r}, n={self.n}, joints={list(self.joint_names)})"
 
     # -- kinematics -----------------------------------------------------------------------
     def _placements(self, q: np.ndarray) -> np.ndarray:
-        """T_i, the 4x4 placements of E_0 (slot 0) and of every body (slot i + 1) at q."""
+        """X_i, the 4x4 placements of E_0 (slot 0) and of every body (slot i + 1) at q, by
+        pointer jumping (n > _SOLVE_MAX_N): ceil(log2(depth)) batched products."""
         coefficients = self._coefficients.copy()  # rows (1, sin q_i, cos q_i, q_i)
         np.sin(q, out=coefficients[1:, 1])
         np.cos(q, out=coefficients[1:, 2])
         coefficients[1:, 3] = q
-        if self._block_basis is None:
-            transform = coefficients[:, None, :] @ self._transform_basis
-        else:
-            transform = coefficients.reshape(-1).dot(self._block_basis)
-        transform = transform.reshape(self.n + 1, 4, 4)
-        for jump in self._jumps:  # compose along the tree: T_i <- T_jump(i) T_i
+        transform = (coefficients[:, None, :] @ self._transform_basis).reshape(self.n + 1, 4, 4)
+        for jump in self._jumps:  # compose along the tree: X_i <- X_jump(i) X_i
             transform = transform.take(jump, axis=0) @ transform
         return transform
 
     def _kinematics(self, q: np.ndarray) -> _Kinematics:
-        """s_j, I_i, I^c_j from one congruence T_i (L_j, J_i) T_i^T and one readout product."""
+        """s_j, I_i, I^c_j from one congruence X_i (L_j, J_i) X_i^T and one readout product.
+
+        n <= _SOLVE_MAX_N: the composition X_i = X_parent(i) T_i(q_i) of the whole tree is one
+        linear system for Y_s = X_s^T (slots s in a topological order, Y_0 = 1):
+        Y_i - T_i^T Y_parent(i) = 0, unit lower triangular, so one BLAS dtrsm (forward
+        substitution: the same products as composing one joint after the other).  Its matrix
+        is a constant with the -T_i^T blocks put in, T_i from one product with the transform
+        basis.  Then H_i = [L_i Y_i | J_i Y_i] is one product of Y with a constant spread of the
+        body forms, and W_i = X_i H_i one batched product (n > _SOLVE_MAX_N: pointer jumping,
+        then two batched products).
+        """
         key = q.tobytes()
         cached_key, cached = self._cached
         if key == cached_key:
             return cached
         n = self.n
-        transform = self._placements(q)[1:, None]
-        world = transform @ self._forms @ transform.transpose(0, 1, 3, 2)
-        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g)
+        if self._solve:
+            local = np.concatenate((self._ones, np.sin(q), np.cos(q), q)).dot(self._solve_basis)
+            # M^T: the constant identity with the -T_i entries put in (every call puts all of
+            # them).  A spare copy is taken atomically (dict.pop), so threads never share one.
+            system = self.__dict__.pop("_system_spare", None)
+            if system is None:
+                system = self._system.copy()
+            system.put(self._solve_index, local)
+            # Y, (4(n+1), 4): side=0, lower=1, trans_a=0, diag=1 (unit), positional (cheaper)
+            solution = dtrsm(1.0, system.T, self._system_rhs, 0, 1, 0, 1)
+            self._system_spare = system
+            spread = self._forms_spread.dot(solution).reshape(n, 4, 8)
+            # X_s = Y_s^T: solution.T is C-ordered [b, (s, c)] = X_s[b, c]
+            transform = solution.T.reshape(4, n + 1, 4).transpose(1, 0, 2)[1:]
+            if self._slot_order is not None:
+                transform = transform.take(self._slot_order - 1, axis=0)
+        else:
+            transform = self._placements(q)[1:]
+            spread = (self._forms_rows @ transform.transpose(0, 2, 1)).reshape(n, 4, 8)
+        world = transform @ spread  # W_i = [X_i L_i X_i^T | X_i J_i X_i^T]
+        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g, hat s_j)
         composite = self._E.dot(body[:, _S:_H])  # (I^c_j, I^c_j a_g)
-        kinematics = _Kinematics(transform[:, 0], world, body, composite)
+        kinematics = _Kinematics(transform, world, body, composite)
         self._cached = (key, kinematics)
         return kinematics
 
@@ -330,39 +409,74 @@ class TreeRobot:
         placement = transform[:, i + 1]
         return placement[:, :3, 3] + placement[:, :3, :3] @ offset
 
+    def _point(self, q, body, offset):
+        """(kinematics at q, body index or -1, base-frame point) of ``offset`` on ``body``.
+
+        Memoised, keyed by (body, offset bytes) for a float64 (3,) offset and a name or index:
+        ``_located`` keeps where a point sits on its body (the validated _locate result, at
+        most _MEMO_SIZE entries, constant), ``_Kinematics.points`` its base-frame position at
+        the cached q (so point and point_jacobian at one q place it once).  Callers get copies.
+        """
+        kinematics = self._kinematics(self._q(q))
+        key = None
+        if (
+            type(offset) is np.ndarray
+            and offset.dtype is _FLOAT64
+            and offset.shape == (3,)
+            and isinstance(body, (str, int))
+        ):
+            key = (body, offset.tobytes())
+            placed = kinematics.points.get(key)
+            if placed is not None:
+                return kinematics, *placed
+            located = self._located.get(key)
+        else:
+            located = None
+        if located is None:
+            i, local = self._locate(body, offset)
+            located = (i, local.copy())  # never the caller's offset array (it may change)
+            if key is not None and len(self._located) < _MEMO_SIZE:
+                self._located[key] = located
+        i, local = located
+        if i < 0:
+            placed = (i, local)
+        else:
+            frame = kinematics.transform[i]
+            placed = (i, frame[:3, :3].dot(local) + frame[:3, 3])
+        if key is not None and len(kinematics.points) < _MEMO_SIZE:
+            kinematics.points[key] = placed
+        return kinematics, *placed
+
     def point(self, q, body, offset) -> np.ndarray:
         """Base-frame position of the point at ``offset`` (frame axes) on ``body``, (3,).
 
         ``body``: a body name or index, the root, or a named frame fixed on a body (URDF links
         merged through fixed joints); see ``frame_names``."""
-        kinematics = self._kinematics(self._q(q))
-        i, offset = self._locate(body, offset)
-        if i < 0:
-            return offset.copy()
-        return kinematics.origin[i] + kinematics.rotation[i] @ offset
+        return self._point(q, body, offset)[2].copy()
 
     def point_jacobian(self, q, body, offset) -> np.ndarray:
         """d point / dq, (3, n): column j = E_ji (omega_j x point + v_j) from s_j."""
-        kinematics = self._kinematics(self._q(q))
-        i, offset = self._locate(body, offset)
+        kinematics, i, point = self._point(q, body, offset)
         if i < 0:
             return np.zeros((3, self.n))
-        point = kinematics.origin[i] + kinematics.rotation[i] @ offset
-        motion = kinematics.motion
-        columns = np.cross(motion[:, :3], point) + motion[:, 3:]
-        return (columns * self._E[:, i : i + 1]).T
+        lever = (_LEVER.dot(point) + _LEVER_CONSTANT).reshape(6, 3)  # [[p]x; 1]
+        return (kinematics.motion.dot(lever) * self._E[:, i : i + 1]).T
 
     # -- dynamics --------------------------------------------------------------------------
-    def _ancestor_products(self, kinematics: _Kinematics) -> np.ndarray:
-        """a^{jk} = s_j^T I^c_k s_k where joint j is an ancestor of (or is) joint k, else 0."""
+    def _ancestor_products(self, kinematics: _Kinematics, masked=True) -> np.ndarray:
+        """a^{jk} = s_j^T I^c_k s_k where joint j is an ancestor of (or is) joint k, else 0
+        (``masked=False``: s_j^T I^c_k s_k for every pair, for a reader of the entries where
+        j is an ancestor of k only)."""
         motion = kinematics.motion
         momentum = (kinematics.composite @ motion[:, :, None]).reshape(self.n, 6)  # I^c_k s_k
-        return motion.dot(momentum.T) * self._E
+        products = motion.dot(momentum.T)
+        return products * self._E if masked else products
 
     def _inertia(self, kinematics: _Kinematics) -> np.ndarray:
         """A: the ancestor products s_j^T I^c_k s_k mirrored, 0 for different branches."""
-        products = self._ancestor_products(kinematics)
-        return products + (products * self._E_strict).T
+        products = self._ancestor_products(kinematics, masked=False)
+        inertia = products.take(self._mirror).reshape(self.n, self.n)
+        return inertia if self._mirror_mask is None else inertia * self._mirror_mask
 
     def _joint_forces(self, kinematics: _Kinematics, qd, base_acceleration) -> np.ndarray:
         """Generalised forces with qdd = 0 in the Lagrange form of Uicker and Kahn, (n,).
@@ -371,20 +485,23 @@ class TreeRobot:
         tau_j = sum_i E_ji tr(hat(s_j) J_i Acc_i^T), where d^2 T_i / dt^2 = Acc_i T_i,
         Acc_i = hat(a_i) + hat(V_i)^2, V_i = sum_k E_ki s_k qd_k and
         a_i = sum_k E_ki (V_k x s_k) qd_k + a_0 (hat(V x s) = [hat V, hat s]).
+        Summed along the chain (V_i = V_p + qd_i s_i, p = parent(i), V_0 = 0):
+        hat(V_i)^2 + sum_k E_ki qd_k [hat V_k, hat s_k]
+        = sum_k E_ki qd_k hat(V_k + V_parent(k)) hat(s_k), so
+        Acc_i = hat(a_0) + sum_k E_ki qd_k hat(V_k + V_parent(k)) hat(s_k): one batched product.
         a_0 = 0 gives coriolis = -S; a_0 = (0, -g) adds gravity.
         """
         n, twist = self.n, kinematics.twist
-        twist_matrices = twist.reshape(n, 4, 4)
-        weighted = self._Et * qd  # [i, k] = E_ki qd_k
-        velocity = weighted.dot(twist).reshape(n, 4, 4)  # hat(V_i)
-        rates = velocity @ twist_matrices - twist_matrices @ velocity  # hat(V_k x s_k)
-        acceleration = weighted.dot(rates.reshape(n, 16))
+        weights = self._velocity_weights * qd  # [i, k] = E_ki qd_k; [n + k, m]: V_k + V_p(k)
+        pairs = weights[n:].dot(twist).reshape(n, 4, 4)  # hat(V_k + V_parent(k))
+        products = pairs @ twist.reshape(n, 4, 4)
+        acceleration = weights[:n].dot(products.reshape(n, 16))
         if base_acceleration is not None:
             acceleration += base_acceleration
-        acceleration = acceleration.reshape(n, 4, 4) + velocity @ velocity  # Acc_i
-        moments = kinematics.pseudo_inertia @ acceleration.transpose(0, 2, 1)  # J_i Acc_i^T
-        subtree = self._E.dot(moments.reshape(n, 16))
-        return _rowwise_dot(kinematics.twist_transposed, subtree)  # tr(hat(s_j) M_j)
+        # tr(hat(s_j) J_i Acc_i^T) = hat(s_j) : (Acc_i J_i), J_i symmetric
+        moments = acceleration.reshape(n, 4, 4) @ kinematics.pseudo_inertia  # Acc_i J_i
+        subtree = self._E.dot(moments.reshape(n, 16))  # M_j = sum_i E_ji Acc_i J_i
+        return _rowwise_dot(twist, subtree)
 
     def _bias(self, kinematics: _Kinematics, qd: np.ndarray) -> np.ndarray:
         """coriolis + gravity (base acceleration a_0 = (0, -g)), (n,)."""
@@ -408,18 +525,19 @@ class TreeRobot:
         """qdd solving A qdd + coriolis + gravity = tau (LAPACK Cholesky dposv).
 
         dposv reads one triangle of A only: with parents before children the upper triangle
-        of A is ``_ancestor_products``, and the symmetrisation of ``_inertia`` is skipped.
+        of A is ``_ancestor_products``, and the symmetrisation of ``_inertia`` is skipped (for
+        a serial chain so is the ancestor mask: every upper pair is ancestor, descendant).
         """
-        q = self._q(q)
+        n = self.n
+        q = fast_vector(q, n, "q")
         kinematics = self._kinematics(q)
-        qd = fast_vector(qd, self.n, "qd")
-        tau = fast_vector(tau, self.n, "tau")
-        rhs = tau - self._bias(kinematics, qd)
+        qd = fast_vector(qd, n, "qd")
+        rhs = fast_vector(tau, n, "tau") - self._joint_forces(kinematics, qd, self._gravity_hat)
         if self._topological:
-            upper = self._ancestor_products(kinematics)
+            upper = self._ancestor_products(kinematics, masked=not self._chain)
         else:
             upper = self._inertia(kinematics)
-        _, qdd, info = dposv(upper, rhs, lower=0, overwrite_a=1, overwrite_b=1)
+        _, qdd, info = dposv(upper, rhs, 0, 1, 1)  # lower=0, overwrite_a, overwrite_b
         if info != 0:
             raise np.linalg.LinAlgError(
                 f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
