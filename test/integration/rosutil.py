@@ -200,10 +200,14 @@ class Observer(TestNode):
         last = self.controller_states[-1] if self.controller_states else None
         raise TimeoutError(f"{what}: not within {timeout} s; last controller state {last}")
 
-    def wait_for_joint_state(self, predicate, timeout: float, what: str, from_start=False):
-        """First joint state record after the call (or ever) that satisfies predicate."""
+    def wait_for_joint_state(
+        self, predicate, timeout: float, what: str, from_start=False, since: int | None = None
+    ):
+        """First joint state record after the call (or ever, or from record index `since`,
+        taken before an action whose effect may arrive before the action returns) that
+        satisfies predicate."""
         deadline = time.monotonic() + timeout
-        seen = 0 if from_start else len(self.joint_states)
+        seen = 0 if from_start else len(self.joint_states) if since is None else since
         while time.monotonic() < deadline:
             with self.lock:
                 fresh = self.joint_states[seen:]

@@ -74,11 +74,15 @@ def test_killed_controller_brakes_the_arm_and_a_new_one_takes_over():
 
         before = np.array(observer.joint_states[-1][1])
         assert np.abs(before - START).max() > 0.1  # far from the start before the reset
+        # The reset state may arrive (and the controller move the arm on) before the answer:
+        # look from before the call.
+        since = len(observer.joint_states)
         response = observer.call_trigger("/simulator/reset")
         assert response.success and "reset to the initial state" in response.message
         observer.wait_for_joint_state(
             lambda r: np.allclose(r[1], START, atol=1e-3),
             timeout=2,
+            since=since,
             what="the initial state again after the reset",
         )
     finally:
