@@ -339,7 +339,8 @@ def offline_reference(sim_duration: float) -> dict:
     from rhothetaphi_control.offline import load_setup
     from rhothetaphi_model.integration import integrate_step
     from rhothetaphi_ros.parameter_files import read_ros_parameters
-    from rhothetaphi_sim.simulation import SimulatorSettings, load_plant_model
+    from rhothetaphi_sim.parameters import SimulatorSettings
+    from rhothetaphi_sim.plant_model import load_plant_model
 
     robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
     sim = SimulatorSettings.from_dict(robot, read_ros_parameters(SIMULATOR_YAML, "simulator"))

@@ -40,7 +40,7 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_ros.node_runtime import flush_publishers, run_node
-from rhothetaphi_sim.simulation import LatencyLog, RealtimeSchedule
+from rhothetaphi_sim.timing import LatencyLog, RealtimeSchedule
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 

@@ -130,7 +130,7 @@ def measure(states_count: int) -> dict:  # noqa: PLR0915 - one harness, stage by
     from rhothetaphi_control.parameters import ControllerParameters
     from rhothetaphi_ros.command_tag import command_answer_tag, format_answer_tag
     from rhothetaphi_ros.node_runtime import make_executor
-    from rhothetaphi_sim.simulation import validate_command
+    from rhothetaphi_sim.plant import validate_command
     from rhothetaphi_sim.simulator_node import SimulatorNode
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray

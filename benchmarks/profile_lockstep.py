@@ -41,7 +41,7 @@ CONTROLLER_CATEGORIES = (
     ("executor: native spin_once (wake-up, take, deserialise, dispatch)", ("run (",)),
 )
 SIMULATOR_CATEGORIES = (
-    ("plant advance (integration)", ("advance (rhothetaphi_sim/simulation.py",)),
+    ("plant advance (integration)", ("advance (rhothetaphi_sim/plant.py",)),
     ("JointState + /clock publish", ("publish_state", "publish (rclpy/publisher.py")),
     ("JointState fill", ("publish_state",)),
     ("validate_command", ("validate_command",)),

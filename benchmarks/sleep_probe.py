@@ -20,7 +20,7 @@ import time
 
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.node_runtime import lock_memory, set_realtime_priority
-from rhothetaphi_sim.simulation import RealtimeSchedule
+from rhothetaphi_sim.timing import RealtimeSchedule
 
 DT = 0.001  # s
 MAX_WAIT = 0.05  # s, as the nodes' longest sleep

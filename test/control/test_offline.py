@@ -71,7 +71,7 @@ def test_bad_simulator_settings_name_the_parameter(robot, change, name, message)
 
 @pytest.mark.parametrize("missing", [{}, {"initial_positions": [], "initial_velocities": []}])
 def test_initial_state_defaults_like_the_simulator_node(robot, missing):
-    from rhothetaphi_sim.simulation import SimulatorSettings
+    from rhothetaphi_sim.parameters import SimulatorSettings
 
     base = {k: v for k, v in PAPER_SIM.items() if not k.startswith("initial_")}
     offline = SimulationSettings.from_dict(robot, {**base, **missing})

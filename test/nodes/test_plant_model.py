@@ -3,7 +3,8 @@
 from pathlib import Path
 
 import pytest
-from rhothetaphi_sim.simulation import SimulatorParameterError, load_plant_model
+from rhothetaphi_sim.parameters import SimulatorParameterError
+from rhothetaphi_sim.plant_model import load_plant_model
 
 from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file
 

@@ -6,18 +6,14 @@ import numpy as np
 import pytest
 from rhothetaphi_model.integration import integrate_step
 from rhothetaphi_ros.command_tag import INVALID_TAG, format_answer_tag, parse_answer_tag
-from rhothetaphi_sim.simulation import (
-    CommandRejectedError,
+from rhothetaphi_sim.parameters import SimulatorParameterError, SimulatorSettings, steps_per_period
+from rhothetaphi_sim.plant import CommandRejectedError, Plant, validate_command
+from rhothetaphi_sim.timing import (
     CommandWatchdog,
     LatencyLog,
     LockstepGate,
-    Plant,
     RealtimeSchedule,
-    SimulatorParameterError,
-    SimulatorSettings,
     is_held,
-    steps_per_period,
-    validate_command,
 )
 
 from rhothetaphi_model import RhothetaphiClosedForm

@@ -80,8 +80,7 @@ ROS_FREE_MODULES = {
     f"{ROS}.command_tag",
     f"{ROS}.parameter_files",
     f"{ROS}.parameter_schema",
-    f"{SIM}.simulation",
-}
+} | {f"{SIM}.{name}" for name in ("parameters", "plant", "plant_model", "timing")}
 
 
 def python_packages(src: Path) -> list[str]:

@@ -21,7 +21,8 @@ every publish period; applies std_msgs/Float64MultiArray commands from
 
 Commands with the wrong length or a non-finite value are rejected, counted, logged (throttled)
 and never integrated.  stdout gets one JSON line when ready and one with the run's statistics
-at exit (SIGINT/SIGTERM or `duration` reached; exit code 0).  The logic is in simulation.py.
+at exit (SIGINT/SIGTERM or `duration` reached; exit code 0).  The logic is in parameters.py,
+plant_model.py, plant.py and timing.py (ROS-free).
 """
 
 from __future__ import annotations
@@ -55,21 +56,21 @@ from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 from rhothetaphi_msgs.msg import SimulatorStatus
-from rhothetaphi_sim.simulation import (
+from rhothetaphi_sim.parameters import (
     COMMAND_TIMEOUT_ACTIONS,
     PLANT_MODELS,
     SIMULATOR_PARAMETERS,
-    CommandRejectedError,
+    SimulatorParameterError,
+    SimulatorSettings,
+)
+from rhothetaphi_sim.plant import CommandRejectedError, Plant, validate_command
+from rhothetaphi_sim.plant_model import load_plant_model
+from rhothetaphi_sim.timing import (
     CommandWatchdog,
     LatencyLog,
     LockstepGate,
-    Plant,
     RealtimeSchedule,
-    SimulatorParameterError,
-    SimulatorSettings,
     is_held,
-    load_plant_model,
-    validate_command,
 )
 
 STATE_TOPIC = "/joint_states"

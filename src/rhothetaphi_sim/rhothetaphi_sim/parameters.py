@@ -1,0 +1,333 @@
+"""The simulator's parameters: the schema the node declares and the validated settings.
+
+ROS-free.  SIMULATOR_PARAMETERS is the schema (names, defaults, types, descriptions, ranges;
+rhothetaphi_ros.parameter_schema.ParameterDescription, declared by
+rhothetaphi_ros.ros_parameters.declare); SimulatorSettings.from_dict validates a flat
+parameter set against a robot (the node's declared values, or a parameter file read by the
+offline loop).  Simulation time is ``steps * dt`` (an integer step count); a state is
+published every ``steps_per_publish = 1 / (publish_rate dt)`` steps.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+from rhothetaphi_ros.parameter_schema import (
+    LOOP_QOS_CHOICES,
+    ParameterError,
+    read_finite_number,
+    read_positive_number,
+)
+
+MODES = ("realtime", "lockstep")
+STEP_RATIO_TOLERANCE = 1e-9
+
+
+class SimulatorParameterError(ParameterError):
+    """A simulator parameter with a bad value; .parameter names it, .reason says why."""
+
+
+@dataclass(frozen=True)
+class SimulatorParameter:
+    """How the node declares one parameter (type names follow rcl_interfaces ParameterType)."""
+
+    name: str
+    default: object
+    type: str  # "bool" | "double" | "integer" | "string" | "double_array"
+    description: str
+    read_only: bool = True
+    minimum: float | None = None
+    maximum: float | None = None
+
+
+SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
+    SimulatorParameter(
+        "robot_description_file",
+        "",
+        "string",
+        "Robot description YAML; empty = the packaged RHOTHETAPHI description.",
+    ),
+    SimulatorParameter(
+        "plant_model",
+        "description",
+        "string",
+        "'description': the generic model of robot_description_file (load_robot); "
+        "'closed_form': the paper's eqs. (12)-(13) (RhothetaphiClosedForm, "
+        "RHOTHETAPHI only, same equations, several times faster).",
+    ),
+    SimulatorParameter(
+        "dt", 0.001, "double", "Fixed integration step, s.", minimum=1e-6, maximum=1.0
+    ),
+    SimulatorParameter(
+        "integrator",
+        "rk4",
+        "string",
+        "Integrator of integrate_step: 'rk4' or 'semi_implicit_euler'.",
+    ),
+    SimulatorParameter(
+        "publish_rate",
+        500.0,
+        "double",
+        "Rate of /joint_states and /clock, Hz; 1/(publish_rate dt) must be a "
+        "whole number of steps.  In lockstep one publish period is one control "
+        "period.",
+        minimum=1e-3,
+        maximum=1e6,
+    ),
+    SimulatorParameter(
+        "mode",
+        "realtime",
+        "string",
+        "'realtime' (paced by the wall clock) or 'lockstep' (advance one publish "
+        "period only when the command answering the latest state arrived).",
+    ),
+    SimulatorParameter(
+        "command_timeout",
+        0.05,
+        "double",
+        "Wall-clock seconds without a valid command before command_timeout_action (realtime mode).",
+        read_only=False,
+        minimum=1e-4,
+        maximum=1e6,
+    ),
+    SimulatorParameter(
+        "command_timeout_action",
+        "brake",
+        "string",
+        "What the plant does after command_timeout without a valid command (realtime): "
+        "'brake' (joints held where they are, at rest, as a real arm's protective stop; "
+        "released by the next valid command), 'zero_effort' (the arm falls under gravity) "
+        "or 'hold_last' (the last command stays applied, as ros2_control's "
+        "JointGroupEffortController does).",
+        read_only=False,
+    ),
+    SimulatorParameter(
+        "initial_positions",
+        (),
+        "double_array",
+        "Initial joint positions in the description's joint order (empty = zero, "
+        "clamped into the joint range); ~/reset returns here.",
+    ),
+    SimulatorParameter(
+        "initial_velocities", (), "double_array", "Initial joint velocities (empty = zero)."
+    ),
+    SimulatorParameter(
+        "duration",
+        0.0,
+        "double",
+        "Stop (exit 0) after this much simulation time, s; 0 = run until stopped.",
+        minimum=0.0,
+        maximum=1e9,
+    ),
+    SimulatorParameter(
+        "hold_at",
+        -1.0,
+        "double",
+        "Pause at this simulation time, s: nothing is integrated past it and the "
+        "state at that time is published only once hold_at is raised (or set "
+        "negative = no hold).  hold_at:=0.0 starts paused, e.g. until a recorder "
+        "is connected.",
+        read_only=False,
+        minimum=-1.0,
+        maximum=1e9,
+    ),
+    SimulatorParameter(
+        "lockstep_resend_period",
+        0.05,
+        "double",
+        "Lockstep: wall-clock seconds without an answer before the latest state "
+        "is published again (a lost answer, a restarted controller); harmless when "
+        "early: the controller answers a repeated stamp with the effort it computed for it.",
+        minimum=1e-3,
+        maximum=1e6,
+    ),
+    SimulatorParameter(
+        "realtime_priority",
+        50,
+        "integer",
+        "SCHED_FIFO priority (1-99) for every thread of the node in realtime mode, "
+        "0 = normal scheduling; needs an rtprio limit or CAP_SYS_NICE (without: one "
+        "warning, normal scheduling).  Lockstep always runs with normal scheduling (it "
+        "does not depend on timing, and its flat-out loop would starve the machine).",
+        minimum=0,
+        maximum=99,
+    ),
+    SimulatorParameter(
+        "lock_memory",
+        True,
+        "bool",
+        "Lock the process memory (mlockall) at start, like ros2_control's lock_memory; "
+        "needs a memlock limit or CAP_IPC_LOCK (without: one warning, not locked).",
+    ),
+    SimulatorParameter(
+        "loop_qos",
+        "best_effort",
+        "string",
+        "Reliability of the command subscription (keep last 10): 'best_effort' or 'reliable'.",
+    ),
+)
+PARAMETER_NAMES = tuple(p.name for p in SIMULATOR_PARAMETERS)
+COMMAND_TIMEOUT_ACTIONS = ("brake", "zero_effort", "hold_last")
+PLANT_MODELS = ("description", "closed_form")
+
+
+def _number(name, value) -> float:
+    return read_finite_number(name, value, SimulatorParameterError)
+
+
+def _positive(name, value) -> float:
+    return read_positive_number(name, value, SimulatorParameterError)
+
+
+def _choice(name, value, choices) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise SimulatorParameterError(
+            name, f"unknown value {value!r} (expected one of {', '.join(choices)})"
+        )
+    return value
+
+
+def _joint_vector(name, value, robot, default) -> np.ndarray:
+    if isinstance(value, str) or not hasattr(value, "__iter__"):
+        raise SimulatorParameterError(
+            name, f"expected an array of {robot.n} numbers, got {value!r}"
+        )
+    items = list(value)
+    if not items:
+        return default.copy()
+    if len(items) != robot.n:
+        raise SimulatorParameterError(
+            name,
+            f"wrong length: expected {robot.n} (one per joint "
+            f"{', '.join(robot.joint_names)}), got {len(items)}",
+        )
+    return np.array([_number(f"{name}[{i}]", v) for i, v in enumerate(items)], dtype=float)
+
+
+def steps_per_period(rate: float, dt: float, name: str = "publish_rate") -> int:
+    """k = 1 / (rate dt) as a whole number of steps, else SimulatorParameterError."""
+    ratio = 1.0 / (rate * dt)
+    k = round(ratio)
+    if k < 1 or abs(ratio - k) > STEP_RATIO_TOLERANCE * max(k, 1):
+        raise SimulatorParameterError(
+            name,
+            f"{rate} Hz is not a whole fraction of 1/dt = "
+            f"{1.0 / dt} Hz (1/({name} dt) = {ratio:.9g})",
+        )
+    return k
+
+
+@dataclass(frozen=True, eq=False)
+class SimulatorSettings:
+    """A validated simulator parameter set."""
+
+    robot_description_file: str
+    plant_model: str
+    dt: float
+    integrator: str
+    publish_rate: float
+    mode: str
+    command_timeout: float
+    command_timeout_action: str
+    initial_positions: np.ndarray
+    initial_velocities: np.ndarray
+    duration: float
+    hold_at: float
+    lockstep_resend_period: float
+    loop_qos: str
+    realtime_priority: int
+    steps_per_publish: int
+    lock_memory: bool = True
+
+    @classmethod
+    def from_dict(cls, robot, params: Mapping) -> SimulatorSettings:
+        """Validate flat parameters (missing names take their default; others are ignored)."""
+        from rhothetaphi_model.integration import INTEGRATORS
+        from rhothetaphi_model.validation import inertia_problem
+
+        values = {p.name: p.default for p in SIMULATOR_PARAMETERS}
+        values.update(params)
+        robot_file = values["robot_description_file"]
+        if not isinstance(robot_file, str):
+            raise SimulatorParameterError(
+                "robot_description_file", f"expected a string, got {robot_file!r}"
+            )
+        plant_model = _choice("plant_model", values["plant_model"], PLANT_MODELS)
+        dt = _positive("dt", values["dt"])
+        integrator = _choice("integrator", values["integrator"], INTEGRATORS)
+        publish_rate = _positive("publish_rate", values["publish_rate"])
+        k = steps_per_period(publish_rate, dt)
+        mode = _choice("mode", values["mode"], MODES)
+        command_timeout = _positive("command_timeout", values["command_timeout"])
+        timeout_action = _choice(
+            "command_timeout_action", values["command_timeout_action"], COMMAND_TIMEOUT_ACTIONS
+        )
+        lower = np.asarray(robot.lower_limits, dtype=float)
+        upper = np.asarray(robot.upper_limits, dtype=float)
+        q0 = _joint_vector(
+            "initial_positions",
+            values["initial_positions"],
+            robot,
+            np.clip(np.zeros(robot.n), lower, upper),
+        )
+        outside = np.flatnonzero((q0 < lower) | (q0 > upper))
+        if outside.size:
+            i = int(outside[0])
+            raise SimulatorParameterError(
+                "initial_positions",
+                f"entry {i} ({robot.joint_names[i]}) = {q0[i]} is outside "
+                f"the joint range [{lower[i]}, {upper[i]}]",
+            )
+        problem = inertia_problem(robot, q0)
+        if problem is not None:
+            raise SimulatorParameterError("initial_positions", problem[1])
+        qd0 = _joint_vector(
+            "initial_velocities", values["initial_velocities"], robot, np.zeros(robot.n)
+        )
+        duration = _number("duration", values["duration"])
+        if duration < 0.0:
+            raise SimulatorParameterError("duration", f"must be >= 0, got {duration}")
+        hold_at = _number("hold_at", values["hold_at"])
+        resend = _positive("lockstep_resend_period", values["lockstep_resend_period"])
+        loop_qos = _choice("loop_qos", values["loop_qos"], LOOP_QOS_CHOICES)
+        priority = values["realtime_priority"]
+        if (
+            isinstance(priority, bool)
+            or not isinstance(priority, int | np.integer)
+            or not 0 <= priority <= 99
+        ):
+            raise SimulatorParameterError(
+                "realtime_priority", f"expected an integer 0-99, got {priority!r}"
+            )
+        lock_memory = values["lock_memory"]
+        if not isinstance(lock_memory, bool | np.bool_):
+            raise SimulatorParameterError(
+                "lock_memory", f"expected true or false, got {lock_memory!r}"
+            )
+        for array in (q0, qd0):
+            array.setflags(write=False)
+        return cls(
+            robot_file,
+            plant_model,
+            dt,
+            integrator,
+            publish_rate,
+            mode,
+            command_timeout,
+            timeout_action,
+            q0,
+            qd0,
+            duration,
+            hold_at,
+            resend,
+            loop_qos,
+            int(priority),
+            k,
+            bool(lock_memory),
+        )
+
+    @property
+    def publish_period(self) -> float:
+        return self.steps_per_publish * self.dt
