@@ -61,26 +61,31 @@ ROS_IMPORTS = {
 
 #: Modules that must import without ROS (dotted names; a package name is its __init__).
 ROS_FREE_PACKAGES = {MODEL}
-ROS_FREE_MODULES = {
-    f"{CONTROL}.{name}"
-    for name in (
-        "__init__",
-        "control_loop",
-        "controller",
-        "damping",
-        "offline",
-        "parameters",
-        "potential",
-        "prioritized",
-        "tasks",
-    )
-} | {
-    f"{ROS}.__init__",
-    f"{ROS}.age_log",
-    f"{ROS}.command_tag",
-    f"{ROS}.parameter_files",
-    f"{ROS}.parameter_schema",
-} | {f"{SIM}.{name}" for name in ("parameters", "plant", "plant_model", "timing")}
+ROS_FREE_MODULES = (
+    {
+        f"{CONTROL}.{name}"
+        for name in (
+            "__init__",
+            "control_loop",
+            "controller",
+            "damping",
+            "offline",
+            "parameters",
+            "potential",
+            "prioritized",
+            "tasks",
+        )
+    }
+    | {
+        f"{ROS}.__init__",
+        f"{ROS}.age_log",
+        f"{ROS}.command_tag",
+        f"{ROS}.parameter_files",
+        f"{ROS}.parameter_schema",
+        f"{ROS}.topics",
+    }
+    | {f"{SIM}.{name}" for name in ("parameters", "plant", "plant_model", "timing")}
+)
 
 
 def python_packages(src: Path) -> list[str]:

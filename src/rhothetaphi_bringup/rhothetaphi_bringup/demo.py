@@ -32,12 +32,11 @@ from pathlib import Path
 from rhothetaphi_ros.node_runtime import normal_scheduling, set_realtime_priority
 from rhothetaphi_ros.processes import ManagedProcess
 from rhothetaphi_ros.ros_domain import ensure_domain
+from rhothetaphi_ros.topics import CLOCK_TOPIC, COMMAND_TOPIC
+from rhothetaphi_ros.topics import CONTROLLER_STATE_TOPIC as STATE_TOPIC
+from rhothetaphi_ros.topics import JOINT_STATE_TOPIC as JOINT_TOPIC
+from rhothetaphi_ros.topics import SIMULATOR_STATUS_TOPIC as STATUS_TOPIC
 
-JOINT_TOPIC = "/joint_states"
-COMMAND_TOPIC = "/effort_controller/commands"
-STATE_TOPIC = "/controller/state"
-CLOCK_TOPIC = "/clock"
-STATUS_TOPIC = "/simulator/status"
 RECORDED_TOPICS = (JOINT_TOPIC, COMMAND_TOPIC, STATE_TOPIC, CLOCK_TOPIC, STATUS_TOPIC)
 SIMULATOR_NODE = "/simulator"
 CONTROLLER_NODE = "/controller"

@@ -49,6 +49,9 @@ from rhothetaphi_ros.ros_parameters import (
     refuse_duplicate_node,
     warn_undeclared_overrides,
 )
+from rhothetaphi_ros.topics import COMMAND_TOPIC
+from rhothetaphi_ros.topics import CONTROLLER_STATE_PRIVATE as CONTROLLER_STATE_TOPIC
+from rhothetaphi_ros.topics import JOINT_STATE_TOPIC as STATE_TOPIC
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
@@ -68,9 +71,6 @@ from rhothetaphi_control.parameters import (
 )
 from rhothetaphi_msgs.msg import ControllerState
 
-STATE_TOPIC = "/joint_states"
-COMMAND_TOPIC = "/effort_controller/commands"
-CONTROLLER_STATE_TOPIC = "~/state"
 MAX_WAIT = 0.05  # s, longest sleep of the loop
 LOG_THROTTLE = 1.0  # s
 NO_DATA_HINT = 5.0  # s between "nothing received yet" warnings

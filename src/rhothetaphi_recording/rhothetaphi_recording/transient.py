@@ -19,12 +19,17 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from rhothetaphi_ros.topics import (
+    CONTROLLER_STATE_TOPIC,
+    JOINT_STATE_TOPIC,
+    SIMULATOR_STATUS_TOPIC,
+)
 
 from rhothetaphi_recording.bag_reader import BagError, read_topics
 
-DEFAULT_JOINT_TOPIC = "/joint_states"
-DEFAULT_STATE_TOPIC = "/controller/state"
-DEFAULT_STATUS_TOPIC = "/simulator/status"
+DEFAULT_JOINT_TOPIC = JOINT_STATE_TOPIC
+DEFAULT_STATE_TOPIC = CONTROLLER_STATE_TOPIC
+DEFAULT_STATUS_TOPIC = SIMULATOR_STATUS_TOPIC
 
 
 @dataclass(frozen=True)

@@ -139,7 +139,9 @@ def declare(node, descriptions) -> dict:
             )
         except InvalidParameterTypeException as error:
             raise ParameterError(
-                description.name, f"wrong type, expected {description.type}: {error}"
+                description.name,
+                f"wrong type ({error}); expected {description.type}, e.g. write 500.0 "
+                f"rather than 500 for a double",
             ) from error
         except InvalidParameterValueException as error:
             raise ParameterError(description.name, str(error)) from error

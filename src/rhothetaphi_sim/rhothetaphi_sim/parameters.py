@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from rhothetaphi_ros.parameter_schema import (
     LOOP_QOS_CHOICES,
+    ParameterDescription,
     ParameterError,
     read_finite_number,
     read_positive_number,
@@ -29,44 +30,41 @@ class SimulatorParameterError(ParameterError):
     """A simulator parameter with a bad value; .parameter names it, .reason says why."""
 
 
-@dataclass(frozen=True)
-class SimulatorParameter:
-    """How the node declares one parameter (type names follow rcl_interfaces ParameterType)."""
-
-    name: str
-    default: object
-    type: str  # "bool" | "double" | "integer" | "string" | "double_array"
-    description: str
-    read_only: bool = True
-    minimum: float | None = None
-    maximum: float | None = None
-
-
-SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
-    SimulatorParameter(
+#: The simulator's parameters; read-only unless marked writable (read_only=False).
+SIMULATOR_PARAMETERS: tuple[ParameterDescription, ...] = (
+    ParameterDescription(
         "robot_description_file",
         "",
         "string",
         "Robot description YAML; empty = the packaged RHOTHETAPHI description.",
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "plant_model",
         "description",
         "string",
         "'description': the generic model of robot_description_file (load_robot); "
         "'closed_form': the paper's eqs. (12)-(13) (RhothetaphiClosedForm, "
         "RHOTHETAPHI only, same equations, several times faster).",
+        read_only=True,
     ),
-    SimulatorParameter(
-        "dt", 0.001, "double", "Fixed integration step, s.", minimum=1e-6, maximum=1.0
+    ParameterDescription(
+        "dt",
+        0.001,
+        "double",
+        "Fixed integration step, s.",
+        minimum=1e-6,
+        maximum=1.0,
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "integrator",
         "rk4",
         "string",
         "Integrator of integrate_step: 'rk4' or 'semi_implicit_euler'.",
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "publish_rate",
         500.0,
         "double",
@@ -75,24 +73,25 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
         "period.",
         minimum=1e-3,
         maximum=1e6,
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "mode",
         "realtime",
         "string",
         "'realtime' (paced by the wall clock) or 'lockstep' (advance one publish "
         "period only when the command answering the latest state arrived).",
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "command_timeout",
         0.05,
         "double",
         "Wall-clock seconds without a valid command before command_timeout_action (realtime mode).",
-        read_only=False,
         minimum=1e-4,
         maximum=1e6,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "command_timeout_action",
         "brake",
         "string",
@@ -101,27 +100,32 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
         "released by the next valid command), 'zero_effort' (the arm falls under gravity) "
         "or 'hold_last' (the last command stays applied, as ros2_control's "
         "JointGroupEffortController does).",
-        read_only=False,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "initial_positions",
         (),
         "double_array",
         "Initial joint positions in the description's joint order (empty = zero, "
         "clamped into the joint range); ~/reset returns here.",
+        read_only=True,
     ),
-    SimulatorParameter(
-        "initial_velocities", (), "double_array", "Initial joint velocities (empty = zero)."
+    ParameterDescription(
+        "initial_velocities",
+        (),
+        "double_array",
+        "Initial joint velocities (empty = zero).",
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "duration",
         0.0,
         "double",
         "Stop (exit 0) after this much simulation time, s; 0 = run until stopped.",
         minimum=0.0,
         maximum=1e9,
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "hold_at",
         -1.0,
         "double",
@@ -129,11 +133,10 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
         "state at that time is published only once hold_at is raised (or set "
         "negative = no hold).  hold_at:=0.0 starts paused, e.g. until a recorder "
         "is connected.",
-        read_only=False,
         minimum=-1.0,
         maximum=1e9,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "lockstep_resend_period",
         0.05,
         "double",
@@ -142,8 +145,9 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
         "early: the controller answers a repeated stamp with the effort it computed for it.",
         minimum=1e-3,
         maximum=1e6,
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "realtime_priority",
         50,
         "integer",
@@ -153,19 +157,22 @@ SIMULATOR_PARAMETERS: tuple[SimulatorParameter, ...] = (
         "does not depend on timing, and its flat-out loop would starve the machine).",
         minimum=0,
         maximum=99,
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "lock_memory",
         True,
         "bool",
         "Lock the process memory (mlockall) at start, like ros2_control's lock_memory; "
         "needs a memlock limit or CAP_IPC_LOCK (without: one warning, not locked).",
+        read_only=True,
     ),
-    SimulatorParameter(
+    ParameterDescription(
         "loop_qos",
         "best_effort",
         "string",
         "Reliability of the command subscription (keep last 10): 'best_effort' or 'reliable'.",
+        read_only=True,
     ),
 )
 PARAMETER_NAMES = tuple(p.name for p in SIMULATOR_PARAMETERS)

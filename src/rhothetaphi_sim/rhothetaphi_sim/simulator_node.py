@@ -31,25 +31,22 @@ import sys
 import time
 
 import rclpy
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import INVALID_TAG, command_answer_tag
 from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node
 from rhothetaphi_ros.ros_parameters import (
+    declare,
     guard_parameter_services,
     refuse_duplicate_node,
     warn_undeclared_overrides,
 )
+from rhothetaphi_ros.topics import CLOCK_TOPIC, COMMAND_TOPIC
+from rhothetaphi_ros.topics import JOINT_STATE_TOPIC as STATE_TOPIC
+from rhothetaphi_ros.topics import SIMULATOR_STATUS_PRIVATE as STATUS_TOPIC
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -73,10 +70,6 @@ from rhothetaphi_sim.timing import (
     is_held,
 )
 
-STATE_TOPIC = "/joint_states"
-CLOCK_TOPIC = "/clock"
-COMMAND_TOPIC = "/effort_controller/commands"
-STATUS_TOPIC = "~/status"
 #: Longest a loop iteration sleeps, s (bounds the reaction to a stop request).
 MAX_WAIT = 0.05
 LOG_THROTTLE = 1.0  # s
@@ -84,14 +77,6 @@ NO_DATA_HINT = 5.0  # s between "nothing received yet" warnings
 PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 #: A command answering a state older than this many publish periods: the loop falls behind.
 LATE_ANSWER_PERIODS = 2.0
-
-_TYPES = {
-    "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
-    "double": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
-    "integer": (ParameterType.PARAMETER_INTEGER, Parameter.Type.INTEGER),
-    "string": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
-    "double_array": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
-}
 
 #: Publishers are reliable with a deep history, so a reliable subscriber that lags (a recorder
 #: while lockstep runs flat out) still gets every message; see docs/NODES.md.
@@ -127,48 +112,12 @@ def loop_qos(choice: str) -> QoSProfile:
     )
 
 
-def declare_parameters(node: Node, specs) -> dict:
-    """Declare every parameter with its descriptor; the values in force (None -> default)."""
-    values = {}
-    for spec in specs:
-        ros_type, declared_type = _TYPES[spec.type]
-        descriptor = ParameterDescriptor(
-            name=spec.name, type=ros_type, description=spec.description, read_only=spec.read_only
-        )
-        if spec.type == "double" and (spec.minimum is not None or spec.maximum is not None):
-            descriptor.floating_point_range = [
-                FloatingPointRange(
-                    from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0
-                )
-            ]
-        elif spec.type == "integer" and spec.minimum is not None:
-            descriptor.integer_range = [
-                IntegerRange(from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)
-            ]
-        has_default = not (isinstance(spec.default, tuple) and not spec.default)
-        default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
-        try:
-            value = node.declare_parameter(
-                spec.name, default if has_default else declared_type, descriptor
-            ).value
-        except rclpy.exceptions.InvalidParameterTypeException as error:
-            raise SimulatorParameterError(
-                spec.name,
-                f"wrong type ({error}); expected {spec.type}, e.g. write 500.0 "
-                f"rather than 500 for a double",
-            ) from error
-        except rclpy.exceptions.InvalidParameterValueException as error:
-            raise SimulatorParameterError(spec.name, str(error)) from error
-        values[spec.name] = spec.default if value is None else value
-    return values
-
-
 class SimulatorNode(Node):
     """Thin ROS shell around simulation.Plant (see the module docstring)."""
 
     def __init__(self):
         super().__init__("simulator")
-        values = declare_parameters(self, SIMULATOR_PARAMETERS)
+        values = declare(self, SIMULATOR_PARAMETERS)
         plant_model = values["plant_model"]
         if plant_model not in PLANT_MODELS:
             raise SimulatorParameterError(
