@@ -330,31 +330,27 @@ def lockstep_case(sim_duration: float, qos: str, priority: int = 0, divider: int
 
 
 def offline_reference(sim_duration: float) -> dict:
-    """The same closed loop without ROS: the floor the lockstep loop is compared with."""
+    """The same closed loop without ROS (rhothetaphi_bringup.offline.run_closed_loop: the
+    simulator's Plant and plant_model, the controller's model and sample-and-hold): the floor
+    the lockstep loop is compared with."""
     sys.path[:0] = [
         str(REPO / "src" / p)
-        for p in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control", "rhothetaphi_sim")
+        for p in (
+            "rhothetaphi_model",
+            "rhothetaphi_ros",
+            "rhothetaphi_control",
+            "rhothetaphi_sim",
+            "rhothetaphi_bringup",
+        )
     ]
-    from rhothetaphi_control.controller import Controller
-    from rhothetaphi_control.offline import load_setup
-    from rhothetaphi_model.integration import integrate_step
-    from rhothetaphi_ros.parameter_files import read_ros_parameters
-    from rhothetaphi_sim.parameters import SimulatorSettings
-    from rhothetaphi_sim.plant_model import load_plant_model
+    from rhothetaphi_bringup.offline import load_setup, run_closed_loop
 
     robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
-    sim = SimulatorSettings.from_dict(robot, read_ros_parameters(SIMULATOR_YAML, "simulator"))
-    plant = load_plant_model(sim.robot_description_file, sim.plant_model)
-    controller = Controller(robot, parameters)
-    q, qd = settings.initial_positions.copy(), settings.initial_velocities.copy()
-    steps = round(sim_duration * sim.publish_rate)
     t0 = time.perf_counter()
-    for _ in range(steps):
-        effort = controller.compute(q, qd).effort
-        for _ in range(sim.steps_per_publish):
-            q, qd = integrate_step(plant, q, qd, effort, sim.dt, sim.integrator)
+    trajectory = run_closed_loop(robot, parameters, settings, sim_duration)
     wall = time.perf_counter() - t0
-    return {"steps_per_second": steps / wall, "plant_model": sim.plant_model}
+    steps = len(trajectory.t) - 1
+    return {"steps_per_second": steps / wall, "plant_model": trajectory.models[1]}
 
 
 def fmt(value, digits=3) -> str:

@@ -30,10 +30,16 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parent.parent
-for package in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control"):
+for package in (
+    "rhothetaphi_model",
+    "rhothetaphi_ros",
+    "rhothetaphi_control",
+    "rhothetaphi_sim",
+    "rhothetaphi_bringup",
+):
     sys.path.insert(0, str(REPO / "src" / package))
 
-from rhothetaphi_control.offline import run_closed_loop, summarize  # noqa: E402
+from rhothetaphi_bringup.offline import run_closed_loop, summarize  # noqa: E402
 from rhothetaphi_model.integration import integrate_step  # noqa: E402
 
 from rhothetaphi_control import Controller, ControllerParameters  # noqa: E402

@@ -3,14 +3,15 @@
 <package format="3">
   <name>rhothetaphi_bringup</name>
   <version>0.1.0</version>
-  <description>Bring-up of rhothetaphi: the launch file, the nodes' parameter files, the paper's demo and the command-line tools (param_set, reset).</description>
+  <description>Bring-up of rhothetaphi: the launch file, the nodes' parameter files, the paper's demo, the offline closed loop and the command-line tools (param_set, reset).</description>
   <maintainer email="dev@rhothetaphi.invalid">rhothetaphi developers</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rhothetaphi_msgs</exec_depend>
+  <exec_depend>rhothetaphi_model</exec_depend>
   <exec_depend>rhothetaphi_ros</exec_depend>
   <exec_depend>rhothetaphi_recording</exec_depend>
-  <!-- the nodes the demo and the launch file start -->
+  <!-- the nodes the demo and the launch file start; their ROS-free cores (the offline loop) -->
   <exec_depend>rhothetaphi_control</exec_depend>
   <exec_depend>rhothetaphi_sim</exec_depend>
   <exec_depend>rclpy</exec_depend>
@@ -18,6 +19,7 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
   <!-- only for the launch file, on a full ROS 2 install -->
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>

@@ -23,6 +23,7 @@ setup(
     entry_points={
         "console_scripts": [
             "demo = rhothetaphi_bringup.demo:main",
+            "offline = rhothetaphi_bringup.offline:main",
             "param_set = rhothetaphi_bringup.param_set:main",
             "reset = rhothetaphi_bringup.reset:main",
         ],

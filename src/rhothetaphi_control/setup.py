@@ -19,7 +19,6 @@ setup(
     entry_points={
         "console_scripts": [
             "controller = rhothetaphi_control.controller_node:main",
-            "offline = rhothetaphi_control.offline:main",
         ],
     },
 )

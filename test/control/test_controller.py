@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import PAPER_SIM
-from rhothetaphi_control.offline import run_closed_loop
+from rhothetaphi_bringup.offline import run_closed_loop
 
 from rhothetaphi_control import Controller, ControllerParameters
 

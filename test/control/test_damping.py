@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 import scipy.linalg
+from rhothetaphi_bringup.offline import run_closed_loop
 from rhothetaphi_control.damping import critical_damping, modal_damping_ratios
-from rhothetaphi_control.offline import run_closed_loop
 from rhothetaphi_control.potential import Potential
 
 from rhothetaphi_control import Controller, ControllerParameters

@@ -10,14 +10,11 @@ import numpy as np
 import pytest
 import yaml
 from conftest import PAPER_SIM
-from rhothetaphi_control.offline import main, run_closed_loop
+from rhothetaphi_bringup.offline import main, run_closed_loop
 from rhothetaphi_model.integration import integrate_step
 from rhothetaphi_model.metrics import overshoot_percent, settling_time
-from rhothetaphi_ros.parameter_files import (
-    ParameterFileError,
-    SimulationSettings,
-    read_ros_parameters,
-)
+from rhothetaphi_ros.parameter_files import ParameterFileError, read_ros_parameters
+from rhothetaphi_sim.parameters import SimulatorParameterError, SimulatorSettings
 
 from rhothetaphi_control import Controller, ControllerParameters, ParameterError
 
@@ -58,28 +55,81 @@ def test_control_rate_must_divide_the_simulator_rate(robot, paper_parameters):
     [
         ({"initial_positions": [0.0, 0.0]}, "initial_positions", "wrong length"),
         ({"initial_positions": [0.0, 0.0, 2.0]}, "initial_positions", "outside the joint range"),
-        ({"initial_velocities": [0.0, math.nan, 0.0]}, "initial_velocities", "finite"),
+        ({"initial_velocities": [0.0, math.nan, 0.0]}, "initial_velocities[1]", "finite"),
         ({"dt": 0.0}, "dt", "> 0"),
-        ({"integrator": "euler"}, "integrator", "unknown integrator"),
+        ({"integrator": "euler"}, "integrator", "unknown value 'euler'"),
+        ({"plant_model": "exact"}, "plant_model", "unknown value 'exact'"),
     ],
 )
-def test_bad_simulator_settings_name_the_parameter(robot, change, name, message):
-    with pytest.raises(ParameterFileError, match=message) as raised:
-        SimulationSettings.from_dict(robot, {**PAPER_SIM, **change, "publish_rate": 500.0})
+def test_bad_simulator_settings_name_the_parameter(robot, paper_parameters, change, name, message):
+    """The offline loop validates the simulator file with the node's SimulatorSettings."""
+    with pytest.raises(SimulatorParameterError, match=message) as raised:
+        run_closed_loop(robot, paper_parameters, {**PAPER_SIM, **change}, 0.1)
     assert raised.value.parameter == name
 
 
-@pytest.mark.parametrize("missing", [{}, {"initial_positions": [], "initial_velocities": []}])
-def test_initial_state_defaults_like_the_simulator_node(robot, missing):
-    from rhothetaphi_sim.parameters import SimulatorSettings
+def test_a_bad_simulator_file_names_the_file_and_the_parameter(tmp_path, capsys):
+    sim = read_ros_parameters(CONFIG / "simulator.yaml", "simulator")
+    path = _write(tmp_path / "sim.yaml", "simulator", {**sim, "publish_rate": 300.0})
+    assert main(["--sim-params", path, "--duration", "0.1"]) == 2
+    error = capsys.readouterr().err
+    assert "sim.yaml: parameter 'publish_rate'" in error and "whole fraction" in error
 
-    base = {k: v for k, v in PAPER_SIM.items() if not k.startswith("initial_")}
-    offline = SimulationSettings.from_dict(robot, {**base, **missing})
-    node = SimulatorSettings.from_dict(robot, {**base, **missing})
-    np.testing.assert_array_equal(offline.initial_positions, node.initial_positions)
-    np.testing.assert_array_equal(offline.initial_velocities, node.initial_velocities)
-    # zero, clamped into the joint range (x3's range starts at 0, alpha's contain 0)
-    np.testing.assert_array_equal(offline.initial_positions, np.zeros(3))
+
+def test_the_offline_loop_honours_plant_model(paper_parameters):
+    """plant_model 'closed_form' integrates the closed form, 'description' the generic model
+    (on main the offline loop integrated the description whatever plant_model said); the
+    controller evaluates the closed form for the paper's description either way, as the node."""
+    from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot
+
+    description = load_robot(default_robot_file())
+    closed = run_closed_loop(
+        description, paper_parameters, {**PAPER_SIM, "plant_model": "closed_form"}, 0.5
+    )
+    generic = run_closed_loop(
+        description, paper_parameters, {**PAPER_SIM, "plant_model": "description"}, 0.5
+    )
+    reference = run_closed_loop(RhothetaphiClosedForm(), paper_parameters, PAPER_SIM, 0.5)
+    assert closed.models == ("closed_form", "closed_form")
+    assert generic.models == ("closed_form", "description")
+    np.testing.assert_array_equal(closed.q, reference.q)  # the same plant, bit for bit
+    np.testing.assert_allclose(generic.q, reference.q, rtol=0, atol=1e-9)
+    assert np.any(generic.q != reference.q)  # another model: rounding differs
+
+
+def test_the_offline_loop_is_the_simulator_plant_under_sample_and_hold(robot, paper_parameters):
+    """Plant.hold + Plant.advance(k) per control sample: the node's classes, step for step."""
+    from rhothetaphi_sim.plant import Plant
+
+    settings = SimulatorSettings.from_dict(robot, PAPER_SIM)
+    trajectory = run_closed_loop(robot, paper_parameters, settings, 0.1)
+    plant, controller = Plant(robot, settings), Controller(robot, paper_parameters)
+    for sample in range(len(trajectory.t)):
+        np.testing.assert_array_equal(trajectory.q[sample], plant.q)
+        np.testing.assert_array_equal(trajectory.qd[sample], plant.qd)
+        plant.hold(controller.compute(plant.q, plant.qd).effort)
+        plant.advance(trajectory.steps_per_control)
+
+
+def test_a_refused_plant_step_brakes_as_in_the_simulator(robot, paper_parameters, monkeypatch):
+    """A step the integrator refuses (here from t = 10 ms on): the plant brakes, as in the
+    simulator node, and the offline loop reports it instead of dying of it (on main the
+    error ended the run)."""
+    from rhothetaphi_model import integration
+
+    real_step, calls = integration.integrate_step, []
+
+    def failing_step(*args):
+        calls.append(1)
+        if len(calls) > 10:
+            raise integration.NonFiniteStateError("non-finite state (test)")
+        return real_step(*args)
+
+    monkeypatch.setattr(integration, "integrate_step", failing_step)
+    trajectory = run_closed_loop(robot, paper_parameters, PAPER_SIM, 0.02)
+    assert len(trajectory.plant_faults) >= 1 and "braked" in trajectory.plant_faults[0]
+    np.testing.assert_array_equal(trajectory.qd[-1], np.zeros(3))  # held at rest
+    np.testing.assert_array_equal(trajectory.q[-1], trajectory.q[6])
 
 
 def test_ros_parameter_files_are_flattened():

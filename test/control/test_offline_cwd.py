@@ -10,10 +10,18 @@ def test_offline_defaults_work_outside_the_repository(tmp_path):
     source_paths = [
         p
         for p in sys.path
-        if p.endswith(("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control"))
+        if p.endswith(
+            (
+                "rhothetaphi_model",
+                "rhothetaphi_ros",
+                "rhothetaphi_control",
+                "rhothetaphi_sim",
+                "rhothetaphi_bringup",
+            )
+        )
     ]
     result = subprocess.run(
-        [sys.executable, "-m", "rhothetaphi_control.offline", "--duration", "0.5"],
+        [sys.executable, "-m", "rhothetaphi_bringup.offline", "--duration", "0.5"],
         cwd=tmp_path,
         capture_output=True,
         text=True,

@@ -113,7 +113,7 @@ def lockstep_run(rogue: bool):
 
 
 def test_lockstep_runs_are_identical_ignore_rogue_commands_and_match_offline():
-    from rhothetaphi_control.offline import load_setup, run_closed_loop
+    from rhothetaphi_bringup.offline import load_setup, run_closed_loop
 
     clean_stats, clean, _ = lockstep_run(rogue=False)
     rogue_stats, rogue, rogue_sent = lockstep_run(rogue=True)
@@ -127,16 +127,19 @@ def test_lockstep_runs_are_identical_ignore_rogue_commands_and_match_offline():
 
     robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
     offline = run_closed_loop(robot, parameters, settings, RUN_DURATION)
-    np.testing.assert_allclose(clean[:, 0:3], offline.q, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(clean[:, 3:6], offline.qd, rtol=0, atol=1e-9)
+    # Bit for bit: the offline loop is the simulator's Plant under the controller's model
+    # (on main it integrated the description's generic model: ~1e-15 apart).
+    assert offline.models == ("closed_form", "closed_form")
+    np.testing.assert_array_equal(clean[:, 0:3], offline.q)
+    np.testing.assert_array_equal(clean[:, 3:6], offline.qd)
     # JointState.effort is what was applied over the step before the state.
-    np.testing.assert_allclose(clean[1:, 6:9], offline.effort[:-1], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(clean[1:, 6:9], offline.effort[:-1])
     assert np.abs(clean[-1, :3] - clean[0, :3]).max() > 0.1  # the arm did move
 
 
 def assert_equals_offline(joint_states, duration: float) -> None:
     """Every state of a lockstep run (first copy of each stamp) equals the offline loop's."""
-    from rhothetaphi_control.offline import load_setup, run_closed_loop
+    from rhothetaphi_bringup.offline import load_setup, run_closed_loop
 
     states = {}
     for stamp, position, velocity, effort in joint_states:
@@ -145,8 +148,8 @@ def assert_equals_offline(joint_states, duration: float) -> None:
     assert record.shape == (round(duration / 0.002) + 1, 9)
     robot, parameters, settings, _ = load_setup("", CONTROLLER_YAML, SIMULATOR_YAML)
     offline = run_closed_loop(robot, parameters, settings, duration)
-    np.testing.assert_allclose(record[:, 0:3], offline.q, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(record[:, 3:6], offline.qd, rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(record[:, 0:3], offline.q)
+    np.testing.assert_array_equal(record[:, 3:6], offline.qd)
 
 
 def test_a_lost_answer_changes_nothing_in_a_lockstep_run():

@@ -4,8 +4,10 @@ Public API (ROS-free):
     ControllerParameters, ParameterError, PARAMETER_DESCRIPTIONS   (parameters.py)
     Controller, ControlOutput                                       (controller.py)
     default_parameters, ParameterDescription                        (parameters.py)
-and, imported from their modules: rhothetaphi_control.offline.run_closed_loop / Trajectory,
-rhothetaphi_control.tasks, .potential, .damping, .prioritized (metrics: rhothetaphi_model.metrics).
+    controller_model                                                (controller.py)
+and, imported from their modules: rhothetaphi_control.tasks, .potential, .damping,
+.prioritized, .control_loop (metrics: rhothetaphi_model.metrics).  The offline closed loop
+(controller + the simulator's plant) is rhothetaphi_bringup.offline.
 """
 
 from .controller import Controller, ControlOutput

@@ -27,6 +27,22 @@ from .potential import Potential
 from .prioritized import prioritized_force
 
 
+def controller_model(description) -> tuple[str, object]:
+    """(name, model) the controller evaluates for the robot `description`.
+
+    The paper's RHOTHETAPHI is evaluated in closed form (eqs. (12)-(13), the same equations to
+    ~1e-15, compute ~3x cheaper: docs/LOOP_COST.md): ("closed_form", RhothetaphiClosedForm);
+    any other description, an edited RHOTHETAPHI included, by its generic model:
+    ("description", description).  The controller node and the offline loop both choose here.
+    """
+    from rhothetaphi_model.closed_form import paper_closed_form
+
+    closed_form = paper_closed_form(description)
+    if closed_form is not None:
+        return "closed_form", closed_form
+    return "description", description
+
+
 class ControlLawError(ArithmeticError):
     """The control law produced no usable effort for a valid state (the state is not to blame)."""
 

@@ -36,7 +36,6 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rhothetaphi_model.closed_form import paper_closed_form
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import format_answer_tag
 from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node
@@ -62,7 +61,7 @@ from rhothetaphi_control.control_loop import (
     StateRejectedError,
     StateWatchdog,
 )
-from rhothetaphi_control.controller import Controller
+from rhothetaphi_control.controller import Controller, controller_model
 from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
@@ -106,12 +105,9 @@ class ControllerNode(Node):
                 f"one of {', '.join(LOOP_QOS_CHOICES)})",
             )
         description = robot_from_parameters(core)
-        # The paper's RHOTHETAPHI is evaluated in closed form (eqs. (12)-(13), the same
-        # equations to ~1e-15, compute ~3x cheaper: docs/LOOP_COST.md); any other
-        # description, an edited RHOTHETAPHI included, by its generic model.
-        closed_form = paper_closed_form(description)
-        self.model = "closed_form" if closed_form is not None else "description"
-        self.robot = robot = closed_form if closed_form is not None else description
+        # The paper's RHOTHETAPHI in closed form, any other description by its generic model.
+        self.model, self.robot = controller_model(description)
+        robot = self.robot
         self.controller = Controller(robot, ControllerParameters.from_dict(robot, core))
         self.reader = JointStateReader(robot.joint_names)
         self.sample_hold = SampleHold(self.controller.parameters.control_rate)

@@ -1,4 +1,4 @@
-"""ROS 2 parameter files (`<node>: ros__parameters: ...`) and the simulator's settings.
+"""ROS 2 parameter files (`<node>: ros__parameters: ...`) and where the packaged ones are.
 
 The same YAML files configure the nodes and the offline loop.  Nested dictionaries are
 flattened to dotted names, as rclpy does (`damping: {mode: critical}` -> "damping.mode").
@@ -6,12 +6,8 @@ flattened to dotted names, as rclpy does (`damping: {mode: critical}` -> "dampin
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
-
-import numpy as np
 
 from rhothetaphi_model import yaml_loading
 
@@ -101,78 +97,3 @@ def read_ros_parameters(path, node_name: str) -> dict:
             raise ParameterFileError(path, f"section {key!r} has no 'ros__parameters' mapping")
         merged.update(flatten(section["ros__parameters"]))
     return merged
-
-
-@dataclass(frozen=True, eq=False)
-class SimulationSettings:
-    """The simulator parameters the closed loop needs (others, e.g. publish_rate, are ignored)."""
-
-    dt: float
-    integrator: str
-    initial_positions: np.ndarray
-    initial_velocities: np.ndarray
-    robot_description_file: str = ""
-
-    @classmethod
-    def from_dict(cls, robot, params: Mapping, source="simulator parameters"):
-        from rhothetaphi_model.integration import INTEGRATORS
-
-        def fail(name, message):
-            raise ParameterFileError(source, message, parameter=name)
-
-        dt = params.get("dt", 0.001)
-        if (
-            isinstance(dt, bool)
-            or not isinstance(dt, int | float)
-            or not math.isfinite(dt)
-            or dt <= 0
-        ):
-            fail("dt", f"must be a finite number > 0, got {dt!r}")
-        integrator = params.get("integrator", "rk4")
-        if integrator not in INTEGRATORS:
-            fail(
-                "integrator",
-                f"unknown integrator {integrator!r} (expected one of {', '.join(INTEGRATORS)})",
-            )
-        lower = np.asarray(robot.lower_limits, dtype=float)
-        upper = np.asarray(robot.upper_limits, dtype=float)
-        # As the simulator node: missing or empty = zero, clamped into the joint range.
-        defaults = {
-            "initial_positions": np.clip(np.zeros(robot.n), lower, upper).tolist(),
-            "initial_velocities": [0.0] * robot.n,
-        }
-        arrays = {}
-        for name, default in defaults.items():
-            value = params.get(name, default)
-            if isinstance(value, str) or not hasattr(value, "__iter__"):
-                fail(name, f"expected an array of {robot.n} numbers, got {value!r}")
-            items = list(value) or default
-            if len(items) != robot.n:
-                fail(name, f"wrong length: expected {robot.n} (one per joint), got {len(items)}")
-            if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in items):
-                fail(name, f"entries must be numbers, got {items!r}")
-            array = np.array(items, dtype=float)
-            if not np.all(np.isfinite(array)):
-                fail(name, f"entries must be finite, got {items!r}")
-            arrays[name] = array
-        outside = np.flatnonzero(
-            (arrays["initial_positions"] < lower) | (arrays["initial_positions"] > upper)
-        )
-        if outside.size:
-            i = int(outside[0])
-            fail(
-                "initial_positions",
-                f"entry {i} ({robot.joint_names[i]}) = "
-                f"{arrays['initial_positions'][i]} is outside the joint "
-                f"range [{lower[i]}, {upper[i]}]",
-            )
-        robot_file = params.get("robot_description_file", "")
-        if not isinstance(robot_file, str):
-            fail("robot_description_file", f"expected a string, got {robot_file!r}")
-        return cls(
-            float(dt),
-            integrator,
-            arrays["initial_positions"],
-            arrays["initial_velocities"],
-            robot_file,
-        )

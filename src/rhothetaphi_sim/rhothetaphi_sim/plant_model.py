@@ -7,32 +7,45 @@ paper's RHOTHETAPHI (rhothetaphi_model.closed_form.closed_form_difference).
 
 from __future__ import annotations
 
-from .parameters import SimulatorParameterError
+from .parameters import PLANT_MODELS, SimulatorParameterError
 
 
 def load_plant_model(robot_description_file: str, plant_model: str):
     """The model the simulator integrates (see the plant_model parameter)."""
+    from rhothetaphi_model import default_robot_file, load_robot
+
+    source = robot_description_file or default_robot_file()
+    return select_plant_model(load_robot(source), plant_model, source)
+
+
+def select_plant_model(robot, plant_model: str, source="the description"):
+    """`robot` itself ('description'), or the closed form standing in for it ('closed_form'),
+    which it must then be (SimulatorParameterError naming plant_model and `source` if not)."""
     from rhothetaphi_model.closed_form import closed_form_difference
 
-    from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file, load_robot
+    from rhothetaphi_model import RhothetaphiClosedForm
 
-    robot = load_robot(robot_description_file or default_robot_file())
-    if plant_model == "closed_form":
-        closed_form = RhothetaphiClosedForm()
-        if tuple(robot.joint_names) != tuple(closed_form.joint_names):
-            raise SimulatorParameterError(
-                "plant_model",
-                f"'closed_form' is the RHOTHETAPHI model (joints "
-                f"{', '.join(closed_form.joint_names)}); this description has "
-                f"{', '.join(robot.joint_names)}",
-            )
-        difference = closed_form_difference(robot, closed_form)
-        if difference:
-            raise SimulatorParameterError(
-                "plant_model",
-                f"'closed_form' is the paper's RHOTHETAPHI, but the description "
-                f"{robot_description_file or default_robot_file()} is another robot with "
-                f"the same joints ({difference}); use plant_model 'description'",
-            )
-        return closed_form
-    return robot
+    if plant_model not in PLANT_MODELS:
+        raise SimulatorParameterError(
+            "plant_model",
+            f"unknown value {plant_model!r} (expected one of {', '.join(PLANT_MODELS)})",
+        )
+    if plant_model == "description" or isinstance(robot, RhothetaphiClosedForm):
+        return robot
+    closed_form = RhothetaphiClosedForm()
+    if tuple(robot.joint_names) != tuple(closed_form.joint_names):
+        raise SimulatorParameterError(
+            "plant_model",
+            f"'closed_form' is the RHOTHETAPHI model (joints "
+            f"{', '.join(closed_form.joint_names)}); this description has "
+            f"{', '.join(robot.joint_names)}",
+        )
+    difference = closed_form_difference(robot, closed_form)
+    if difference:
+        raise SimulatorParameterError(
+            "plant_model",
+            f"'closed_form' is the paper's RHOTHETAPHI, but the description "
+            f"{source} is another robot with the same joints ({difference}); use "
+            f"plant_model 'description'",
+        )
+    return closed_form

@@ -16,7 +16,7 @@ every publish period; applies std_msgs/Float64MultiArray commands from
 - lockstep: after publishing a state the simulator waits for the command answering it
   (rhothetaphi_ros/command_tag.py), then integrates one publish period and publishes
   the next state, so a run does not depend on the machine's load.  With publish_rate ==
-  control_rate it reproduces the offline closed loop (rhothetaphi_control.offline) bit for
+  control_rate it reproduces the offline closed loop (rhothetaphi_bringup.offline) bit for
   bit.
 
 Commands with the wrong length or a non-finite value are rejected, counted, logged (throttled)
@@ -55,7 +55,6 @@ from std_srvs.srv import Trigger
 from rhothetaphi_msgs.msg import SimulatorStatus
 from rhothetaphi_sim.parameters import (
     COMMAND_TIMEOUT_ACTIONS,
-    PLANT_MODELS,
     SIMULATOR_PARAMETERS,
     SimulatorParameterError,
     SimulatorSettings,
@@ -118,13 +117,7 @@ class SimulatorNode(Node):
     def __init__(self):
         super().__init__("simulator")
         values = declare(self, SIMULATOR_PARAMETERS)
-        plant_model = values["plant_model"]
-        if plant_model not in PLANT_MODELS:
-            raise SimulatorParameterError(
-                "plant_model",
-                f"unknown value {plant_model!r} (expected one of {', '.join(PLANT_MODELS)})",
-            )
-        robot = load_plant_model(values["robot_description_file"], plant_model)
+        robot = load_plant_model(values["robot_description_file"], values["plant_model"])
         self.settings = settings = SimulatorSettings.from_dict(robot, values)
         self.robot = robot
         self.plant = Plant(robot, settings)

@@ -1,16 +1,23 @@
-"""Offline closed loop (no ROS): the model as plant, the Controller sample-and-hold.
+"""Offline closed loop (no ROS): the simulator's Plant driven by the Controller.
 
-    python -m rhothetaphi_control.offline \\
+    python -m rhothetaphi_bringup.offline \\
         --robot src/rhothetaphi_model/config/robots/rhothetaphi.yaml \\
         --params src/rhothetaphi_bringup/config/controller.yaml \\
         --sim-params src/rhothetaphi_bringup/config/simulator.yaml \\
         --duration 20 --out run.csv
 
-Arithmetic (the same as the simulator node in lockstep with control_rate == publish_rate):
-the plant integrates with integrate_step(robot, q, qd, effort, dt, integrator) at the
-simulator's dt; the controller is sampled every k = 1 / (control_rate dt) plant steps (k must be
-a whole number), starting at t = 0 from the initial state, and its clamped effort is held for
-those k steps.  Time is step_count * dt (no accumulated sums).
+The lockstep run of the two nodes (publish_rate == control_rate, as the shipped parameter
+files have it) without ROS, built from the same pieces, so the two agree bit for bit by
+construction: the plant is the simulator's (rhothetaphi_sim.plant.Plant over the model its
+plant_model selects, rhothetaphi_sim.plant_model, with SimulatorSettings: integrate_step at
+dt, effort clamp, hard stops, zero-order hold, brake on a refused step); the controller is the
+node's (Controller over controller_model(description): the closed form for the paper's
+RHOTHETAPHI, sampled by the node's SampleHold).  Every k = 1 / (control_rate dt) plant steps
+(k must be a whole number), from t = 0 and the initial state, the controller computes an
+effort that the plant holds for those k steps.  Time is step_count * dt (no accumulated sums).
+
+It lives in bringup because it needs both node packages' ROS-free cores (rhothetaphi_control
+and rhothetaphi_sim do not import each other).
 
 The CSV has one row per control sample (t = 0, h, 2h, ..., duration; the last row is the final
 state, whose effort is computed but not applied): t, q_<joint>, qd_<joint>, effort_<joint>,
@@ -29,18 +36,26 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from rhothetaphi_control.control_loop import SampleHold
+from rhothetaphi_control.controller import Controller, controller_model
+from rhothetaphi_control.parameters import (
+    ControllerParameters,
+    ParameterError,
+    unknown_parameters,
+)
 from rhothetaphi_model.metrics import transient_metrics
 from rhothetaphi_ros.parameter_files import (
     ParameterFileError,
-    SimulationSettings,
     packaged_config_file,
     read_ros_parameters,
 )
-
-from .controller import Controller
-from .parameters import ControllerParameters, ParameterError, unknown_parameters
-
-STEP_RATIO_TOLERANCE = 1e-9
+from rhothetaphi_sim.parameters import (
+    SimulatorParameterError,
+    SimulatorSettings,
+    steps_per_period,
+)
+from rhothetaphi_sim.plant import Plant
+from rhothetaphi_sim.plant_model import select_plant_model
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,45 +74,59 @@ class Trajectory:
     saturated: np.ndarray  # (N+1, n) bool
     control_period: float
     steps_per_control: int
+    plant_faults: tuple[str, ...] = ()  # the plant's reason for every refused step (braked)
+    models: tuple[str, str] = ("description", "description")  # (controller, plant)
 
 
 def steps_per_control(control_rate: float, dt: float) -> int:
-    """k = 1 / (control_rate dt) as a whole number of plant steps, else ParameterError."""
-    ratio = 1.0 / (control_rate * dt)
-    k = round(ratio)
-    if k < 1 or abs(ratio - k) > STEP_RATIO_TOLERANCE * max(k, 1):
-        raise ParameterError(
-            "control_rate",
-            f"{control_rate} Hz is not a whole fraction of "
-            f"the simulator rate 1/dt = {1.0 / dt} Hz "
-            f"(1/(control_rate dt) = {ratio:.9g})",
-        )
-    return k
+    """k = 1 / (control_rate dt) as a whole number of plant steps, else a ParameterError
+    naming control_rate (the simulator's own check of publish_rate, steps_per_period)."""
+    return steps_per_period(control_rate, dt, "control_rate")
+
+
+def simulator_settings(robot, sim_params) -> tuple[SimulatorSettings, object]:
+    """(SimulatorSettings, plant model) as the simulator node builds them: the model its
+    plant_model selects for `robot` (the description), the settings validated against it.
+
+    sim_params: SimulatorSettings or a flat dict of simulator ROS parameters (missing names
+    take the node's defaults)."""
+    if isinstance(sim_params, SimulatorSettings):
+        return sim_params, select_plant_model(robot, sim_params.plant_model)
+    plant_model = dict(sim_params).get("plant_model", "description")
+    plant = select_plant_model(robot, plant_model)
+    return SimulatorSettings.from_dict(plant, sim_params), plant
 
 
 def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Trajectory:
     """Run plant and controller for `duration` seconds (whole control periods, rounded down).
 
+    robot: the robot description's model (load_robot, or a closed form); the controller
+    evaluates controller_model(robot), the plant the model plant_model selects for it, as the
+    two nodes do.
     controller_params: ControllerParameters or a flat dict of controller ROS parameters.
-    sim_params: SimulationSettings or a flat dict of simulator ROS parameters.
+    sim_params: SimulatorSettings or a flat dict of simulator ROS parameters.
     """
-    from rhothetaphi_model.integration import integrate_step
-
+    model_name, model = controller_model(robot)
     if not isinstance(controller_params, ControllerParameters):
-        controller_params = ControllerParameters.from_dict(robot, controller_params)
-    if not isinstance(sim_params, SimulationSettings):
-        sim_params = SimulationSettings.from_dict(robot, sim_params)
+        controller_params = ControllerParameters.from_dict(model, controller_params)
+    elif not controller_params.parsed_for(model):  # validated for the description
+        controller_params = ControllerParameters.from_dict(model, controller_params.as_dict())
+    settings, plant_robot = simulator_settings(robot, sim_params)
     if (
         isinstance(duration, bool)
         or not isinstance(duration, int | float)
         or not (math.isfinite(duration) and duration >= 0)
     ):
         raise ValueError(f"duration must be a finite number >= 0, got {duration!r}")
-    dt = sim_params.dt
+    dt = settings.dt
     k = steps_per_control(controller_params.control_rate, dt)
     period = k * dt
     samples = int(math.floor(duration / period + 1e-9))
-    controller = Controller(robot, controller_params)
+    controller = Controller(model, controller_params)
+    sample_hold = SampleHold(controller_params.control_rate)
+    plant = Plant(plant_robot, settings)
+    faults: list[str] = []
+    plant.on_fault = faults.append
 
     n, m, p = robot.n, len(controller_params.y_tasks), len(controller_params.z_tasks)
     q_log, qd_log, effort_log = (np.empty((samples + 1, n)) for _ in range(3))
@@ -106,19 +135,18 @@ def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Tr
     converged_log = np.empty(samples + 1, dtype=bool)
     saturated_log = np.empty((samples + 1, n), dtype=bool)
 
-    q = sim_params.initial_positions.copy()
-    qd = sim_params.initial_velocities.copy()
-    method = sim_params.integrator
     for sample in range(samples + 1):
-        out = controller.compute(q, qd)
+        q, qd = plant.q, plant.qd  # the state the simulator would publish
+        if sample_hold.due(plant.time_ns):  # every state: one state per control period
+            out = controller.compute(q, qd)
         q_log[sample], qd_log[sample], effort_log[sample] = q, qd, out.effort
         y_log[sample], z_log[sample] = out.y, out.z
         potential_log[sample], kinetic_log[sample] = out.potential, out.kinetic_energy
         converged_log[sample], saturated_log[sample] = out.converged, out.saturated
         if sample == samples:
             break
-        for _ in range(k):
-            q, qd = integrate_step(robot, q, qd, out.effort, dt, method)
+        plant.hold(np.array(out.effort, dtype=float))  # the command, as the node receives it
+        plant.advance(k)
     t = np.arange(samples + 1) * k * dt
     return Trajectory(
         t,
@@ -133,6 +161,8 @@ def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Tr
         saturated_log,
         period,
         k,
+        tuple(faults),
+        (model_name, settings.plant_model),
     )
 
 
@@ -167,6 +197,7 @@ def summarize(trajectory: Trajectory, parameters: ControllerParameters, robot) -
         "converged": bool(trajectory.converged[-1]),
         "convergence_time": convergence_time,
         "duration": float(trajectory.t[-1]),
+        "plant_faults": len(trajectory.plant_faults),
     }
 
 
@@ -210,7 +241,7 @@ def unknown_keys_note(controller_dict) -> str:
 
 
 def load_setup(robot_file: str, params_file, sim_params_file):
-    """(robot, ControllerParameters, SimulationSettings, note) from the two ROS parameter files.
+    """(robot, ControllerParameters, SimulatorSettings, note) from the two ROS parameter files.
 
     note lists the controller file's parameters the control core does not use ('' if none).
     """
@@ -230,7 +261,10 @@ def load_setup(robot_file: str, params_file, sim_params_file):
         parameters = ControllerParameters.from_dict(robot, controller_dict)
     except ParameterError as error:
         raise ParameterFileError(params_file, error.reason, error.parameter) from error
-    settings = SimulationSettings.from_dict(robot, sim_dict, source=sim_params_file)
+    try:
+        settings, _ = simulator_settings(robot, sim_dict)
+    except SimulatorParameterError as error:
+        raise ParameterFileError(sim_params_file, error.reason, error.parameter) from error
     try:
         steps_per_control(parameters.control_rate, settings.dt)
     except ParameterError as error:
@@ -240,7 +274,7 @@ def load_setup(robot_file: str, params_file, sim_params_file):
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m rhothetaphi_control.offline", description=__doc__.split("\n\n")[0]
+        prog="python -m rhothetaphi_bringup.offline", description=__doc__.split("\n\n")[0]
     )
     parser.add_argument(
         "--robot",
@@ -270,6 +304,8 @@ def main(argv=None) -> int:
         if note:
             print(note, file=sys.stderr)
         trajectory = run_closed_loop(robot, parameters, settings, args.duration)
+        for reason in trajectory.plant_faults:
+            print(f"warning: plant: {reason}", file=sys.stderr)
     except (ValueError, FileNotFoundError) as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
