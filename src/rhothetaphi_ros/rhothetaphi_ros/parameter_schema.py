@@ -60,3 +60,37 @@ def read_positive_number(name, value, error=ParameterError) -> float:
     if value <= 0.0:
         raise error(name, f"must be > 0, got {value}")
     return value
+
+
+def _markdown_value(value) -> str:
+    """A default as it is written in a parameter file (YAML flow style)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple | list):
+        return "[" + ", ".join(_markdown_value(v) for v in value) + "]"
+    return repr(value)
+
+
+def markdown_table(descriptions) -> str:
+    """The parameters as a Markdown table: name, type, default, range, writable, description.
+
+    What docs/NODES.md shows for each node (written by rhothetaphi_bringup.parameter_docs)."""
+    rows = [
+        "| parameter | type | default | range | writable | description |",
+        "|---|---|---|---|---|---|",
+    ]
+    for d in descriptions:
+        if d.minimum is None and d.maximum is None:
+            bounds = ""
+        else:
+            low = "" if d.minimum is None else f"{d.minimum:g}"
+            high = "" if d.maximum is None else f"{d.maximum:g}"
+            bounds = f"[{low}, {high}]"
+        text = " ".join(d.description.split()).replace("|", "\\|")
+        rows.append(
+            f"| `{d.name}` | {d.type} | `{_markdown_value(d.default)}` | {bounds} | "
+            f"{'no' if d.read_only else 'yes'} | {text} |"
+        )
+    return "\n".join(rows) + "\n"
