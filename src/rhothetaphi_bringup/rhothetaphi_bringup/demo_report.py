@@ -1,0 +1,131 @@
+"""The demo's report: summary.json and transient.png from the bag, the printed table and the
+line on how the loop ran."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from rhothetaphi_ros.topics import CONTROLLER_STATE_TOPIC, JOINT_STATE_TOPIC
+
+from .demo_processes import is_ready, published_counts, recorded_counts, stopped_statistics
+
+
+def write_report(args, run_dir: Path, bag: Path, processes: dict, failed: dict) -> int:
+    """Summarise the bag (summary.json), draw transient.png, print the table; the exit code
+    (1 if a process exited uncleanly, else 0)."""
+    from rhothetaphi_recording.plot import draw_transient
+    from rhothetaphi_recording.transient import load_transient
+    from rhothetaphi_recording.transient_summary import summarise
+
+    transient = load_transient(bag)
+    summary = summarise(transient)
+    summary["mode"] = "lockstep" if args.lockstep else "realtime"
+    summary["retarget"] = {"time": args.retarget_time, "y_goal": list(args.retarget_goal)}
+    summary["recorded_messages"] = recorded_counts(processes["recorder"])
+    summary["published_states"] = published_counts(processes)
+    summary["recorded_states"] = {
+        JOINT_STATE_TOPIC: len(transient.joint_time),
+        CONTROLLER_STATE_TOPIC: len(transient.state_time),
+    }
+    summary["loop"] = loop_report(processes)
+    lost = {
+        topic: count - summary["recorded_states"].get(topic, 0)
+        for topic, count in summary["published_states"].items()
+        if summary["recorded_states"].get(topic, 0) != count
+    }
+    (run_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    draw_transient(
+        transient,
+        run_dir / "transient.png",
+        y_units=["m"],
+        z_units=["rad", "m"],
+        title=f"RHOTHETAPHI, paper section 5 ({summary['mode']})",
+    )
+
+    print_table(summary)
+    published = summary["published_states"]
+    recorded = ", ".join(
+        f"{topic} {count}" + (f" of {published[topic]} published" if topic in published else "")
+        for topic, count in sorted(summary["recorded_states"].items())
+    )
+    print(f"  recorded (distinct states): {recorded}")
+    print(f"  loop: {loop_line(summary['loop'])}")
+    if lost:
+        print(f"  WARNING: published but not recorded: {lost}", file=sys.stderr)
+    converged = summary["final"]["converged"]
+    if not converged:
+        print(
+            "  WARNING: the run ended without converging (V = "
+            f"{summary['final']['potential']:.3e} J); see the loop line above",
+            file=sys.stderr,
+        )
+    print(
+        f"\n  bag:      {bag}\n  plot:     {run_dir / 'transient.png'}\n"
+        f"  summary:  {run_dir / 'summary.json'}"
+    )
+    return 0 if not failed else 1
+
+
+def loop_report(processes: dict) -> dict:
+    """How the loop ran: scheduling of both nodes, missed ticks, brakes, round trip."""
+    simulator = stopped_statistics(processes["simulator"])
+    ready = {
+        name: (processes[name].last_json(is_ready) or {}).get("scheduling", "unknown")
+        for name in ("simulator", "controller")
+    }
+    report = {"scheduling": ready}
+    for key in ("ticks", "missed", "late", "brakes", "resends", "latency"):
+        if key in simulator:
+            report[key] = simulator[key]
+    if simulator.get("ticks"):
+        report["missed_percent"] = (
+            100.0 * simulator["missed"] / (simulator["ticks"] + simulator["missed"])
+        )
+    return report
+
+
+def print_table(summary: dict) -> None:
+    final = summary["final"]
+    print("\n  variable      final        goal       error")
+    for symbol in ("y", "z"):
+        for i, (value, goal) in enumerate(zip(final[symbol], final[f"{symbol}_goal"], strict=True)):
+            print(f"  {symbol}{i + 1:<10d} {value:10.6f}  {goal:10.6f}  {value - goal:10.2e}")
+    for segment in summary["segments"]:
+        print(
+            f"\n  from t = {segment['start_time']:.2f} s (Y^f = {segment['y_goal']}): "
+            f"settling (2 %) {fmt(segment['settling_time'])} s after the step, "
+            f"overshoot {fmt(segment['overshoot_percent'])} % (worst variable)"
+        )
+        for name, metrics in segment.get("per_variable", {}).items():
+            print(
+                f"    {name:<4} settles in {fmt(metrics['settling_time'])} s, "
+                f"overshoot {fmt(metrics['overshoot_percent'])} %"
+            )
+    peaks = ", ".join(f"{name} {value:.3f}" for name, value in summary["peak_effort"].items())
+    print(f"  peak effort: {peaks}")
+
+
+def loop_line(loop: dict) -> str:
+    """One line on how the loop ran (scheduling, missed ticks, brakes, round trip)."""
+    schedulings = set(loop["scheduling"].values())
+    parts = [
+        "both nodes " + schedulings.pop()
+        if len(schedulings) == 1
+        else ", ".join(f"{name} {value}" for name, value in loop["scheduling"].items())
+    ]
+    if "missed_percent" in loop:
+        parts.append(f"{loop['missed']} ticks missed ({loop['missed_percent']:.2f} %)")
+    if loop.get("resends"):
+        parts.append(f"{loop['resends']} states published again")
+    if loop.get("brakes"):
+        parts.append(f"{loop['brakes']} brake stops")
+    latency = loop.get("latency", {})
+    if latency.get("count"):
+        parts.append(f"round trip p50 {latency['p50_ms']:.2f} ms, p99 {latency['p99_ms']:.2f} ms")
+    return "; ".join(parts)
+
+
+def fmt(value) -> str:
+    return "n/a" if value is None else f"{value:.3f}"
