@@ -5,6 +5,8 @@
   ``robot_from_urdf(text)`` builds it from a URDF string (``rhothetaphi_model.urdf``); with
   mimic joints, a ``CoupledRobot`` (same API on the independent joints).
 - ``RhothetaphiClosedForm`` : the paper's eqs. (12)-(13) (with errata) plus gravity.
+- ``RobotModel`` : the protocol all three satisfy, what the controller and the plant need
+  (``rhothetaphi_model.model_interface``, with the kinematics cache).
 - ``default_robot_file()`` : path of config/robots/rhothetaphi.yaml.
 - ``rhothetaphi_model.integration.integrate_step`` : RK4 / semi-implicit Euler with effort
   clamping and hard stops.
@@ -18,6 +20,7 @@ from .description import (
     parse_robot_description,
     read_robot_description,
 )
+from .model_interface import RobotModel
 from .paths import default_robot_file
 from .tree_robot import TreeRobot, load_robot, robot_from_urdf
 
@@ -28,6 +31,7 @@ __all__ = [
     "RhothetaphiClosedForm",
     "RobotDescription",
     "RobotDescriptionError",
+    "RobotModel",
     "TreeRobot",
     "default_robot_file",
     "load_robot",

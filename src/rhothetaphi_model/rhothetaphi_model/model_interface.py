@@ -1,0 +1,59 @@
+"""What the controller and the plant need from a robot model: the RobotModel protocol.
+
+Three classes satisfy it (test/model/test_model_interface.py checks each, and that the
+control law, the simulator's plant and the integrator use nothing else): TreeRobot (the
+generic Lagrange model of a description), CoupledRobot (a description with mimic joints,
+q_full = G q + b eliminated) and RhothetaphiClosedForm (the paper's eqs. (12)-(13)).
+
+Units: q in rad (revolute) or the joint's length unit (prismatic, the paper's x_i), forces
+in N m or N; every method returns a new array the caller may keep or change.
+
+The kinematics cache.  Evaluating a model at q starts with per-q kinematics (TreeRobot: the
+body placements T_i(q), joint motion vectors s_j and composite inertias I^c_j; CoupledRobot:
+those of its full tree at q_full).  TreeRobot keeps the kinematics of the *last* q it was
+asked about, keyed by q's bytes, in one attribute swapped at once (``_cached``: no partial
+state is ever visible): the calls of one control step at the same q (inertia, gravity, point,
+point_jacobian: Controller.compute) share one kinematics pass, and any other q, a q changed
+in place included, is computed afresh.  So the cache never changes a result (pinned by the
+tests), and a model is not to be shared between threads that evaluate it at different q at
+the same time (each node has its own).  The closed form has no per-q state.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+
+@runtime_checkable
+class RobotModel(Protocol):
+    """The model interface of the controller (rhothetaphi_control) and the plant
+    (rhothetaphi_sim.plant, rhothetaphi_model.integration)."""
+
+    n: int  # number of (independent) joints
+    joint_names: tuple[str, ...]  # description order: the order of q, qd, efforts, commands
+    joint_types: tuple[str, ...]  # "revolute" | "prismatic" per joint
+    body_names: tuple[str, ...]
+    frame_names: tuple[str, ...]  # what point() and point_jacobian() accept
+    lower_limits: np.ndarray  # (n,) joint range (hard stops), -inf/inf = none
+    upper_limits: np.ndarray
+    effort_limits: np.ndarray  # (n,) |tau_i| <= effort_limits_i (inf = none)
+
+    def inertia(self, q) -> np.ndarray:
+        """A(q), (n, n), symmetric positive definite: T = 1/2 qd^T A(q) qd (eq. 3)."""
+
+    def coriolis(self, q, qd) -> np.ndarray:
+        """(n,) velocity terms of the Lagrange equations: sum_jk b^{l,jk} qd_j qd_k."""
+
+    def gravity(self, q) -> np.ndarray:
+        """(n,) dU_g/dq (eq. 4's gravity terms), N m or N."""
+
+    def forward_dynamics(self, q, qd, tau) -> np.ndarray:
+        """qdd = A(q)^-1 (tau - coriolis - gravity); LinAlgError when A(q) is singular."""
+
+    def point(self, q, body, offset) -> np.ndarray:
+        """(3,) base-frame position of `offset` (body coordinates) on `body` (a frame name)."""
+
+    def point_jacobian(self, q, body, offset) -> np.ndarray:
+        """(3, n) d point / dq."""
