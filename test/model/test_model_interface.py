@@ -74,13 +74,15 @@ def _model_attributes(path: Path) -> set[str]:
         if not isinstance(node, ast.Attribute):
             continue
         owner = node.value
-        if isinstance(owner, ast.Name) and owner.id in ("robot", "model"):
-            found.add(node.attr)
-        elif (
-            isinstance(owner, ast.Attribute)
-            and owner.attr in ("robot", "model")
-            and isinstance(owner.value, ast.Name)
-            and owner.value.id == "self"
+        if (
+            isinstance(owner, ast.Name)
+            and owner.id in ("robot", "model")
+            or (
+                isinstance(owner, ast.Attribute)
+                and owner.attr in ("robot", "model")
+                and isinstance(owner.value, ast.Name)
+                and owner.value.id == "self"
+            )
         ):
             found.add(node.attr)
     return found
