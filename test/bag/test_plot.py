@@ -78,21 +78,31 @@ def test_bag_without_definitions_falls_back_to_standard_and_installed_types(tmp_
 
 
 def test_joint_types_come_from_the_robot_description(tmp_path):
-    robot = tmp_path / "robot.yaml"
-    robot.write_text(
-        "bodies:\n- {name: base, parent: null}\n"
-        "- {name: a, parent: base, joint: {name: j1, type: revolute}}\n"
-        "- {name: b, parent: a, joint: {name: j2, type: prismatic}}\n"
-    )
-    types = joint_types_from_description(robot)
-    assert types == {"j1": "revolute", "j2": "prismatic"}
-    assert guess_prismatic(["j1", "j2"], types) == ["j2"]
+    """Read by rhothetaphi_model's own reader (YAML or URDF), not re-parsed."""
+    from rhothetaphi_model import default_robot_file
+
+    types = joint_types_from_description(default_robot_file())
+    assert types == {"alpha1": "revolute", "alpha2": "revolute", "x3": "prismatic"}
+    assert guess_prismatic(["alpha1", "alpha2", "x3"], types) == ["x3"]
     # A description that does not name the bag's joints: fall back to the names.
     assert guess_prismatic(["shoulder", "telescope"], types) == ["telescope"]
+    urdf = tmp_path / "slide.urdf"
+    urdf.write_text(
+        '<robot name="slide"><link name="base"/><link name="cart"><inertial><mass value="1"/>'
+        '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>'
+        '<joint name="rail" type="prismatic"><parent link="base"/><child link="cart"/>'
+        '<axis xyz="1 0 0"/><limit lower="0" upper="1" effort="10" velocity="1"/></joint>'
+        "</robot>"
+    )
+    assert joint_types_from_description(urdf) == {"rail": "prismatic"}
 
 
 def test_bad_robot_description_is_named(tmp_path):
+    """The model's validation, naming the file and the field (on main: a reader of its own)."""
+    from rhothetaphi_model import default_robot_file
+
     robot = tmp_path / "robot.yaml"
-    robot.write_text("bodies:\n- {name: a, joint: {name: j1, type: spherical}}\n")
-    with pytest.raises(ValueError, match=r"robot.yaml: bodies\[0\].joint"):
+    text = default_robot_file().read_text()
+    robot.write_text(text.replace("type: prismatic", "type: spherical", 1))
+    with pytest.raises(ValueError, match=r"robot.yaml: .*telescope.*spherical"):
         joint_types_from_description(robot)

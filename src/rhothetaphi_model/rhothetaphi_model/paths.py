@@ -1,40 +1,53 @@
-"""Where the shipped robot descriptions live (source tree or installed share directory)."""
+"""Where the packages' shipped files live (source tree or installed share directory).
+
+One search for every shipped file: the robot descriptions of this package
+(``default_robot_file``) and the nodes' parameter files of rhothetaphi_bringup
+(rhothetaphi_ros.parameter_files.packaged_config_file) are both found by ``package_file``.
+"""
 
 from pathlib import Path
 
 ROBOT_FILE_NAME = "rhothetaphi.yaml"
-_RELATIVE_CANDIDATES = (
-    Path("config") / "robots",  # source tree: src/rhothetaphi_model/config/robots
-    Path("share") / "rhothetaphi_model" / "config" / "robots",  # colcon install prefix
-)
 
 
-def default_robot_file() -> Path:
-    """Path of ``config/robots/rhothetaphi.yaml``, the RHOTHETAPHI description.
+def package_file(package: str, relative: str | Path, start: Path | None = None) -> Path:
+    """``<package>/<relative>`` (e.g. ``config/robots/rhothetaphi.yaml``) of a package of ours.
 
-    Looks upwards from this module for the source tree's ``config/robots`` and for an install
-    prefix's ``share/rhothetaphi_model/config/robots``; falls back to the ament index.
-    Raises FileNotFoundError (listing the places searched) if none holds the file.
+    Looks upwards from this module (or from `start`), in every folder for the source tree's
+    ``<package>/<relative>`` (src/<package>/...), a merged install prefix's
+    ``share/<package>/<relative>`` and an isolated one's ``<package>/share/<package>/
+    <relative>``; falls back to the ament index (found at run time: no import of `package`).
+    Raises FileNotFoundError listing the places searched if none holds the file.
     """
-    here = Path(__file__)
+    relative = Path(relative)
+    here = Path(__file__) if start is None else Path(start)
     searched = []
+    forms = (
+        Path(package) / relative,
+        Path("share") / package / relative,
+        Path(package) / "share" / package / relative,
+    )
     for start in (here.resolve(), here.absolute()):
         for folder in start.parents:
-            for relative in _RELATIVE_CANDIDATES:
-                candidate = folder / relative / ROBOT_FILE_NAME
+            for form in forms:
+                candidate = folder / form
                 if candidate.is_file():
                     return candidate
                 searched.append(str(candidate))
-    try:  # installed workspace without the source tree beside it
+    try:  # an install the search above does not reach (another prefix, a release)
         from ament_index_python.packages import get_package_share_directory
 
-        share = Path(get_package_share_directory("rhothetaphi_model"))
-        candidate = share / "config" / "robots" / ROBOT_FILE_NAME
+        candidate = Path(get_package_share_directory(package)) / relative
         if candidate.is_file():
             return candidate
         searched.append(str(candidate))
     except Exception:  # noqa: BLE001 - ament index missing or package not installed
         pass
     raise FileNotFoundError(
-        f"{ROBOT_FILE_NAME} not found; searched: {', '.join(dict.fromkeys(searched))}"
+        f"{package}/{relative} not found; searched: {', '.join(dict.fromkeys(searched))}"
     )
+
+
+def default_robot_file() -> Path:
+    """Path of ``config/robots/rhothetaphi.yaml``, the RHOTHETAPHI description (package_file)."""
+    return package_file("rhothetaphi_model", Path("config") / "robots" / ROBOT_FILE_NAME)

@@ -38,32 +38,19 @@ PRISMATIC_NAME = re.compile(r"telescop|prismatic|slide|extension|linear", re.IGN
 
 
 def joint_types_from_description(path: Path | str) -> dict[str, str]:
-    """``{joint name: 'revolute' | 'prismatic'}`` from a robot description YAML (bodies[].joint).
+    """``{joint name: 'revolute' | 'prismatic'}`` of a robot description (YAML or ``.urdf``),
+    read and validated by rhothetaphi_model (read_robot_description, read_urdf_description).
 
-    Raises ValueError naming the file and the entry when the file does not have that shape.
+    Raises ValueError (RobotDescriptionError) naming the file, the body and the field when the
+    file is not a valid description.
     """
-    from rhothetaphi_model import yaml_loading
+    from rhothetaphi_model.urdf import read_urdf_description
+
+    from rhothetaphi_model import read_robot_description
 
     path = Path(path)
-    try:
-        description = yaml_loading.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml_loading.YAMLError) as err:
-        raise ValueError(f"cannot read robot description {path}: {err}") from err
-    bodies = description.get("bodies") if isinstance(description, dict) else None
-    if not isinstance(bodies, list):
-        raise ValueError(f"robot description {path}: no list `bodies`")
-    types = {}
-    for index, body in enumerate(bodies):
-        joint = body.get("joint") if isinstance(body, dict) else None
-        if joint is None:
-            continue
-        if not isinstance(joint, dict) or joint.get("type") not in ("revolute", "prismatic"):
-            raise ValueError(
-                f"robot description {path}: bodies[{index}].joint needs a name and "
-                "a type revolute or prismatic"
-            )
-        types[str(joint.get("name"))] = joint["type"]
-    return types
+    read = read_urdf_description if path.suffix.lower() == ".urdf" else read_robot_description
+    return {body.joint_name: body.joint_type for body in read(path).bodies}
 
 
 def default_joint_types() -> dict[str, str]:

@@ -9,6 +9,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+from rhothetaphi_model.paths import package_file
+
 from rhothetaphi_model import yaml_loading
 
 
@@ -29,26 +31,11 @@ CONFIG_PACKAGE = "rhothetaphi_bringup"
 def packaged_config_file(name: str) -> Path:
     """`config/<name>` of rhothetaphi_bringup (source tree first, then its share folder).
 
-    What the commands use when no parameter file is given, wherever they are started from.
-    Found at run time only (no import of rhothetaphi_bringup): src/rhothetaphi_bringup/config
-    beside this package in the source tree, else the ament index.
+    What the commands use when no parameter file is given, wherever they are started from;
+    found by rhothetaphi_model.paths.package_file (the one search for shipped files: no
+    import of rhothetaphi_bringup).
     """
-    here = Path(__file__).resolve()
-    for folder in here.parents:
-        candidate = folder / CONFIG_PACKAGE / "config" / name
-        if candidate.is_file():
-            return candidate
-    searched = [f"{CONFIG_PACKAGE}/config/{name} above {here.parent}"]
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        candidate = Path(get_package_share_directory(CONFIG_PACKAGE)) / "config" / name
-        if candidate.is_file():
-            return candidate
-        searched.append(str(candidate))
-    except (ImportError, LookupError):  # no ament index, or the package is not installed
-        pass
-    raise FileNotFoundError(f"config/{name} not found; searched: {', '.join(searched)}")
+    return package_file(CONFIG_PACKAGE, Path("config") / name)
 
 
 def flatten(params: Mapping, prefix: str = "") -> dict:
