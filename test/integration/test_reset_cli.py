@@ -27,7 +27,14 @@ def test_reset_calls_the_simulator_service():
     try:
         result = reset()
         assert result.returncode == 0, result.stderr
-        assert "reset to the initial state" in result.stdout
+        # as `ros2 service call /simulator/reset std_srvs/srv/Trigger` prints it
+        lines = result.stdout.splitlines()
+        start = lines.index("requester: making request: std_srvs.srv.Trigger_Request()")
+        assert lines[start + 1 : start + 3] == ["", "response:"]
+        assert lines[start + 3].startswith(
+            "std_srvs.srv.Trigger_Response(success=True, message='reset to the initial state"
+        )
+        assert lines[start + 4 :] == [""]
     finally:
         stop_cleanly(simulator)
 

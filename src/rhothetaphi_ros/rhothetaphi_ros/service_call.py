@@ -66,12 +66,20 @@ class ClientSession:
             time.sleep(0.1)
         return True
 
-    def call(self, service_type, service_name: str, request, timeout: float):
-        """Call `service_name`; return the response or raise ServiceUnavailableError."""
+    def call(self, service_type, service_name: str, request, timeout: float, say=None):
+        """Call `service_name`; return the response or raise ServiceUnavailableError.
+
+        say(line), if given, is told what `ros2 service call` prints before the response:
+        "waiting for service to become available..." (only when it is not there yet) and
+        "requester: making request: <request>" followed by an empty line."""
         client = self.node.create_client(service_type, service_name)
         try:
+            if say is not None and not client.service_is_ready():
+                say("waiting for service to become available...")
             if not client.wait_for_service(timeout_sec=timeout):
                 raise ServiceNotFoundError(f"no service {service_name} within {timeout} s")
+            if say is not None:
+                say(f"requester: making request: {request!r}\n")
             future = client.call_async(request)
             self.executor.spin_until_future_complete(future, timeout_sec=timeout)
             if not future.done() or future.result() is None:
@@ -81,7 +89,10 @@ class ClientSession:
             self.node.destroy_client(client)
 
 
-def call_service(service_type, service_name: str, request, timeout: float, client_name: str):
-    """Call `service_name` with `request`; return the response or raise ServiceUnavailableError."""
+def call_service(
+    service_type, service_name: str, request, timeout: float, client_name: str, say=None
+):
+    """Call `service_name` with `request`; return the response or raise ServiceUnavailableError
+    (`say`: see ClientSession.call)."""
     with ClientSession(client_name) as session:
-        return session.call(service_type, service_name, request, timeout)
+        return session.call(service_type, service_name, request, timeout, say)
