@@ -82,6 +82,7 @@ ROS_FREE_MODULES = (
         f"{ROS}.parameter_files",
         f"{ROS}.parameter_schema",
         f"{ROS}.topics",
+        f"{ROS}.watchdog",
         f"{BRINGUP}.offline",
     }
     | {f"{SIM}.{name}" for name in ("parameters", "plant", "plant_model", "timing")}

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from rhothetaphi_ros.watchdog import Watchdog
 
 
 class StateRejectedError(ValueError):
@@ -92,39 +93,20 @@ class SampleHold:
         return False
 
 
-class StateWatchdog:
+class StateWatchdog(Watchdog):
     """Wall-clock timeout on joint states: fires once, re-arms when a state arrives."""
 
     def __init__(self, timeout: float):
         if not (math.isfinite(timeout) and timeout > 0):
             raise ValueError(f"state_timeout must be > 0, got {timeout}")
-        self.timeout = timeout
-        self.last_state: float | None = None
-        self.timed_out = False
-        self.timeouts = 0
+        super().__init__(timeout)
 
-    def state_arrived(self, now: float) -> bool:
-        """Record a usable state; True if it ends a timeout (data resumed)."""
-        self.last_state = now
-        resumed = self.timed_out
-        self.timed_out = False
-        return resumed
+    #: Record a usable state; True if it ends a timeout (data resumed).
+    state_arrived = Watchdog.arrived
 
-    def check(self, now: float) -> bool:
-        """True exactly once when the timeout starts (the caller sends zero effort and warns)."""
-        if self.timed_out or self.last_state is None:
-            return False
-        if now - self.last_state > self.timeout:
-            self.timed_out = True
-            self.timeouts += 1
-            return True
-        return False
-
-    def remaining(self, now: float) -> float:
-        """Seconds until check() could fire (inf while timed out or before the first state)."""
-        if self.timed_out or self.last_state is None:
-            return math.inf
-        return max(self.last_state + self.timeout - now, 0.0)
+    @property
+    def last_state(self) -> float | None:
+        return self.last
 
 
 class HardStopMonitor:

@@ -31,21 +31,18 @@ import sys
 import time
 
 import numpy as np
-import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import format_answer_tag
-from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node
+from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node, start_node
 from rhothetaphi_ros.parameter_schema import LOOP_QOS_CHOICES
 from rhothetaphi_ros.ros_parameters import (
     NODE_PARAMETERS,
     declare,
     guard_parameter_services,
     plain_value,
-    refuse_duplicate_node,
     warn_undeclared_overrides,
 )
 from rhothetaphi_ros.topics import COMMAND_TOPIC
@@ -297,15 +294,8 @@ class ControllerNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(
-        args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
-    )
-    try:
-        node = ControllerNode()
-        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
-    except (ParameterError, ValueError, FileNotFoundError) as error:
-        print(f"controller: error: {error}", file=sys.stderr, flush=True)
-        rclpy.try_shutdown()
+    node = start_node(ControllerNode, "controller", args)
+    if node is None:
         return 2
 
     p = node.controller.parameters

@@ -10,6 +10,7 @@ import json
 import math
 import os
 import signal
+import sys
 import time
 from dataclasses import dataclass
 
@@ -167,6 +168,32 @@ def lock_memory(enabled: bool = True) -> SchedulingResult:
             f"may be swapped out and stall the loop; {MEMLOCK_FIX_HINT}",
         )
     return SchedulingResult("memory locked")
+
+
+def start_node(make_node, label: str, args=None):
+    """Initialise rclpy (no signal handlers of its own: run_node installs them), create the
+    node (`make_node()`) and refuse a second node of its name on the graph.
+
+    Returns the node, or None after printing ``<label>: error: <reason>`` (a bad parameter, a
+    missing file, a duplicate node: every one a ValueError or FileNotFoundError) and shutting
+    rclpy down: the caller then exits with code 2.
+    """
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    from .ros_parameters import refuse_duplicate_node
+
+    rclpy.init(
+        args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
+    )
+    try:
+        node = make_node()
+        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
+    except (ValueError, FileNotFoundError) as error:
+        print(f"{label}: error: {error}", file=sys.stderr, flush=True)
+        rclpy.try_shutdown()
+        return None
+    return node
 
 
 def run_node(

@@ -38,6 +38,32 @@ class ParameterDescription:
     maximum: float | None = None  # "double_array" (None = unbounded; ROS enforces doubles only)
 
 
+def realtime_priority_parameter(note: str = "") -> ParameterDescription:
+    """Both nodes' `realtime_priority` (node_runtime.run_node applies it); `note` is added to
+    the description."""
+    return ParameterDescription(
+        "realtime_priority",
+        50,
+        "integer",
+        "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal scheduling; "
+        "needs an rtprio limit or CAP_SYS_NICE (without: one warning, normal scheduling)." + note,
+        read_only=True,
+        minimum=0,
+        maximum=99,
+    )
+
+
+#: Both nodes' `lock_memory` (node_runtime.run_node applies it).
+LOCK_MEMORY_PARAMETER = ParameterDescription(
+    "lock_memory",
+    True,
+    "bool",
+    "Lock the process memory (mlockall) at start, like ros2_control's lock_memory; "
+    "needs a memlock limit or CAP_IPC_LOCK (without: one warning, not locked).",
+    read_only=True,
+)
+
+
 def is_number(value) -> bool:
     return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
         value, bool | np.bool_

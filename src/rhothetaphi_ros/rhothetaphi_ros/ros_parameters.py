@@ -29,7 +29,12 @@ from rclpy.exceptions import (
 )
 from rclpy.parameter import Parameter
 
-from .parameter_schema import ParameterDescription, ParameterError
+from .parameter_schema import (
+    LOCK_MEMORY_PARAMETER,
+    ParameterDescription,
+    ParameterError,
+    realtime_priority_parameter,
+)
 
 _TYPES = {
     "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
@@ -59,24 +64,8 @@ NODE_PARAMETERS = (
         "freshest state) or 'reliable' (keep last 1 as well: never a backlog).",
         read_only=True,
     ),
-    ParameterDescription(
-        "realtime_priority",
-        50,
-        "integer",
-        "SCHED_FIFO priority (1-99) for every thread of the node, 0 = normal scheduling; "
-        "needs an rtprio limit or CAP_SYS_NICE (without: one warning, normal scheduling).",
-        read_only=True,
-        minimum=0,
-        maximum=99,
-    ),
-    ParameterDescription(
-        "lock_memory",
-        True,
-        "bool",
-        "Lock the process memory (mlockall) at start, like ros2_control's lock_memory; "
-        "needs a memlock limit or CAP_IPC_LOCK (without: one warning, not locked).",
-        read_only=True,
-    ),
+    realtime_priority_parameter(),
+    LOCK_MEMORY_PARAMETER,
     ParameterDescription(
         "state_publish_divider",
         1,

@@ -15,11 +15,13 @@ from dataclasses import dataclass
 
 import numpy as np
 from rhothetaphi_ros.parameter_schema import (
+    LOCK_MEMORY_PARAMETER,
     LOOP_QOS_CHOICES,
     ParameterDescription,
     ParameterError,
     read_finite_number,
     read_positive_number,
+    realtime_priority_parameter,
 )
 
 MODES = ("realtime", "lockstep")
@@ -147,26 +149,11 @@ SIMULATOR_PARAMETERS: tuple[ParameterDescription, ...] = (
         maximum=1e6,
         read_only=True,
     ),
-    ParameterDescription(
-        "realtime_priority",
-        50,
-        "integer",
-        "SCHED_FIFO priority (1-99) for every thread of the node in realtime mode, "
-        "0 = normal scheduling; needs an rtprio limit or CAP_SYS_NICE (without: one "
-        "warning, normal scheduling).  Lockstep always runs with normal scheduling (it "
-        "does not depend on timing, and its flat-out loop would starve the machine).",
-        minimum=0,
-        maximum=99,
-        read_only=True,
+    realtime_priority_parameter(
+        "  Realtime mode only: lockstep always runs with normal scheduling (it does not "
+        "depend on timing, and its flat-out loop would starve the machine)."
     ),
-    ParameterDescription(
-        "lock_memory",
-        True,
-        "bool",
-        "Lock the process memory (mlockall) at start, like ros2_control's lock_memory; "
-        "needs a memlock limit or CAP_IPC_LOCK (without: one warning, not locked).",
-        read_only=True,
-    ),
+    LOCK_MEMORY_PARAMETER,
     ParameterDescription(
         "loop_qos",
         "best_effort",

@@ -30,18 +30,15 @@ from __future__ import annotations
 import sys
 import time
 
-import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import INVALID_TAG, command_answer_tag
-from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node
+from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node, start_node
 from rhothetaphi_ros.ros_parameters import (
     declare,
     guard_parameter_services,
-    refuse_duplicate_node,
     warn_undeclared_overrides,
 )
 from rhothetaphi_ros.topics import CLOCK_TOPIC, COMMAND_TOPIC
@@ -56,7 +53,6 @@ from rhothetaphi_msgs.msg import SimulatorStatus
 from rhothetaphi_sim.parameters import (
     COMMAND_TIMEOUT_ACTIONS,
     SIMULATOR_PARAMETERS,
-    SimulatorParameterError,
     SimulatorSettings,
 )
 from rhothetaphi_sim.plant import CommandRejectedError, Plant, validate_command
@@ -442,16 +438,8 @@ class SimulatorNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(
-        args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
-    )
-    node = None
-    try:
-        node = SimulatorNode()
-        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
-    except (SimulatorParameterError, ValueError, FileNotFoundError) as error:
-        print(f"simulator: error: {error}", file=sys.stderr, flush=True)
-        rclpy.try_shutdown()
+    node = start_node(SimulatorNode, "simulator", args)
+    if node is None:
         return 2
 
     settings = node.settings

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 from rhothetaphi_ros.age_log import AgeLog
+from rhothetaphi_ros.watchdog import Watchdog
 
 
 def is_held(hold_at: float, time: float, dt: float) -> bool:
@@ -24,32 +25,20 @@ def is_held(hold_at: float, time: float, dt: float) -> bool:
     return hold_at >= 0.0 and time >= hold_at - 0.5 * dt
 
 
-class CommandWatchdog:
+class CommandWatchdog(Watchdog):
     """Fires once when no valid command arrived for `timeout` seconds (wall clock); the
     caller then applies Plant.command_lost(command_timeout_action)."""
 
-    def __init__(self, timeout: float):
-        self.timeout = timeout
-        self.last_command: float | None = None
-        self.timed_out = False
-        self.timeouts = 0
+    #: Record a valid command; True when it ends a timeout (commands resumed).
+    command_arrived = Watchdog.arrived
 
-    def command_arrived(self, now: float) -> bool:
-        """Record a valid command; True when it ends a timeout (commands resumed)."""
-        self.last_command = now
-        resumed = self.timed_out
-        self.timed_out = False
-        return resumed
+    @property
+    def last_command(self) -> float | None:
+        return self.last
 
-    def check(self, now: float) -> bool:
-        """True exactly once when the timeout starts (the caller applies the action, warns)."""
-        if self.timed_out or self.last_command is None:
-            return False
-        if now - self.last_command > self.timeout:
-            self.timed_out = True
-            self.timeouts += 1
-            return True
-        return False
+    @last_command.setter
+    def last_command(self, now: float | None) -> None:
+        self.last = now
 
 
 class LockstepGate:
