@@ -55,7 +55,11 @@ def test_control_rate_must_divide_the_simulator_rate(robot, paper_parameters):
     [
         ({"initial_positions": [0.0, 0.0]}, "initial_positions", "wrong length"),
         ({"initial_positions": [0.0, 0.0, 2.0]}, "initial_positions", "outside the joint range"),
-        ({"initial_velocities": [0.0, math.nan, 0.0]}, "initial_velocities[1]", "finite"),
+        (
+            {"initial_velocities": [0.0, math.nan, 0.0]},
+            "initial_velocities",
+            "entry 1 is not finite",
+        ),
         ({"dt": 0.0}, "dt", "> 0"),
         ({"integrator": "euler"}, "integrator", "unknown value 'euler'"),
         ({"plant_model": "exact"}, "plant_model", "unknown value 'exact'"),

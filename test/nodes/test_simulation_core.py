@@ -36,7 +36,7 @@ def settings(**changes):
         ("integrator", "euler", "expected one of"),
         ("initial_positions", [0.0, 0.0], "wrong length: expected 3"),
         ("initial_positions", [0.0, 0.0, 2.0], "outside the joint range"),
-        ("initial_velocities", [0.0, "a", 0.0], "expected a number"),
+        ("initial_velocities", [0.0, "a", 0.0], "entry 1 is not a number"),
         ("command_timeout", -1.0, "must be > 0"),
         ("loop_qos", "fastest", "expected one of best_effort, reliable"),
         ("plant_model", "pinocchio", "expected one of description, closed_form"),

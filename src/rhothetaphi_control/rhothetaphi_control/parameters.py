@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import weakref
-from collections.abc import Mapping, Set
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -24,9 +24,10 @@ import numpy as np
 from rhothetaphi_ros.parameter_schema import (
     ParameterDescription,
     ParameterError,
-    is_number,
+    read_number_array,
     read_positive_number,
 )
+from rhothetaphi_ros.parameter_schema import not_an_array as _not_an_array
 
 from .damping import DAMPING_MODES
 from .tasks import REACH_TOLERANCE, TaskDefinitionError, TaskSet, parse_task
@@ -207,26 +208,8 @@ def _read_positive(name, value) -> float:
     return value
 
 
-def _not_an_array(value) -> bool:
-    """True for scalars, strings and unordered collections (a set or mapping has no order)."""
-    return isinstance(value, str | bytes | Mapping | Set) or not hasattr(value, "__iter__")
-
-
 def _read_array(name, value, length: int | None, what: str) -> np.ndarray:
-    if _not_an_array(value):
-        raise ParameterError(name, f"expected an array of numbers, got {value!r}")
-    items = list(value)
-    for i, item in enumerate(items):
-        if not is_number(item):
-            raise ParameterError(name, f"entry {i} is not a number: {item!r}")
-    array = np.array(items, dtype=float)
-    if length is not None and array.size != length:
-        raise ParameterError(name, f"wrong length: expected {length} ({what}), got {array.size}")
-    bad = np.flatnonzero(~np.isfinite(array))
-    if bad.size:
-        raise ParameterError(name, f"entry {int(bad[0])} is not finite: {array[bad[0]]}")
-    array.setflags(write=False)
-    return array
+    return read_number_array(name, value, length, what)
 
 
 def _read_string(name, value, choices=None) -> str:

@@ -8,6 +8,7 @@ declaration.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Set
 from dataclasses import dataclass
 
 import numpy as np
@@ -78,6 +79,32 @@ def read_finite_number(name, value, error=ParameterError) -> float:
     if not math.isfinite(value):
         raise error(name, f"must be finite, got {value}")
     return value
+
+
+def not_an_array(value) -> bool:
+    """True for scalars, strings and unordered collections (a set or mapping has no order)."""
+    return isinstance(value, str | bytes | Mapping | Set) or not hasattr(value, "__iter__")
+
+
+def read_number_array(
+    name, value, length: int | None = None, what: str = "", error=ParameterError
+) -> np.ndarray:
+    """`value` as a read-only float array of finite numbers (of `length` entries, `what`
+    saying what they are, when given), else `error(name, reason)` naming the first bad entry."""
+    if not_an_array(value):
+        raise error(name, f"expected an array of numbers, got {value!r}")
+    items = list(value)
+    for i, item in enumerate(items):
+        if not is_number(item):
+            raise error(name, f"entry {i} is not a number: {item!r}")
+    array = np.array(items, dtype=float)
+    if length is not None and array.size != length:
+        raise error(name, f"wrong length: expected {length} ({what}), got {array.size}")
+    bad = np.flatnonzero(~np.isfinite(array))
+    if bad.size:
+        raise error(name, f"entry {int(bad[0])} is not finite: {array[bad[0]]}")
+    array.setflags(write=False)
+    return array
 
 
 def read_positive_number(name, value, error=ParameterError) -> float:

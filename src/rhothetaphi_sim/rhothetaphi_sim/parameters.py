@@ -19,7 +19,9 @@ from rhothetaphi_ros.parameter_schema import (
     LOOP_QOS_CHOICES,
     ParameterDescription,
     ParameterError,
+    not_an_array,
     read_finite_number,
+    read_number_array,
     read_positive_number,
     realtime_priority_parameter,
 )
@@ -184,20 +186,11 @@ def _choice(name, value, choices) -> str:
 
 
 def _joint_vector(name, value, robot, default) -> np.ndarray:
-    if isinstance(value, str) or not hasattr(value, "__iter__"):
-        raise SimulatorParameterError(
-            name, f"expected an array of {robot.n} numbers, got {value!r}"
-        )
-    items = list(value)
-    if not items:
+    """One finite number per joint (read_number_array); empty = `default`."""
+    if not not_an_array(value) and not len(value):
         return default.copy()
-    if len(items) != robot.n:
-        raise SimulatorParameterError(
-            name,
-            f"wrong length: expected {robot.n} (one per joint "
-            f"{', '.join(robot.joint_names)}), got {len(items)}",
-        )
-    return np.array([_number(f"{name}[{i}]", v) for i, v in enumerate(items)], dtype=float)
+    what = f"one per joint {', '.join(robot.joint_names)}"
+    return read_number_array(name, value, robot.n, what, SimulatorParameterError).copy()
 
 
 def steps_per_period(rate: float, dt: float, name: str = "publish_rate") -> int:
