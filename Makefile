@@ -26,7 +26,7 @@ WITH_BUILD_ENV := RHOTHETAPHI_SKIP_INSTALL=1 source ./env.sh &&
 PYTEST_ARGS ?=
 
 .PHONY: help setup build test test-load lint demo plot bench bench-model bench-controller \
-        bench-loop bench-soak study-control clean
+        bench-loop bench-soak study-control docs clean
 
 help:
 	@echo "make demo   - the paper's experiment over ROS 2: bag, transient.png, summary.json"
@@ -39,6 +39,7 @@ help:
 	@echo "make bench  - every benchmark, report in docs/PERFORMANCE.md"
 	@echo "make bench-model | bench-controller | bench-loop | study-control"
 	@echo "make bench-soak - the realtime loop for 10 minutes: RSS growth, missed ticks"
+	@echo "make docs   - write the parameter tables of docs/NODES.md from the schemas"
 	@echo "make clean  - remove build/, install/, log/"
 
 $(STAMP): $(REQUIREMENTS)
@@ -71,6 +72,11 @@ LOAD_TESTS := test/load \
   test/integration/test_lockstep.py::test_lockstep_runs_are_identical_ignore_rogue_commands_and_match_offline
 test-load: build
 	@$(WITH_ENV) python -m pytest --cpu-load $(CPU_LOAD) $(PYTEST_ARGS) $(LOAD_TESTS)
+
+# The parameter tables of docs/NODES.md, from the schemas the nodes declare
+# (test/workspace/test_parameter_docs.py fails when they drift).
+docs: build
+	@$(WITH_ENV) python -m rhothetaphi_bringup.parameter_docs
 
 DEMO_ARGS ?=
 demo: build
