@@ -149,6 +149,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"demo: {error}", file=sys.stderr, flush=True)
         stop_processes(processes)
         return 2 if isinstance(error, DomainInUseError) else 1
+    except Exception:  # an unexpected error: never leave the nodes running (orphans)
+        stop_processes(processes)
+        raise
     finally:
         if observer is not None:
             observer.close()
