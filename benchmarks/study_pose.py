@@ -22,7 +22,7 @@ REPO = Path(__file__).resolve().parent.parent
 for package in ("rhothetaphi_model", "rhothetaphi_ros", "rhothetaphi_control"):
     sys.path.insert(0, str(REPO / "src" / package))
 
-from rhothetaphi_control.offline import run_closed_loop  # noqa: E402
+from rhothetaphi_bringup.offline import run_closed_loop  # noqa: E402
 from rhothetaphi_control.tasks import pose_goal, pose_task_definitions  # noqa: E402
 
 from rhothetaphi_control import ControllerParameters  # noqa: E402

@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 import pytest
-from rhothetaphi_control.offline import run_closed_loop, summarize
+from rhothetaphi_bringup.offline import run_closed_loop, summarize
 from rhothetaphi_control.potential import Potential
 from rhothetaphi_control.tasks import (
     TaskSet,
@@ -296,7 +296,7 @@ def test_offline_cli_runs_a_pose_goal_from_ros_parameter_files(tmp_path, capsys,
 
     import yaml
     from conftest import PANDA_URDF
-    from rhothetaphi_control.offline import main
+    from rhothetaphi_bringup.offline import main
 
     middle = (np.asarray(panda.lower_limits) + np.asarray(panda.upper_limits)) / 2
     goal_q = middle + np.array([0.3, -0.2, 0.1, 0.2, -0.1, 0.2, 0.3, 0.0])

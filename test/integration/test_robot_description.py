@@ -56,7 +56,7 @@ def simulator_file(tmp_path, urdf):
 def assert_equals_offline_with(joint_states, controller_yaml, simulator_yaml):
     """Every state of the lockstep run equals the offline loop's on the same parameter files
     (whose robot is the URDF text they carry)."""
-    from rhothetaphi_control.offline import load_setup, run_closed_loop
+    from rhothetaphi_bringup.offline import load_setup, run_closed_loop
 
     robot, parameters, settings, _ = load_setup("", controller_yaml, simulator_yaml)
     assert robot.description.bodies[-1].mass == 1.0  # the offline loop read the URDF too

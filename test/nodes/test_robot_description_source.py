@@ -5,7 +5,7 @@ plant model and the offline loop make of it."""
 import numpy as np
 import pytest
 import yaml
-from rhothetaphi_control.offline import load_setup
+from rhothetaphi_bringup.offline import load_setup
 from rhothetaphi_control.parameters import (
     ControllerParameters,
     robot_description_from_topic,
@@ -13,7 +13,8 @@ from rhothetaphi_control.parameters import (
 )
 from rhothetaphi_ros.parameter_schema import ParameterError
 from rhothetaphi_ros.robot_description import load_robot_description, robot_description_source
-from rhothetaphi_sim.simulation import SIMULATOR_PARAMETERS, load_plant_model
+from rhothetaphi_sim.parameters import SIMULATOR_PARAMETERS
+from rhothetaphi_sim.plant_model import load_plant_model
 
 from rhothetaphi_description import urdf_file
 from rhothetaphi_model import RhothetaphiClosedForm, RobotDescriptionError, default_robot_file
@@ -105,6 +106,8 @@ def test_the_offline_loop_reads_robot_description_from_the_parameter_files(tmp_p
         data = yaml.safe_load((config / f"{node}.yaml").read_text())
         if node == "simulator":
             data[node]["ros__parameters"]["robot_description"] = HEAVY
+            # another robot than the paper's: the closed form would refuse it (as in the node)
+            data[node]["ros__parameters"]["plant_model"] = "description"
         else:  # a controller that waits on the topic names no robot: the simulator's counts
             data[node]["ros__parameters"]["robot_description_source"] = "topic"
         files[node] = tmp_path / f"{node}.yaml"

@@ -6,18 +6,14 @@ import numpy as np
 import pytest
 from rhothetaphi_model.integration import integrate_step
 from rhothetaphi_ros.command_tag import INVALID_TAG, format_answer_tag, parse_answer_tag
-from rhothetaphi_sim.simulation import (
-    CommandRejectedError,
+from rhothetaphi_sim.parameters import SimulatorParameterError, SimulatorSettings, steps_per_period
+from rhothetaphi_sim.plant import CommandRejectedError, Plant, validate_command
+from rhothetaphi_sim.timing import (
     CommandWatchdog,
     LatencyLog,
     LockstepGate,
-    Plant,
     RealtimeSchedule,
-    SimulatorParameterError,
-    SimulatorSettings,
     is_held,
-    steps_per_period,
-    validate_command,
 )
 
 from rhothetaphi_model import RhothetaphiClosedForm
@@ -40,7 +36,7 @@ def settings(**changes):
         ("integrator", "euler", "expected one of"),
         ("initial_positions", [0.0, 0.0], "wrong length: expected 3"),
         ("initial_positions", [0.0, 0.0, 2.0], "outside the joint range"),
-        ("initial_velocities", [0.0, "a", 0.0], "expected a number"),
+        ("initial_velocities", [0.0, "a", 0.0], "entry 1 is not a number"),
         ("command_timeout", -1.0, "must be > 0"),
         ("loop_qos", "fastest", "expected one of best_effort, reliable"),
         ("plant_model", "pinocchio", "expected one of description, closed_form"),

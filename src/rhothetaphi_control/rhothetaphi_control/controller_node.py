@@ -37,11 +37,9 @@ import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
-from rhothetaphi_model.closed_form import paper_closed_form
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import format_answer_tag
-from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node
+from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node, start_node
 from rhothetaphi_ros.parameter_schema import LOOP_QOS_CHOICES
 from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_TOPIC
 from rhothetaphi_ros.ros_parameters import (
@@ -49,9 +47,11 @@ from rhothetaphi_ros.ros_parameters import (
     declare,
     guard_parameter_services,
     plain_value,
-    refuse_duplicate_node,
     warn_undeclared_overrides,
 )
+from rhothetaphi_ros.topics import COMMAND_TOPIC
+from rhothetaphi_ros.topics import CONTROLLER_STATE_PRIVATE as CONTROLLER_STATE_TOPIC
+from rhothetaphi_ros.topics import JOINT_STATE_TOPIC as STATE_TOPIC
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
@@ -62,7 +62,7 @@ from rhothetaphi_control.control_loop import (
     StateRejectedError,
     StateWatchdog,
 )
-from rhothetaphi_control.controller import Controller
+from rhothetaphi_control.controller import Controller, controller_model
 from rhothetaphi_control.parameters import (
     PARAMETER_DESCRIPTIONS,
     ControllerParameters,
@@ -72,9 +72,6 @@ from rhothetaphi_control.parameters import (
 )
 from rhothetaphi_msgs.msg import ControllerState
 
-STATE_TOPIC = "/joint_states"
-COMMAND_TOPIC = "/effort_controller/commands"
-CONTROLLER_STATE_TOPIC = "~/state"
 MAX_WAIT = 0.05  # s, longest sleep of the loop
 LOG_THROTTLE = 1.0  # s
 NO_DATA_HINT = 5.0  # s between "nothing received yet" warnings
@@ -156,9 +153,8 @@ class ControllerNode(Node):
         # The paper's RHOTHETAPHI is evaluated in closed form (eqs. (12)-(13), the same
         # equations to ~1e-15, compute ~3x cheaper: docs/LOOP_COST.md); any other
         # description, an edited RHOTHETAPHI included, by its generic model.
-        closed_form = paper_closed_form(description)
-        self.model = "closed_form" if closed_form is not None else "description"
-        self.robot = robot = closed_form if closed_form is not None else description
+        self.model, self.robot = controller_model(description)
+        robot = self.robot
         self.controller = Controller(robot, ControllerParameters.from_dict(robot, core))
         if not (len(self.controller.parameters.y_tasks) or len(self.controller.parameters.z_tasks)):
             self.get_logger().warning(
@@ -390,21 +386,21 @@ class ControllerNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(
-        args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
-    )
+    node = start_node(ControllerNode, "controller", args)
+    if node is None:
+        return 2
     try:
-        node = ControllerNode()
-        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
-        if node.controller is None and not node.wait_for_robot_description():
-            print(json.dumps(node.statistics()), flush=True)  # stopped while waiting
-            node.destroy_node()
-            rclpy.try_shutdown()
-            return 0
-    except (ParameterError, ValueError, FileNotFoundError) as error:
+        waited = node.controller is not None or node.wait_for_robot_description()
+    except (ValueError, FileNotFoundError) as error:  # a malformed /robot_description
         print(f"controller: error: {error}", file=sys.stderr, flush=True)
+        node.destroy_node()
         rclpy.try_shutdown()
         return 2
+    if not waited:  # stopped while waiting for /robot_description
+        print(json.dumps(node.statistics()), flush=True)
+        node.destroy_node()
+        rclpy.try_shutdown()
+        return 0
 
     p = node.controller.parameters
     return run_node(

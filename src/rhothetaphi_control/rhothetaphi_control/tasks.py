@@ -268,10 +268,7 @@ def _reach_samples(robot, body, offset, lower, upper) -> tuple[np.ndarray, np.nd
     else:
         grid = np.empty((0, robot.n))
     samples = np.vstack([grid, lower + (upper - lower) * rng.random((REACH_SAMPLES, robot.n))])
-    if hasattr(robot, "points"):
-        points = robot.points(samples, body, offset)
-    else:
-        points = np.array([robot.point(q, body, offset) for q in samples])
+    points = robot.points(samples, body, offset)
     cache[key] = (samples, points)
     return samples, points
 

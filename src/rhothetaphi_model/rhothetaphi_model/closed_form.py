@@ -272,6 +272,19 @@ class RhothetaphiClosedForm:
         lu = (self.l * u[0], self.l * u[1], self.l * u[2])
         return np.array(((-py, j1[0], lu[0]), (px, j1[1], lu[1]), (0.0, j1[2], lu[2])))
 
+    def points(self, qs, body, offset) -> np.ndarray:
+        """``point`` at many configurations: qs (B, 3) -> (B, 3)."""
+        qs = np.asarray(qs, dtype=float).reshape(-1, 3)
+        return np.array([self.point(q, body, offset) for q in qs]).reshape(-1, 3)
+
+    def frame_transform(self, q, frame) -> np.ndarray:
+        """4x4 placement of a body frame in the base frame: R (frame_rotation) and the
+        frame's origin (point at offset 0)."""
+        placement = np.eye(4)
+        placement[:3, :3] = self.frame_rotation(q, frame)
+        placement[:3, 3] = self.point(q, frame, (0.0, 0.0, 0.0))
+        return placement
+
     def frame_rotation(self, q, frame) -> np.ndarray:
         """R of a body frame in the base frame: Rz(a1) (azimuth), Rz(a1) Rx(a2) (elevation,
         telescope)."""

@@ -1,29 +1,40 @@
-"""Where the shipped files of a package live (source tree or installed share directory)."""
+"""Where the packages' shipped files live (source tree or installed share directory).
+
+One search for every shipped file: the robot descriptions of this package
+(``default_robot_file``) and the nodes' parameter files of rhothetaphi_bringup
+(rhothetaphi_ros.parameter_files.packaged_config_file) are both found by ``package_file``.
+"""
 
 from pathlib import Path
 
 ROBOT_FILE_NAME = "rhothetaphi.yaml"
 
 
-def package_file(package: str, relative, anchor) -> Path:
-    """Path of the file ``relative`` (e.g. ``config/robots/rhothetaphi.yaml``) that ``package``
-    ships, found from ``anchor``, a module file of that package.
+def package_file(package: str, relative: str | Path, start: Path | None = None) -> Path:
+    """``<package>/<relative>`` (e.g. ``config/robots/rhothetaphi.yaml``) of a package of ours.
 
-    Looks upwards from the anchor for the source tree's ``<folder>/<relative>`` and for an
-    install prefix's ``share/<package>/<relative>``; falls back to the ament index.
-    Raises FileNotFoundError (listing the places searched) if none holds the file.
+    Looks upwards from this module (or from `start`), in every folder for the source tree's
+    ``<package>/<relative>`` (src/<package>/...), a merged install prefix's
+    ``share/<package>/<relative>`` and an isolated one's ``<package>/share/<package>/
+    <relative>``; falls back to the ament index (found at run time: no import of `package`).
+    Raises FileNotFoundError listing the places searched if none holds the file.
     """
     relative = Path(relative)
-    candidates = (relative, Path("share") / package / relative)
-    anchor = Path(anchor)
+    here = Path(__file__) if start is None else Path(start)
     searched = []
-    for start in (anchor.resolve(), anchor.absolute()):
+    forms = (
+        Path(package) / relative,
+        Path("share") / package / relative,
+        Path(package) / "share" / package / relative,
+    )
+    for start in (here.resolve(), here.absolute()):
         for folder in start.parents:
-            for candidate in (folder / c for c in candidates):
+            for form in forms:
+                candidate = folder / form
                 if candidate.is_file():
                     return candidate
                 searched.append(str(candidate))
-    try:  # installed workspace without the source tree beside it
+    try:  # an install the search above does not reach (another prefix, a release)
         from ament_index_python.packages import get_package_share_directory
 
         candidate = Path(get_package_share_directory(package)) / relative
@@ -33,11 +44,10 @@ def package_file(package: str, relative, anchor) -> Path:
     except Exception:  # noqa: BLE001 - ament index missing or package not installed
         pass
     raise FileNotFoundError(
-        f"{relative.name} not found; searched: {', '.join(dict.fromkeys(searched))}"
+        f"{package}/{relative} not found; searched: {', '.join(dict.fromkeys(searched))}"
     )
 
 
 def default_robot_file() -> Path:
-    """Path of ``config/robots/rhothetaphi.yaml``, the RHOTHETAPHI description (see
-    ``package_file``)."""
-    return package_file("rhothetaphi_model", Path("config") / "robots" / ROBOT_FILE_NAME, __file__)
+    """Path of ``config/robots/rhothetaphi.yaml``, the RHOTHETAPHI description (package_file)."""
+    return package_file("rhothetaphi_model", Path("config") / "robots" / ROBOT_FILE_NAME)

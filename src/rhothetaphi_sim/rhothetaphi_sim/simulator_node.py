@@ -16,12 +16,13 @@ every publish period; applies std_msgs/Float64MultiArray commands from
 - lockstep: after publishing a state the simulator waits for the command answering it
   (rhothetaphi_ros/command_tag.py), then integrates one publish period and publishes
   the next state, so a run does not depend on the machine's load.  With publish_rate ==
-  control_rate it reproduces the offline closed loop (rhothetaphi_control.offline) bit for
+  control_rate it reproduces the offline closed loop (rhothetaphi_bringup.offline) bit for
   bit.
 
 Commands with the wrong length or a non-finite value are rejected, counted, logged (throttled)
 and never integrated.  stdout gets one JSON line when ready and one with the run's statistics
-at exit (SIGINT/SIGTERM or `duration` reached; exit code 0).  The logic is in simulation.py.
+at exit (SIGINT/SIGTERM or `duration` reached; exit code 0).  The logic is in parameters.py,
+plant_model.py, plant.py and timing.py (ROS-free).
 """
 
 from __future__ import annotations
@@ -29,53 +30,41 @@ from __future__ import annotations
 import sys
 import time
 
-import rclpy
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    ParameterType,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import INVALID_TAG, command_answer_tag
-from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node
+from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node, start_node
 from rhothetaphi_ros.ros_parameters import (
+    declare,
     guard_parameter_services,
-    refuse_duplicate_node,
     warn_undeclared_overrides,
 )
+from rhothetaphi_ros.topics import CLOCK_TOPIC, COMMAND_TOPIC
+from rhothetaphi_ros.topics import JOINT_STATE_TOPIC as STATE_TOPIC
+from rhothetaphi_ros.topics import SIMULATOR_STATUS_PRIVATE as STATUS_TOPIC
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 from rhothetaphi_msgs.msg import SimulatorStatus
-from rhothetaphi_sim.simulation import (
+from rhothetaphi_sim.parameters import (
     COMMAND_TIMEOUT_ACTIONS,
-    PLANT_MODELS,
     SIMULATOR_PARAMETERS,
-    CommandRejectedError,
+    SimulatorSettings,
+)
+from rhothetaphi_sim.plant import CommandRejectedError, Plant, validate_command
+from rhothetaphi_sim.plant_model import load_plant_model
+from rhothetaphi_sim.timing import (
     CommandWatchdog,
     LatencyLog,
     LockstepGate,
-    Plant,
     RealtimeSchedule,
-    SimulatorParameterError,
-    SimulatorSettings,
     is_held,
-    load_plant_model,
-    validate_command,
 )
 
-STATE_TOPIC = "/joint_states"
-CLOCK_TOPIC = "/clock"
-COMMAND_TOPIC = "/effort_controller/commands"
-STATUS_TOPIC = "~/status"
 #: Longest a loop iteration sleeps, s (bounds the reaction to a stop request).
 MAX_WAIT = 0.05
 LOG_THROTTLE = 1.0  # s
@@ -83,14 +72,6 @@ NO_DATA_HINT = 5.0  # s between "nothing received yet" warnings
 PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 #: A command answering a state older than this many publish periods: the loop falls behind.
 LATE_ANSWER_PERIODS = 2.0
-
-_TYPES = {
-    "bool": (ParameterType.PARAMETER_BOOL, Parameter.Type.BOOL),
-    "double": (ParameterType.PARAMETER_DOUBLE, Parameter.Type.DOUBLE),
-    "integer": (ParameterType.PARAMETER_INTEGER, Parameter.Type.INTEGER),
-    "string": (ParameterType.PARAMETER_STRING, Parameter.Type.STRING),
-    "double_array": (ParameterType.PARAMETER_DOUBLE_ARRAY, Parameter.Type.DOUBLE_ARRAY),
-}
 
 #: Publishers are reliable with a deep history, so a reliable subscriber that lags (a recorder
 #: while lockstep runs flat out) still gets every message; see docs/NODES.md.
@@ -126,56 +107,14 @@ def loop_qos(choice: str) -> QoSProfile:
     )
 
 
-def declare_parameters(node: Node, specs) -> dict:
-    """Declare every parameter with its descriptor; the values in force (None -> default)."""
-    values = {}
-    for spec in specs:
-        ros_type, declared_type = _TYPES[spec.type]
-        descriptor = ParameterDescriptor(
-            name=spec.name, type=ros_type, description=spec.description, read_only=spec.read_only
-        )
-        if spec.type == "double" and (spec.minimum is not None or spec.maximum is not None):
-            descriptor.floating_point_range = [
-                FloatingPointRange(
-                    from_value=float(spec.minimum), to_value=float(spec.maximum), step=0.0
-                )
-            ]
-        elif spec.type == "integer" and spec.minimum is not None:
-            descriptor.integer_range = [
-                IntegerRange(from_value=int(spec.minimum), to_value=int(spec.maximum), step=1)
-            ]
-        has_default = not (isinstance(spec.default, tuple) and not spec.default)
-        default = list(spec.default) if isinstance(spec.default, tuple) else spec.default
-        try:
-            value = node.declare_parameter(
-                spec.name, default if has_default else declared_type, descriptor
-            ).value
-        except rclpy.exceptions.InvalidParameterTypeException as error:
-            raise SimulatorParameterError(
-                spec.name,
-                f"wrong type ({error}); expected {spec.type}, e.g. write 500.0 "
-                f"rather than 500 for a double",
-            ) from error
-        except rclpy.exceptions.InvalidParameterValueException as error:
-            raise SimulatorParameterError(spec.name, str(error)) from error
-        values[spec.name] = spec.default if value is None else value
-    return values
-
-
 class SimulatorNode(Node):
     """Thin ROS shell around simulation.Plant (see the module docstring)."""
 
     def __init__(self):
         super().__init__("simulator")
-        values = declare_parameters(self, SIMULATOR_PARAMETERS)
-        plant_model = values["plant_model"]
-        if plant_model not in PLANT_MODELS:
-            raise SimulatorParameterError(
-                "plant_model",
-                f"unknown value {plant_model!r} (expected one of {', '.join(PLANT_MODELS)})",
-            )
+        values = declare(self, SIMULATOR_PARAMETERS)
         robot = load_plant_model(
-            values["robot_description_file"], plant_model, values["robot_description"]
+            values["robot_description_file"], values["plant_model"], values["robot_description"]
         )
         self.settings = settings = SimulatorSettings.from_dict(robot, values)
         self.robot = robot
@@ -501,16 +440,8 @@ class SimulatorNode(Node):
 
 
 def main(args=None) -> int:
-    rclpy.init(
-        args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
-    )
-    node = None
-    try:
-        node = SimulatorNode()
-        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
-    except (SimulatorParameterError, ValueError, FileNotFoundError) as error:
-        print(f"simulator: error: {error}", file=sys.stderr, flush=True)
-        rclpy.try_shutdown()
+    node = start_node(SimulatorNode, "simulator", args)
+    if node is None:
         return 2
 
     settings = node.settings
