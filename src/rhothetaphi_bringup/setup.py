@@ -22,6 +22,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
+            "composed = rhothetaphi_bringup.composed:main",
             "demo = rhothetaphi_bringup.demo:main",
             "param_set = rhothetaphi_bringup.param_set:main",
             "reset = rhothetaphi_bringup.reset:main",

@@ -55,6 +55,35 @@ def start_controller(name="controller", ros_args=(), **overrides):
     )
 
 
+def start_composed(
+    params_files=(SIMULATOR_YAML, CONTROLLER_YAML),
+    ros_args=(),
+    argv0=None,
+    names=("/simulator", "/controller"),
+    **simulator_overrides,
+):
+    """The one-process mode (rhothetaphi_bringup.composed, or the executable `argv0`) with
+    `--params-file` per file, ``-p simulator:NAME:=VALUE`` per override and `ros_args`;
+    returned once both nodes (`names`) printed their ready lines."""
+    from procutil import ManagedProcess
+
+    args = ["--ros-args"]
+    for params_file in params_files:
+        args += ["--params-file", params_file]
+    for name, value in simulator_overrides.items():
+        args += ["-p", f"simulator:{name}:={value}"]
+    args += list(ros_args)
+    if argv0 is None:
+        process = python_process(["-m", "rhothetaphi_bringup.composed", *args], name="composed")
+    else:
+        process = ManagedProcess([*argv0, *args], name="composed")
+    for name in names:
+        process.wait_for_json(
+            lambda r, name=name: r.get("event") == "ready" and r.get("node") == name, timeout=30
+        )
+    return process
+
+
 def stop_cleanly(process, **kwargs) -> int:
     """Stop with SIGINT; assert exit code 0 and no traceback; return the code."""
     code = process.stop(**kwargs)
@@ -67,6 +96,42 @@ def stop_cleanly(process, **kwargs) -> int:
 
 def final_statistics(process, timeout=60.0) -> dict:
     return process.wait_for_json(lambda r: r.get("event") == "stopped", timeout=timeout)
+
+
+def node_statistics(process, node: str) -> dict | None:
+    """The last statistics line `process` printed for `node` (a composed process prints one
+    per node), or None."""
+    return process.last_json(lambda r: r.get("event") == "stopped" and r.get("node") == node)
+
+
+def lockstep_record(joint_states, period_ns: int = 2_000_000):
+    """The states of a lockstep run as rows (position, velocity, effort), one per stamp in
+    order; a state published again must equal its first copy and no stamp may be missing."""
+    import numpy as np
+
+    states = {}
+    for stamp, position, velocity, effort in joint_states:
+        record = np.array(position + velocity + effort)
+        if stamp in states:
+            np.testing.assert_array_equal(states[stamp], record)
+        states[stamp] = record
+    stamps = sorted(states)
+    assert stamps == [period_ns * k for k in range(len(stamps))], "states missing"
+    return np.array([states[s] for s in stamps])
+
+
+def settled_at(goal_y, tolerance=1e-4):
+    """A predicate on controller states: converged on the paper's goals with y1 = `goal_y`."""
+
+    def predicate(stamp, msg):
+        return (
+            msg.converged
+            and abs(msg.y[0] - goal_y) < tolerance
+            and abs(msg.z[0] - math.pi / 4) < tolerance
+            and abs(msg.z[1] - 0.634) < tolerance
+        )
+
+    return predicate
 
 
 def stamp_ns(header) -> int:

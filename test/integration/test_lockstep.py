@@ -2,7 +2,6 @@
 experiment, live re-targeting through SetParameters, rejected values, determinism, rogue
 commands, agreement with the offline closed loop."""
 
-import math
 import time
 from pathlib import Path
 
@@ -18,28 +17,17 @@ from rosutil import (  # noqa: E402
     CommandRelay,
     Observer,
     final_statistics,
+    lockstep_record,
     release_lockstep_and_wait_for_end,
     set_parameters,
+    settled_at,
     start_controller,
     start_simulator,
     stop_cleanly,
 )
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
-TOLERANCE = 1e-4
 RUN_DURATION = 3.0  # s of simulation time of the determinism runs
-
-
-def settled_at(goal_y):
-    def predicate(stamp, msg):
-        return (
-            msg.converged
-            and abs(msg.y[0] - goal_y) < TOLERANCE
-            and abs(msg.z[0] - math.pi / 4) < TOLERANCE
-            and abs(msg.z[1] - 0.634) < TOLERANCE
-        )
-
-    return predicate
 
 
 def test_converges_retargets_live_and_rejects_bad_values():
@@ -101,15 +89,7 @@ def lockstep_run(rogue: bool):
         observer.close()
         stop_cleanly(controller)
         stop_cleanly(simulator)
-    states = {}
-    for stamp, position, velocity, effort in observer.joint_states:
-        record = np.array(position + velocity + effort)
-        if stamp in states:  # a state published again while waiting: must be the same
-            np.testing.assert_array_equal(states[stamp], record)
-        states[stamp] = record
-    stamps = sorted(states)
-    assert stamps == [2_000_000 * k for k in range(len(stamps))], "states missing"
-    return statistics, np.array([states[s] for s in stamps]), observer.rogue_sent
+    return statistics, lockstep_record(observer.joint_states), observer.rogue_sent
 
 
 def test_lockstep_runs_are_identical_ignore_rogue_commands_and_match_offline():

@@ -127,6 +127,7 @@ class ControllerNode(Node):
         self.state_publish_divider = int(own["state_publish_divider"])
         self.held_effort = np.zeros(robot.n)
         self.stop_requested = False
+        self.next_hint = time.monotonic() + NO_DATA_HINT
         self.counts = {
             "states": 0,
             "samples": 0,
@@ -284,13 +285,28 @@ class ControllerNode(Node):
             f"({self.count_publishers(STATE_TOPIC)} publishers seen)"
         )
 
+    def poll(self, now: float) -> float:
+        """The loop's work between two waits (state watchdog, no-data hint); returns the
+        longest the next wait may last, s."""
+        self.check_watchdog(now)
+        self.hint_if_no_data(now)
+        return min(self.watchdog.remaining(now) + 1e-3, MAX_WAIT)
+
     def run(self, executor) -> None:
         self.next_hint = time.monotonic() + NO_DATA_HINT
         while not self.stop_requested:
-            now = time.monotonic()
-            self.check_watchdog(now)
-            self.hint_if_no_data(now)
-            executor.spin_once(timeout_sec=min(self.watchdog.remaining(now) + 1e-3, MAX_WAIT))
+            executor.spin_once(timeout_sec=self.poll(time.monotonic()))
+
+    def ready(self) -> dict:
+        """What the ready line says of this node (run_node adds scheduling and memory)."""
+        p = self.controller.parameters
+        return {
+            "y_goal": p.y_goal.tolist(),
+            "z_goal": p.z_goal.tolist(),
+            "control_rate": p.control_rate,
+            "state_publish_divider": self.state_publish_divider,
+            "model": self.model,
+        }
 
     def flush_publishers(self) -> None:
         """Let reliable subscribers (e.g. a recorder) receive the last messages before exit."""
@@ -312,19 +328,7 @@ def main(args=None) -> int:
         rclpy.try_shutdown()
         return 2
 
-    p = node.controller.parameters
-    return run_node(
-        node,
-        node.realtime_priority,
-        {
-            "y_goal": p.y_goal.tolist(),
-            "z_goal": p.z_goal.tolist(),
-            "control_rate": p.control_rate,
-            "state_publish_divider": node.state_publish_divider,
-            "model": node.model,
-        },
-        memory_lock=node.lock_memory,
-    )
+    return run_node(node, node.realtime_priority, node.ready(), memory_lock=node.lock_memory)
 
 
 if __name__ == "__main__":

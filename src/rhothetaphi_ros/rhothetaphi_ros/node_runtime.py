@@ -181,44 +181,65 @@ def run_node(
     and the node's statistics as one JSON line when it stops.  The garbage collector is
     frozen after set-up (it caused the worst loop stalls).
     """
+    return run_nodes([(node, ready)], node.run, realtime_priority, memory_lock, fair)
+
+
+def run_nodes(
+    nodes, run, realtime_priority: int, memory_lock: bool = True, fair: bool = False
+) -> int:
+    """run_node for several nodes in one process on one executor (the component-container
+    way): `nodes` are (node, ready) pairs, `run(executor)` is the loop that drives them all.
+
+    SIGINT/SIGTERM set every node's stop_requested; the process stops when `run` returns.
+    One ready line per node (in order) once all are set up, and one statistics line per node
+    ({"event": "stopped", "node": ..., ...}) at the end; the scheduling and the memory lock
+    are the process's, so every ready line names the same.
+    """
     import rclpy
 
     def request_stop(signum, frame):
-        node.stop_requested = True
+        for node, _ in nodes:
+            node.stop_requested = True
 
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
     executor = make_executor(fair)
-    executor.add_node(node)
+    for node, _ in nodes:
+        executor.add_node(node)
     memory = lock_memory(memory_lock)
     scheduling = set_realtime_priority(realtime_priority)
     for result in (scheduling, memory):
         if result.warning:
-            node.get_logger().warning(result.warning)
-    print(
-        json.dumps(
-            {
-                "event": "ready",
-                "node": node.get_fully_qualified_name(),
-                "scheduling": scheduling.summary,
-                "memory": memory.summary,
-                **ready,
-            }
-        ),
-        flush=True,
-    )
+            nodes[0][0].get_logger().warning(result.warning)
+    for node, ready in nodes:
+        print(
+            json.dumps(
+                {
+                    "event": "ready",
+                    "node": node.get_fully_qualified_name(),
+                    "scheduling": scheduling.summary,
+                    "memory": memory.summary,
+                    **ready,
+                }
+            ),
+            flush=True,
+        )
     gc.collect()
     gc.freeze()
     try:
-        node.run(executor)
+        run(executor)
     finally:
         # Stopping: a further SIGINT/SIGTERM (a supervisor's second signal while the last
         # messages are acknowledged) must not kill the process mid-teardown (exit -2).
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
-        node.flush_publishers()
-        print(json.dumps(node.statistics()), flush=True)
+        for node, _ in nodes:
+            node.flush_publishers()
+        for node, _ in nodes:
+            statistics = node.statistics()
+            print(json.dumps({**statistics, "node": node.get_fully_qualified_name()}), flush=True)
         executor.shutdown(timeout_sec=1.0)
-        node.destroy_node()
+        for node, _ in nodes:
+            node.destroy_node()
         rclpy.try_shutdown()
     return 0

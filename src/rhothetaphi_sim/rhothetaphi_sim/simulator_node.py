@@ -225,7 +225,7 @@ class SimulatorNode(Node):
             if self.lockstep
             else (lambda msg: self._on_command(msg, None))
         )
-        self.create_subscription(
+        self.command_sub = self.create_subscription(
             Float64MultiArray, COMMAND_TOPIC, on_command, loop_qos(settings.loop_qos)
         )
         self.create_service(Trigger, "~/reset", self._on_reset)
@@ -465,6 +465,27 @@ class SimulatorNode(Node):
                 self.counts["published"] -= 1  # a repeat, not a new state
                 self.publish_state()
 
+    def take_commands_without_info(self) -> None:
+        """Lockstep on an executor that cannot hand over message info (the EventsExecutor):
+        the command callback gets none, so command_age stays empty."""
+        self.command_sub.callback = lambda msg: self._on_command(msg, None)
+
+    def loop_priority(self) -> int:
+        """The SCHED_FIFO priority the loop runs at: realtime_priority in realtime mode, else 0.
+
+        Lockstep does not depend on timing, and it runs flat out: under SCHED_FIFO its loop
+        would leave the rest of the machine (a recorder, a test) only the kernel's 5 %."""
+        return self.settings.realtime_priority if not self.lockstep else 0
+
+    def ready(self) -> dict:
+        """What the ready line says of this node (run_node adds scheduling and memory)."""
+        return {
+            "mode": self.settings.mode,
+            "publish_rate": self.settings.publish_rate,
+            "dt": self.settings.dt,
+            "joint_names": list(self.robot.joint_names),
+        }
+
     def flush_publishers(self) -> None:
         """Let reliable subscribers (e.g. a recorder) receive the last messages before exit."""
         flush_publishers((self.state_pub, self.clock_pub, self.status_pub))
@@ -511,26 +532,17 @@ def main(args=None) -> int:
         rclpy.try_shutdown()
         return 2
 
-    settings = node.settings
-    # Lockstep does not depend on timing, and it runs flat out: under SCHED_FIFO its loop
-    # would leave the rest of the machine (a recorder, a test) only the kernel's 5 %.
-    priority = settings.realtime_priority if settings.mode == "realtime" else 0
     return run_node(
         node,
-        priority,
-        {
-            "mode": settings.mode,
-            "publish_rate": settings.publish_rate,
-            "dt": settings.dt,
-            "joint_names": list(node.robot.joint_names),
-        },
-        memory_lock=settings.lock_memory,
+        node.loop_priority(),
+        node.ready(),
+        memory_lock=node.settings.lock_memory,
         # Anyone may publish on the command topic: in lockstep a flood of (rejected) commands
         # must not crowd out the parameter and reset services the run is driven by
         # (node_runtime.make_executor).  Realtime keeps the EventsExecutor: the wait-set one
         # doubled the simulator's CPU (28 -> 58 % of a core at 500 Hz, 10-minute soak) and
         # raised the round trip's p99 from 1.04 to 1.57 ms; a flood there brakes the plant.
-        fair=settings.mode == "lockstep",
+        fair=node.lockstep,
     )
 
 
