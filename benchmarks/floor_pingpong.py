@@ -3,6 +3,9 @@
     python benchmarks/floor_pingpong.py ping --rate 1000 [--qos best_effort] [--priority 50]
     python benchmarks/floor_pingpong.py pong [--qos best_effort] [--priority 50]
     python benchmarks/floor_pingpong.py ping --lockstep     (next state on each answer)
+    python benchmarks/floor_pingpong.py both --rate 2000    (ping and pong in one process, on
+                                                             one executor: the floor of the
+                                                             composed mode)
     python benchmarks/floor_pingpong.py sink                (reader of both topics, for
                                                              loop_cost.py)
 
@@ -18,10 +21,11 @@ Two small processes and nothing else: no control law, no validation, no name mat
 - executor, scheduling and process set-up: node_runtime.run_node (EventsExecutor driven by
   spin_once with a finite timeout, mlockall, SCHED_FIFO `--priority` on every thread, gc
   frozen), the same function both nodes run;
-- the ping's loop is the realtime simulator's without the plant: RealtimeSchedule (dt 1 ms)
-  decides the publish ticks and counts missed and late ones, spin_once sleeps until the next
-  tick, and LatencyLog measures publish -> answer arrival, so the floor's round trip, missed
-  and late ticks are counted exactly as the simulator counts them.
+- the ping's loop is the realtime simulator's without the plant: RealtimeSchedule (dt 1 ms,
+  or one period above 1 kHz, as the simulator's dt must be) decides the publish ticks and
+  counts missed and late ones, spin_once sleeps until the next tick, and LatencyLog measures
+  publish -> answer arrival, so the floor's round trip, missed and late ticks are counted
+  exactly as the simulator counts them.
 
 The ping waits for the pong, lets discovery settle for 1 s, prints {"event": "measuring"} and
 from then on runs its schedule until SIGINT; both print their statistics as one JSON line at
@@ -39,7 +43,7 @@ import rclpy
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
-from rhothetaphi_ros.node_runtime import flush_publishers, run_node
+from rhothetaphi_ros.node_runtime import flush_publishers, run_node, run_nodes
 from rhothetaphi_sim.simulation import LatencyLog, RealtimeSchedule
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
@@ -125,7 +129,8 @@ class Ping(Node):
 
     def __init__(self, rate: float, qos: str, lockstep: bool = False):
         super().__init__("floor_ping")
-        self.k = max(round(1.0 / (rate * DT)), 1)
+        self.dt = min(DT, 1.0 / rate)
+        self.k = max(round(1.0 / (rate * self.dt)), 1)
         self.lockstep = lockstep
         self.stamp_ns = -1  # of the last state published
         self.resends = 0
@@ -153,7 +158,7 @@ class Ping(Node):
             self.publish()
 
     def publish(self) -> None:
-        stamp_ns = round(self.steps * DT * 1e9)
+        stamp_ns = round(self.steps * self.dt * 1e9)
         msg = self.state
         msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
         msg.position = self.q
@@ -183,7 +188,7 @@ class Ping(Node):
         if self.lockstep:
             self._run_lockstep(executor)
             return
-        self.schedule = schedule = RealtimeSchedule(DT, self.k, time.monotonic())
+        self.schedule = schedule = RealtimeSchedule(self.dt, self.k, time.monotonic())
         while not self.stop_requested:
             now = time.monotonic()
             target = schedule.tick(now, self.steps)
@@ -226,7 +231,7 @@ class Ping(Node):
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("role", choices=["ping", "pong", "sink"])
+    parser.add_argument("role", choices=["ping", "pong", "sink", "both"])
     parser.add_argument("--rate", type=float, default=1000.0, help="ping publish rate, Hz")
     parser.add_argument("--qos", choices=["best_effort", "reliable"], default="best_effort")
     parser.add_argument("--priority", type=int, default=0, help="SCHED_FIFO priority, 0 = normal")
@@ -235,11 +240,15 @@ def main(argv=None) -> int:
     )
     args = parser.parse_args(argv)
     rclpy.init(args=[sys.argv[0]], signal_handler_options=SignalHandlerOptions.NO)
+    ready = {"role": args.role, "rate": args.rate}
+    if args.role == "both":  # the composed mode's floor: one process, one executor
+        ping, pong = Ping(args.rate, args.qos, args.lockstep), Pong(args.qos)
+        return run_nodes([(ping, ready), (pong, ready)], ping.run, args.priority)
     if args.role == "ping":
         node = Ping(args.rate, args.qos, args.lockstep)
     else:
         node = Pong(args.qos) if args.role == "pong" else Sink(args.qos)
-    return run_node(node, args.priority, {"role": args.role, "rate": args.rate})
+    return run_node(node, args.priority, ready)
 
 
 if __name__ == "__main__":
