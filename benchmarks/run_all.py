@@ -46,8 +46,9 @@ BENCHMARKS = {
         "bench_loop.py",
         ["--priority", "0", "50"],
         ["--duration", "10", "--priority", "0", "50"],
-        "ROS 2 loop between processes beside its floor (bare rclpy ping-pong) and the sleep "
-        "probe: latency, missed ticks, CPU per message; lockstep rate",
+        "ROS 2 loop between processes and in one process (composed) beside its floor (bare "
+        "rclpy ping-pong) and the sleep probe: latency, missed ticks, CPU per message; "
+        "lockstep rate",
     ),
 }
 
