@@ -3,7 +3,7 @@ executor.  Its lockstep run is bit-identical to the two-process run and equals t
 loop to 1e-9 (as the two-process run does);
 realtime converges, re-targets through /controller's parameter service and resets through
 /simulator/reset; each node reads its own parameter file section, under a remapped name too;
-SIGINT and SIGTERM stop both nodes with exit 0."""
+SIGINT and SIGTERM stop both nodes with exit 0; a recorder gets every state."""
 
 import signal
 import time
@@ -230,3 +230,46 @@ def test_composed_lockstep_under_a_flood_of_rejected_commands():
     print(f"flood: {flood.output()}; simulator: {statistics}; hold_at answered in {answered_in} s")
     assert statistics["wrong_length"] > 1000
     assert_equals_offline(observer.joint_states, duration)
+
+
+def test_a_recorder_gets_every_state_of_a_composed_run(tmp_path):
+    """Recordable as two processes are: a recorder on the demo's topics holds every joint
+    state and every ControllerState of a composed lockstep run, the answer to the last state
+    included (the process ends with the run)."""
+    from procutil import python_process
+    from rhothetaphi_bringup.demo import RECORDED_TOPICS
+    from rhothetaphi_recording.transient import load_transient
+
+    duration = 1.0
+    bag = tmp_path / "bag"
+    recorder = python_process(
+        ["-m", "rhothetaphi_recording.recorder", *RECORDED_TOPICS, "-o", str(bag)],
+        name="recorder",
+    )
+    observer = Observer()
+    composed = start_composed(mode="lockstep", hold_at=0.0, duration=duration)
+    try:
+        observer.wait_connected(
+            publishers={"/joint_states": 1, "/controller/state": 1, "/clock": 1},
+            subscribers={
+                "/joint_states": 3,  # controller, recorder, observer
+                "/controller/state": 2,
+                "/effort_controller/commands": 2,
+                "/clock": 1,
+            },
+            timeout=60,
+        )
+        assert set_parameters("/simulator", hold_at="-1.0").successful
+        simulator = wait_for_statistics(composed, "/simulator", timeout=90)
+        deadline = time.monotonic() + 30
+        while not composed.exited() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    finally:
+        observer.close()
+        stop_cleanly(composed)
+        stop_cleanly(recorder)
+    controller = node_statistics(composed, "/controller")
+    samples = round(duration / 0.002) + 1
+    assert simulator["published"] == controller["samples"] == samples
+    transient = load_transient(bag)
+    assert len(transient.joint_time) == len(transient.state_time) == samples
