@@ -334,6 +334,36 @@ def release_lockstep_and_wait_for_end(observer, simulator, duration: float) -> d
     return statistics
 
 
+def lockstep_run_under_flood(observer, simulator_process, final, duration: float):
+    """A lockstep run (simulator held at 0, `duration`) while flood.py floods the command
+    topic: once the flood reaches the simulator (its first rejection is logged at once), time
+    a parameter change on /simulator, release the run, wait for its end (`final()` returns
+    the simulator's statistics) and its last state.  Returns (statistics, seconds the
+    parameter service took to answer, the flood's output)."""
+    flood = python_process([str(Path(__file__).with_name("flood.py")), "20"], name="flood")
+    try:
+        flood.wait_for_line(lambda line: line == "flooding", timeout=30)
+        observer.wait_connected(
+            publishers={"/joint_states": 1, "/controller/state": 1},
+            subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
+        )
+        simulator_process.wait_for_line(lambda line: "rejected command on" in line, timeout=30)
+        time.sleep(0.5)
+        result, answered_in = observer.set_parameter("/simulator", "hold_at", 1.0)
+        assert result is not None and result.successful, (result, answered_in)
+        assert set_parameters("/simulator", hold_at="-1.0").successful
+        statistics = final()
+        observer.wait_for_joint_state(
+            lambda r: r[0] == round(duration * 1e9),
+            timeout=30,
+            what="the final state",
+            from_start=True,
+        )
+    finally:
+        flood.stop()
+    return statistics, answered_in, flood.output()
+
+
 class CommandRelay(TestNode):
     """Forwards commands from `source` to /effort_controller/commands, dropping the first
     command whose answer tag names a stamp in `drop_stamps_ns` (a lost answer, on purpose)."""

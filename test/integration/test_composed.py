@@ -23,6 +23,7 @@ from rosutil import (  # noqa: E402
     START,
     Observer,
     lockstep_record,
+    lockstep_run_under_flood,
     node_statistics,
     release_lockstep_and_wait_for_end,
     set_parameters,
@@ -197,37 +198,23 @@ def test_each_node_reads_its_own_section_under_a_remapped_name_and_sigint_stops_
 def test_composed_lockstep_under_a_flood_of_rejected_commands():
     """As test_lockstep's flood test, in one process: the run still equals the offline loop
     and the simulator's parameter service answers promptly during the flood."""
-    from procutil import python_process
     from test_lockstep import assert_equals_offline
 
     duration = 2.0
     observer = Observer()
     composed = start_composed(mode="lockstep", hold_at=0.0, duration=duration)
-    flood = python_process([str(Path(__file__).with_name("flood.py")), "20"], name="flood")
     try:
-        flood.wait_for_line(lambda line: line == "flooding", timeout=30)
-        observer.wait_connected(
-            publishers={"/joint_states": 1, "/controller/state": 1},
-            subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
-        )
-        composed.wait_for_line(lambda line: "rejected command on" in line, timeout=30)
-        time.sleep(0.5)
-        result, answered_in = observer.set_parameter("/simulator", "hold_at", 1.0)
-        assert result is not None and result.successful, (result, answered_in)
-        assert answered_in < 2.0, answered_in
-        assert set_parameters("/simulator", hold_at="-1.0").successful
-        statistics = wait_for_statistics(composed, "/simulator", timeout=90)
-        observer.wait_for_joint_state(
-            lambda r: r[0] == round(duration * 1e9),
-            timeout=30,
-            what="the final state",
-            from_start=True,
+        statistics, answered_in, flood = lockstep_run_under_flood(
+            observer,
+            composed,
+            lambda: wait_for_statistics(composed, "/simulator", timeout=90),
+            duration,
         )
     finally:
-        flood.stop()
         observer.close()
         stop_cleanly(composed)
-    print(f"flood: {flood.output()}; simulator: {statistics}; hold_at answered in {answered_in} s")
+    print(f"flood: {flood}; simulator: {statistics}; hold_at answered in {answered_in} s")
+    assert answered_in < 2.0, answered_in
     assert statistics["wrong_length"] > 1000
     assert_equals_offline(observer.joint_states, duration)
 

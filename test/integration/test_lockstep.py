@@ -2,9 +2,6 @@
 experiment, live re-targeting through SetParameters, rejected values, determinism, rogue
 commands, agreement with the offline closed loop."""
 
-import time
-from pathlib import Path
-
 import numpy as np
 import pytest
 
@@ -18,6 +15,7 @@ from rosutil import (  # noqa: E402
     Observer,
     final_statistics,
     lockstep_record,
+    lockstep_run_under_flood,
     release_lockstep_and_wait_for_end,
     set_parameters,
     settled_at,
@@ -160,38 +158,19 @@ def test_a_flood_of_rejected_commands_changes_nothing_and_starves_no_service():
     can.  The lockstep run still equals the offline loop, and the simulator's parameter
     service answers promptly during the flood (on main: 49 resends of 0.5 s, y1 off by 1e-6,
     and a second run stopped with '/simulator did not answer a parameter change in 10 s')."""
-    from procutil import python_process
-
     duration = 2.0
     observer = Observer()
     simulator = start_simulator(mode="lockstep", hold_at=0.0, duration=duration)
     controller = start_controller()
-    flood = python_process([str(Path(__file__).with_name("flood.py")), "20"], name="flood")
     try:
-        flood.wait_for_line(lambda line: line == "flooding", timeout=30)
-        observer.wait_connected(
-            publishers={"/joint_states": 1, "/controller/state": 1},
-            subscribers={"/joint_states": 2, "/effort_controller/commands": 1},
-        )
-        # The flood reaches the simulator (its first rejection is logged at once).
-        simulator.wait_for_line(lambda line: "rejected command on" in line, timeout=30)
-        time.sleep(0.5)
-        result, answered_in = observer.set_parameter("/simulator", "hold_at", 1.0)
-        assert result is not None and result.successful, (result, answered_in)
-        assert answered_in < 2.0, answered_in  # on main: no answer within 5 s
-        assert set_parameters("/simulator", hold_at="-1.0").successful
-        statistics = final_statistics(simulator, timeout=90)
-        observer.wait_for_joint_state(
-            lambda r: r[0] == round(duration * 1e9),
-            timeout=30,
-            what="the final state",
-            from_start=True,
+        statistics, answered_in, flood = lockstep_run_under_flood(
+            observer, simulator, lambda: final_statistics(simulator, timeout=90), duration
         )
     finally:
-        flood.stop()
         observer.close()
         stop_cleanly(controller)
         stop_cleanly(simulator)
-    print(f"flood: {flood.output()}; simulator: {statistics}; hold_at answered in {answered_in} s")
+    print(f"flood: {flood}; simulator: {statistics}; hold_at answered in {answered_in} s")
+    assert answered_in < 2.0, answered_in  # on main: no answer within 5 s
     assert statistics["wrong_length"] > 1000
     assert_equals_offline(observer.joint_states, duration)
