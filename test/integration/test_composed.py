@@ -118,8 +118,11 @@ def test_composed_lockstep_is_bit_identical_to_two_processes_and_to_the_offline_
 def test_composed_realtime_converges_retargets_resets_and_stops_on_sigterm():
     """Started like the other executables (tools/rtp_run, the installed console script)."""
     observer = Observer()
+    # ControllerState at 100 Hz: the test process's observer, at normal scheduling, must keep
+    # up with it under load (at load 16 it had read 16 s of a 500 Hz stream in 90 s).
     composed = start_composed(
-        argv0=[str(REPO / "tools" / "rtp_run"), "rhothetaphi_bringup", "composed"]
+        argv0=[str(REPO / "tools" / "rtp_run"), "rhothetaphi_bringup", "composed"],
+        ros_args=["-p", "controller:state_publish_divider:=5"],
     )
     try:
         ready = composed.last_json(lambda r: r.get("node") == "/simulator")
