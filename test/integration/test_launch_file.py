@@ -42,7 +42,7 @@ def test_launch_description_starts_both_nodes():
 
     nodes = [entity for entity in description.entities if isinstance(entity, Node)]
     executables = sorted(node.node_executable for node in nodes)
-    assert {"controller", "simulator"} <= set(executables)
+    assert {"composed", "controller", "simulator"} <= set(executables)
     assert ("robot_state_publisher" in executables) == module.package_available(
         "robot_state_publisher"
     )
@@ -68,7 +68,7 @@ def stand_in_launch(monkeypatch):
     layout = {
         "launch": ["LaunchDescription"],
         "launch.actions": ["DeclareLaunchArgument"],
-        "launch.conditions": ["IfCondition"],
+        "launch.conditions": ["IfCondition", "UnlessCondition"],
         "launch.substitutions": ["Command", "LaunchConfiguration", "PathJoinSubstitution"],
         "launch_ros": [],
         "launch_ros.actions": ["Node"],
@@ -107,7 +107,7 @@ def test_robot_state_publisher_gets_the_urdf_and_sim_time_and_feeds_the_controll
 ):
     s = stand_in_launch
     nodes, arguments = built(s, {"robot_state_publisher", "rviz2"})
-    assert set(nodes) == {"simulator", "controller", "robot_state_publisher", "rviz2"}
+    assert set(nodes) == {"simulator", "controller", "composed", "robot_state_publisher", "rviz2"}
     from rhothetaphi_description import RVIZ_FILE, URDF_FILE
 
     share = s.FindPackageShare("rhothetaphi_description")
@@ -137,7 +137,30 @@ def test_without_robot_state_publisher_the_controller_takes_the_urdf_as_a_parame
 ):
     s = stand_in_launch
     nodes, _ = built(s, set())
-    assert set(nodes) == {"simulator", "controller"}
+    assert set(nodes) == {"simulator", "controller", "composed"}
     urdf_text = s.ParameterValue(s.Command(["cat ", s.LaunchConfiguration("urdf")]), value_type=str)
     controller = nodes["controller"]["parameters"][1]
     assert controller == {"robot_description": urdf_text, "robot_description_file": ""}
+
+
+def test_composed_argument_starts_one_process_instead_of_two(stand_in_launch):
+    """composed:=true starts the `composed` executable (both nodes, one process) with both
+    parameter files, the URDF text for both nodes and the simulator's mode given to the
+    simulator alone; the default starts the two executables as before."""
+    s = stand_in_launch
+    nodes, arguments = built(s, {"robot_state_publisher"})
+    assert arguments["composed"] == "false"
+    composed = nodes["composed"]
+    assert composed["package"] == "rhothetaphi_bringup"
+    assert "name" not in composed  # a name would rename both nodes
+    switch = s.LaunchConfiguration("composed")
+    assert composed["condition"] == s.IfCondition(switch)
+    for separate in ("simulator", "controller"):
+        assert nodes[separate]["condition"] == s.UnlessCondition(switch)
+    urdf_text = s.ParameterValue(s.Command(["cat ", s.LaunchConfiguration("urdf")]), value_type=str)
+    assert composed["parameters"] == [
+        s.LaunchConfiguration("simulator_params"),
+        s.LaunchConfiguration("controller_params"),
+        {"robot_description": urdf_text, "robot_description_file": ""},
+    ]
+    assert composed["ros_arguments"] == ["-p", ["simulator:mode:=", s.LaunchConfiguration("mode")]]

@@ -18,6 +18,7 @@ from rosutil import (  # noqa: E402
     parameter_file,
     release_lockstep_and_wait_for_end,
     set_parameters,
+    start_composed,
     start_node,
     stop_cleanly,
 )
@@ -137,6 +138,53 @@ def test_the_controller_takes_the_robot_from_a_transient_local_topic(tmp_path):
     assert "waiting for the robot description (URDF) on /robot_description" in output
     assert "robot description received on /robot_description: joints alpha1, alpha2, x3" in output
     # the offline loop on the simulator's file: the same URDF
+    assert_equals_offline_with(observer.joint_states, CONTROLLER_YAML, simulator_yaml)
+
+
+def test_the_composed_process_waits_for_the_topic_like_the_controller(tmp_path):
+    """`composed` with robot_description_source 'topic': the controller waits for the URDF
+    before either node runs (both ready lines after it), stops cleanly when stopped while
+    waiting, and then runs the loop with the published robot."""
+    waiting = python_process(
+        [
+            "-m",
+            "rhothetaphi_bringup.composed",
+            "--ros-args",
+            "--params-file",
+            SIMULATOR_YAML,
+            "--params-file",
+            CONTROLLER_YAML,
+            "-p",
+            "controller:robot_description_source:=topic",
+        ],
+        name="composed",
+    )
+    try:
+        waiting.wait_for_line(lambda line: "waiting for the robot description" in line, 30)
+    finally:
+        code = waiting.stop(sig=signal.SIGINT)
+    output = waiting.output()
+    assert code == 0 and "Traceback" not in output and '"ready"' not in output, output
+    assert waiting.last_json(lambda r: r.get("node") == "/controller")["states"] == 0
+
+    urdf = heavier_urdf()
+    publisher = DescriptionPublisher(urdf)
+    simulator_yaml = simulator_file(tmp_path, urdf)
+    observer = Observer()
+    try:
+        composed = start_composed(
+            params_files=(simulator_yaml, CONTROLLER_YAML),
+            ros_args=["-p", "controller:robot_description_source:=topic"],
+        )
+        try:
+            release_lockstep_and_wait_for_end(observer, composed, DURATION)
+        finally:
+            stop_cleanly(composed)
+    finally:
+        observer.close()
+        publisher.close()
+    output = composed.output()
+    assert "robot description received on /robot_description: joints alpha1, alpha2, x3" in output
     assert_equals_offline_with(observer.joint_states, CONTROLLER_YAML, simulator_yaml)
 
 

@@ -43,13 +43,14 @@ from rhothetaphi_control.parameters import (
     ParameterError,
     unknown_parameters,
 )
+from rhothetaphi_control.tasks import task_groups
 from rhothetaphi_model.metrics import transient_metrics
 from rhothetaphi_ros.parameter_files import (
     ParameterFileError,
     packaged_config_file,
     read_ros_parameters,
 )
-from rhothetaphi_control.tasks import task_groups
+from rhothetaphi_ros.robot_description import load_robot_description
 from rhothetaphi_sim.parameters import (
     SimulatorParameterError,
     SimulatorSettings,
@@ -57,7 +58,6 @@ from rhothetaphi_sim.parameters import (
 )
 from rhothetaphi_sim.plant import Plant
 from rhothetaphi_sim.plant_model import select_plant_model
-from rhothetaphi_ros.robot_description import load_robot_description
 
 
 @dataclass(frozen=True, eq=False)

@@ -32,6 +32,7 @@ from rhothetaphi_ros.parameter_schema import (
     read_number_array,
     read_positive_number,
 )
+from rhothetaphi_ros.parameter_schema import not_an_array as _not_an_array
 from rhothetaphi_ros.robot_description import (
     ROBOT_DESCRIPTION_FILE_HELP,
     ROBOT_DESCRIPTION_HELP,
@@ -40,7 +41,6 @@ from rhothetaphi_ros.robot_description import (
     robot_description_source,
     robot_from_urdf_text,
 )
-from rhothetaphi_ros.parameter_schema import not_an_array as _not_an_array
 
 from .damping import DAMPING_MODES
 from .tasks import REACH_TOLERANCE, TaskDefinitionError, TaskSet, parse_task

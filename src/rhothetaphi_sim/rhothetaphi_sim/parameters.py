@@ -14,7 +14,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_FILE_HELP, ROBOT_DESCRIPTION_HELP
 from rhothetaphi_ros.parameter_schema import (
     LOCK_MEMORY_PARAMETER,
     LOOP_QOS_CHOICES,
@@ -26,6 +25,7 @@ from rhothetaphi_ros.parameter_schema import (
     read_positive_number,
     realtime_priority_parameter,
 )
+from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_FILE_HELP, ROBOT_DESCRIPTION_HELP
 
 MODES = ("realtime", "lockstep")
 STEP_RATIO_TOLERANCE = 1e-9
@@ -40,9 +40,7 @@ SIMULATOR_PARAMETERS: tuple[ParameterDescription, ...] = (
     ParameterDescription(
         "robot_description_file", "", "string", ROBOT_DESCRIPTION_FILE_HELP, read_only=True
     ),
-    ParameterDescription(
-        "robot_description", "", "string", ROBOT_DESCRIPTION_HELP, read_only=True
-    ),
+    ParameterDescription("robot_description", "", "string", ROBOT_DESCRIPTION_HELP, read_only=True),
     ParameterDescription(
         "plant_model",
         "description",

@@ -13,8 +13,9 @@ from .parameters import PLANT_MODELS, SimulatorParameterError
 def load_plant_model(robot_description_file: str, plant_model: str, robot_description: str = ""):
     """The model the simulator integrates (see the plant_model parameter) of the robot of
     robot_description (URDF text) or robot_description_file (rhothetaphi_ros.robot_description)."""
-    from rhothetaphi_model import default_robot_file
     from rhothetaphi_ros.robot_description import load_robot_description
+
+    from rhothetaphi_model import default_robot_file
 
     robot = load_robot_description(robot_description, robot_description_file)
     source = robot_description_file or default_robot_file()
