@@ -6,7 +6,10 @@ reliable, transient local, keep last 1), where the controller manager (ros2_cont
 and RViz read it.  Both nodes take it the same way, besides ``robot_description_file``:
 
 - ``robot_description``: URDF text (``rhothetaphi_model.robot_from_urdf``);
-- ``robot_description_file``: a YAML description or a ``.urdf`` file (``load_robot``);
+- ``robot_description_file``: a YAML description or a ``.urdf`` file (``load_robot``), a
+  path or a ``package://<package>/<path>`` URI as URDFs name their meshes (``resolve_robot_file``:
+  the package's share folder from the ament index, else from the Python distribution of that
+  name, as example-robot-data installs its robots from PyPI);
 - neither: the packaged RHOTHETAPHI (``config/robots/rhothetaphi.yaml``); both: refused.
 
 The controller can also wait for the URDF on the topic, as the controller manager does:
@@ -81,6 +84,61 @@ def robot_from_urdf_text(text: str, origin: str):
     return robot_from_urdf(text, source=origin)
 
 
+#: A robot file named by its package, as URDFs name their meshes (package://<package>/<path>).
+PACKAGE_URI = "package://"
+
+
+def _share_folders(package: str) -> list:
+    """Candidate share folders of `package`: the ament index's, then that of a Python
+    distribution of the name installing a cmeel prefix (example-robot-data from PyPI)."""
+    from pathlib import Path
+
+    folders = []
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        folders.append(Path(get_package_share_directory(package)))
+    except Exception:  # noqa: BLE001 - no ament index, or the package is not in it
+        pass
+    try:
+        import importlib.metadata
+
+        distribution = importlib.metadata.distribution(package)
+        folders.append(Path(distribution.locate_file(f"cmeel.prefix/share/{package}")))
+    except importlib.metadata.PackageNotFoundError:
+        pass
+    return folders
+
+
+def resolve_robot_file(file: str) -> str:
+    """The path of a robot_description_file value: a path as it is, a package:// URI
+    resolved (see the module docstring); ParameterError naming robot_description_file,
+    the package and what to install when it is not found."""
+    if not file.startswith(PACKAGE_URI):
+        return file
+    package, _, relative = file[len(PACKAGE_URI) :].partition("/")
+    if not package or not relative:
+        raise ParameterError(
+            "robot_description_file",
+            f"{file!r}: expected package://<package>/<path in its share folder>",
+        )
+    folders = _share_folders(package)
+    if not folders:
+        raise ParameterError(
+            "robot_description_file",
+            f"{file!r}: package {package!r} is not installed (neither in the ament index "
+            f"nor a Python distribution): install it, e.g. `pip install {package}`",
+        )
+    for folder in folders:
+        if (folder / relative).is_file():
+            return str(folder / relative)
+    raise ParameterError(
+        "robot_description_file",
+        f"{file!r}: no file {relative} in package {package!r} "
+        f"(searched {', '.join(str(f) for f in folders)})",
+    )
+
+
 def load_robot_description(text="", file=""):
     """The robot of the parameters robot_description and robot_description_file (see the
     module docstring); ParameterError naming robot_description for an invalid URDF text."""
@@ -92,4 +150,4 @@ def load_robot_description(text="", file=""):
             return robot_from_urdf_text(text, "URDF text")
         except RobotDescriptionError as error:
             raise ParameterError("robot_description", str(error)) from None
-    return load_robot(file or default_robot_file())
+    return load_robot(resolve_robot_file(file) or default_robot_file())
