@@ -486,3 +486,15 @@ class TaskSet:
             values[i : i + 3] = goal[i : i + 3] + e
             jacobian[i : i + 3] = rows
         return values, error, jacobian
+
+
+def task_unit(robot, task) -> str:
+    """The unit of a task's values: m (point), rad (orientation), 1 (axis: a unit vector's
+    coordinate), the joint's unit for joint and limit_margin tasks (rad revolute, m prismatic)."""
+    if task.kind == "point":
+        return "m"
+    if task.kind == "orientation":
+        return "rad"
+    if task.kind == "axis":
+        return "1"
+    return "m" if robot.joint_types[task.index] == "prismatic" else "rad"
