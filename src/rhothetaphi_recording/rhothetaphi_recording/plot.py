@@ -3,10 +3,11 @@
     plot BAG [-o transient.png] [--state-topic /controller/state] [--prismatic x3]
 
 Panels: joint trajectories (revolute in rad, prismatic in m); goal variables y and secondary
-variables z against their goals Y^f, Z^f (dashed); potential V and kinetic energy T on a log
+variables z against their goals Y^f, Z^f (dashed), a panel per vector task (a point's x, y, z,
+an orientation) and one for the scalar ones, labelled with the task definitions when given; potential V and kinetic energy T on a log
 scale (12 decades below the peak, so the convergence and any disturbance show); and for
 each joint the commanded effort Q with its parts: potential Q_p, damping Q_d and gravity
-compensation.  Goal changes are marked by dotted vertical lines.  Time is in seconds from the
+compensation (any number of joints: four panels a row).  Goal changes are marked by dotted vertical lines.  Time is in seconds from the
 first message (header stamps when the messages have them).
 """
 
@@ -89,20 +90,52 @@ def _unit_suffix(units: list[str] | None, index: int) -> str:
     return f" [{units[index]}]" if units and index < len(units) else ""
 
 
-def _plot_against_goal(ax, t, values, goals, symbol: str, units: list[str] | None) -> None:
+def _common_and_rest(names: list[str]) -> tuple[str, list[str]]:
+    """The tokens every name shares at the same place (a group's title, e.g. 'orientation
+    panda_hand_tcp') and each name's other tokens (its label in the group, e.g. 'x')."""
+    tokens = [name.split() for name in names]
+    width = min(len(t) for t in tokens)
+    same = [k for k in range(width) if len({t[k] for t in tokens}) == 1]
+    common = " ".join(tokens[0][k] for k in same)
+    rest = [" ".join(tok for k, tok in enumerate(t) if k not in same) or "" for t in tokens]
+    return common, rest
+
+
+def task_panels(symbol: str, count: int, names=None, units=None, groups=None) -> list[dict]:
+    """The panels of one kind of task variable ('y' or 'z'), ``count`` columns: one panel per
+    vector group of several rows (a point, an orientation: ``groups``, task_groups), one for
+    the rows that stand alone; without groups one panel for all.  Each panel: its title, its
+    columns and a legend label per column (the task's definition when ``names`` gives it)."""
+    if count == 0:
+        return []
+    groups = [list(range(count))] if groups is None else [list(g) for g in groups]
+    vectors = [g for g in groups if len(g) > 1]
+    alone = sorted(c for g in groups if len(g) == 1 for c in g)
+    panels = []
+    for columns in [*vectors, *([alone] if alone else [])]:
+        numbers = ", ".join(str(c + 1) for c in columns)
+        if names and len(columns) > 1 and columns in vectors:
+            common, rest = _common_and_rest([names[c] for c in columns])
+            title = f"${symbol}_{{{numbers}}}$: {common}{_unit_suffix(units, columns[0])}"
+            labels = [f"${symbol}_{{{c + 1}}}$ {r}" for c, r in zip(columns, rest, strict=True)]
+        else:
+            title = f"${symbol}_{{{numbers}}}$"
+            labels = [
+                f"${symbol}_{{{c + 1}}}$"
+                + (f" {names[c]}" if names else "")
+                + _unit_suffix(units, c)
+                for c in columns
+            ]
+        panels.append({"title": title, "columns": columns, "labels": labels})
+    return panels
+
+
+def _plot_against_goal(ax, t, values, goals, panel: dict) -> None:
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for j in range(values.shape[1]):
-        color = colors[j % len(colors)]
-        label = f"${symbol}_{{{j + 1}}}${_unit_suffix(units, j)}"
+    for k, (j, label) in enumerate(zip(panel["columns"], panel["labels"], strict=True)):
+        color = colors[k % len(colors)]
         ax.plot(t, values[:, j], color=color, label=label)
-        ax.plot(
-            t,
-            goals[:, j],
-            color=color,
-            linestyle="--",
-            linewidth=1.2,
-            label=f"${symbol.upper()}^f_{{{j + 1}}}$",
-        )
+        ax.plot(t, goals[:, j], color=color, linestyle="--", linewidth=1.2)
 
 
 #: Decades of energy shown below the peak: beyond it is round-off, not motion.
@@ -131,6 +164,11 @@ def _mark_brakes(ax, intervals, label: bool) -> None:
         )
 
 
+#: Effort panels per row, task panels per row.
+EFFORT_COLUMNS = 4
+TASK_COLUMNS = 3
+
+
 def draw_transient(
     tr: Transient,
     output: Path | str,
@@ -138,12 +176,20 @@ def draw_transient(
     prismatic_joints: list[str] | None = None,
     y_units: list[str] | None = None,
     z_units: list[str] | None = None,
+    y_names: list[str] | None = None,
+    z_names: list[str] | None = None,
+    y_groups: list[list[int]] | None = None,
+    z_groups: list[list[int]] | None = None,
     title: str | None = None,
 ) -> Path:
     """Draw ``tr`` into a PNG at ``output`` and return its path.
 
     ``prismatic_joints`` names the joints drawn in m (and whose effort is in N); default
-    :func:`guess_prismatic`.  ``y_units`` / ``z_units`` label each task variable's unit.
+    :func:`guess_prismatic`.  ``y_units`` / ``z_units`` label each task variable's unit,
+    ``y_names`` / ``z_names`` its definition ("point panda_hand_tcp x"), ``y_groups`` /
+    ``z_groups`` the rows that measure one vector (rhothetaphi_control.tasks.task_groups:
+    a panel each; see :func:`task_panels`).  Any number of joints and tasks: the efforts
+    wrap at EFFORT_COLUMNS panels a row, the task panels at TASK_COLUMNS.
     """
     prismatic = guess_prismatic(tr.joint_names) if prismatic_joints is None else prismatic_joints
     unknown = [name for name in prismatic if name not in tr.joint_names]
@@ -154,14 +200,29 @@ def draw_transient(
     is_prismatic = [name in prismatic for name in tr.joint_names]
     n = len(tr.joint_names)
     changes = _goal_change_times(tr)
+    panels = [
+        ("y", tr.y, tr.y_goal, panel)
+        for panel in task_panels("y", tr.y.shape[1], y_names, y_units, y_groups)
+    ] + [
+        ("z", tr.z, tr.z_goal, panel)
+        for panel in task_panels("z", tr.z.shape[1], z_names, z_units, z_groups)
+    ]
+    task_rows = max(1, -(-len(panels) // TASK_COLUMNS))
+    task_columns = max(1, min(len(panels), TASK_COLUMNS))
+    effort_columns = max(1, min(n, EFFORT_COLUMNS))
+    effort_rows = max(1, -(-n // EFFORT_COLUMNS))
 
-    fig = plt.figure(figsize=(15, 13), layout="constrained")
-    grid = GridSpec(4, 2, figure=fig, height_ratios=[1, 1, 1, 1.1])
+    ratios = [1.0] + [1.0] * task_rows + [0.9] + [0.9] * effort_rows
+    fig = plt.figure(figsize=(15, 3.3 * sum(ratios)), layout="constrained")
+    grid = GridSpec(len(ratios), 2, figure=fig, height_ratios=ratios)
     ax_rev, ax_pri = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
-    ax_y = fig.add_subplot(grid[1, 0], sharex=ax_rev)
-    ax_z = fig.add_subplot(grid[1, 1], sharex=ax_rev)
-    ax_energy = fig.add_subplot(grid[2, :], sharex=ax_rev)
-    effort_grid = GridSpecFromSubplotSpec(1, max(n, 1), subplot_spec=grid[3, :])
+    task_grid = GridSpecFromSubplotSpec(
+        task_rows, task_columns, subplot_spec=grid[1 : 1 + task_rows, :]
+    )
+    ax_energy = fig.add_subplot(grid[1 + task_rows, :], sharex=ax_rev)
+    effort_grid = GridSpecFromSubplotSpec(
+        effort_rows, effort_columns, subplot_spec=grid[2 + task_rows :, :]
+    )
 
     for ax, wanted, unit, kind in (
         (ax_rev, False, "rad", "revolute"),
@@ -173,16 +234,20 @@ def draw_transient(
         ax.set_title(f"Joint trajectories, {kind}")
         ax.set_ylabel(f"position [{unit}]")
         if columns:
-            ax.legend(loc="best")
+            ax.legend(loc="best", fontsize="small", ncols=2 if len(columns) > 4 else 1)
         else:
             ax.text(0.5, 0.5, f"no {kind} joint", transform=ax.transAxes, ha="center")
 
-    _plot_against_goal(ax_y, tr.state_time, tr.y, tr.y_goal, "y", y_units)
-    ax_y.set_title("Goal variables $y$ and goals $Y^f$ (dashed)")
-    ax_y.set_ylabel("y [" + (", ".join(y_units) if y_units else "task unit: m or rad") + "]")
-    _plot_against_goal(ax_z, tr.state_time, tr.z, tr.z_goal, "z", z_units)
-    ax_z.set_title("Secondary variables $z$ and constraints $Z^f$ (dashed)")
-    ax_z.set_ylabel("z [" + (", ".join(z_units) if z_units else "task unit: m or rad") + "]")
+    task_axes = []
+    kinds = {"y": "$Y^f$", "z": "$Z^f$"}
+    for k, (symbol, values, goals, panel) in enumerate(panels):
+        ax = fig.add_subplot(task_grid[k // task_columns, k % task_columns], sharex=ax_rev)
+        _plot_against_goal(ax, tr.state_time, values, goals, panel)
+        ax.set_title(f"{panel['title']}, {kinds[symbol]} dashed", fontsize="medium")
+        units = y_units if symbol == "y" else z_units
+        shown = sorted({units[c] for c in panel["columns"] if units and c < len(units)})
+        ax.set_ylabel(f"{symbol} [{', '.join(shown) if shown else 'task unit'}]")
+        task_axes.append(ax)
 
     ax_energy.plot(tr.state_time, tr.potential, label="potential $V$")
     ax_energy.plot(tr.state_time, tr.kinetic_energy, label="kinetic energy $T$")
@@ -198,26 +263,30 @@ def draw_transient(
     )
     effort_axes = []
     for i, name in enumerate(tr.joint_names):
-        ax = fig.add_subplot(effort_grid[0, i], sharex=ax_rev)
+        ax = fig.add_subplot(
+            effort_grid[i // effort_columns, i % effort_columns], sharex=ax_rev
+        )
         for field, label, style in parts:
             ax.plot(tr.state_time, getattr(tr, field)[:, i], label=label, **style)
-        ax.set_title(f"Effort, {name}")
+        ax.set_title(f"Effort, {name}", fontsize="medium")
         ax.set_ylabel("effort [N]" if is_prismatic[i] else "effort [N m]")
         effort_axes.append(ax)
     if effort_axes:
         effort_axes[0].legend(loc="best", fontsize="small")
 
     t_end = max(float(tr.joint_time[-1]), float(tr.state_time[-1]), 1e-9)
-    for ax in (ax_rev, ax_pri, ax_y, ax_z, ax_energy, *effort_axes):
+    for ax in (ax_rev, ax_pri, *task_axes, ax_energy, *effort_axes):
         _mark_goal_changes(ax, changes)
         _mark_brakes(ax, tr.brake_intervals, label=ax is ax_rev)
         ax.set_xlim(0.0, t_end)
         ax.grid(True, alpha=0.3)
         ax.set_xlabel("time [s]")
-    for ax in (ax_y, ax_z, ax_energy):
-        ax.legend(loc="best", fontsize="small", ncols=2)
+    for ax in task_axes:
+        lines = len(ax.get_legend_handles_labels()[0])
+        ax.legend(loc="best", fontsize="small", ncols=2 if lines > 4 else 1)
+    ax_energy.legend(loc="best", fontsize="small", ncols=2)
     if tr.brake_intervals:  # the revolute legend again, now with the brake's entry
-        ax_rev.legend(loc="best")
+        ax_rev.legend(loc="best", fontsize="small")
     fig.suptitle(title or "Transient of the potential-field controller", fontsize="x-large")
 
     output = Path(output)
