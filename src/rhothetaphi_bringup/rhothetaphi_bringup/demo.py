@@ -1,6 +1,7 @@
 """`demo`: the paper's experiment (section 5) over ROS 2, recorded, summarised and drawn.
 
-    demo [--lockstep] [--duration 20] [--retarget-time 10] [--retarget-goal 0.6] [--out runs]
+    demo [--robot rhothetaphi|panda] [--lockstep] [--duration 20] [--retarget-time 10]
+         [--retarget-goal 0.6] [--out runs]
 
 Starts the simulator, the controller and the recorder as separate processes (on the caller's
 ROS domain; `make demo` gives it a domain of its own and localhost-only discovery), runs the
@@ -15,6 +16,10 @@ advances only when the command answering its latest state has arrived, and holds
 re-targeting time while the goal is changed, so the whole run, re-targeting included, does not
 depend on the machine's load.  In realtime mode the goal changes as soon as the demo sees a
 state at or past the re-targeting time, as it would on a real robot.
+
+`--robot panda` runs the Franka Panda of example-robot-data instead (config/panda/): a pose
+goal of panda_hand_tcp (position and orientation), prioritized with joint centring, re-targeted
+live to a second pose (demo_robots.py has each robot's duration, re-targeting time and goal).
 
 This module is the command line; the processes are demo_processes.py, the demo's own node
 demo_observer.py, the run itself demo_experiment.py and the report demo_report.py.
@@ -38,11 +43,13 @@ from .demo_observer import Observer, refuse_busy_domain
 from .demo_processes import (
     DemoError,
     DomainInUseError,
+    config_file,
     new_run_dir,
     start_processes,
     stop_processes,
 )
 from .demo_report import write_report
+from .demo_robots import ROBOTS
 
 #: SCHED_FIFO priority of the demo process (the recorder has 40, the nodes 50).
 DEMO_PRIORITY = 40
@@ -53,21 +60,37 @@ __all__ = ["main", "new_run_dir", "parse_args", "state_period"]
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="demo", description=__doc__.split("\n\n")[0])
     parser.add_argument(
+        "--robot",
+        choices=sorted(ROBOTS),
+        default="rhothetaphi",
+        help="the experiment: rhothetaphi (the paper's, default) or panda (a pose goal of "
+        "the Franka Panda of example-robot-data); its parameter files are config/[<robot>/]",
+    )
+    parser.add_argument(
         "--lockstep",
         action="store_true",
         help="lockstep simulation: numbers independent of the machine's load",
     )
     parser.add_argument(
-        "--duration", type=float, default=20.0, help="simulation time to run, s (default 20)"
+        "--duration",
+        type=float,
+        default=None,
+        help="simulation time to run, s (default 20; panda 14)",
     )
     parser.add_argument(
         "--retarget-time",
         type=float,
-        default=10.0,
-        help="simulation time of the live goal change, s (default 10; negative = no change)",
+        default=None,
+        help="simulation time of the live goal change, s (default 10, panda 7; negative = "
+        "no change)",
     )
     parser.add_argument(
-        "--retarget-goal", type=float, nargs="+", default=[0.6], help="the new Y^f (default 0.6)"
+        "--retarget-goal",
+        type=float,
+        nargs="+",
+        default=None,
+        help="the new Y^f, one value per y_tasks entry (default 0.6; panda: a second pose, "
+        "x y z m, roll pitch yaw rad)",
     )
     parser.add_argument(
         "--out", type=Path, default=Path("runs"), help="folder for runs/<timestamp>/ (default runs)"
@@ -75,12 +98,12 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument(
         "--controller-params",
         default=None,
-        help="controller parameter file (default config/controller.yaml)",
+        help="controller parameter file (default config/[<robot>/]controller.yaml)",
     )
     parser.add_argument(
         "--simulator-params",
         default=None,
-        help="simulator parameter file (default config/simulator.yaml)",
+        help="simulator parameter file (default config/[<robot>/]simulator.yaml)",
     )
     parser.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     parser.add_argument(
@@ -90,6 +113,14 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         help="wall-clock limit, s (default: 10 x duration + 60)",
     )
     args = parser.parse_args(argv)
+    robot = ROBOTS[args.robot]
+    args.title = robot.title
+    if args.duration is None:
+        args.duration = robot.duration
+    if args.retarget_time is None:
+        args.retarget_time = robot.retarget_time
+    if args.retarget_goal is None:
+        args.retarget_goal = list(robot.retarget_goal)
     if not (math.isfinite(args.duration) and args.duration > 0):
         parser.error(f"--duration must be a positive number of seconds, got {args.duration}")
     if math.isnan(args.retarget_time):
@@ -103,7 +134,32 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
         )
     if not all(math.isfinite(v) for v in args.retarget_goal):
         parser.error("--retarget-goal values must be finite")
+    try:
+        args.controller_params = args.controller_params or config_file(
+            robot.parameter_file("controller")
+        )
+        args.simulator_params = args.simulator_params or config_file(
+            robot.parameter_file("simulator")
+        )
+        goals = goal_count(args.controller_params)
+    except (DemoError, ValueError) as error:
+        parser.error(str(error))
+    if args.retarget_time >= 0 and len(args.retarget_goal) != goals:
+        parser.error(
+            f"--retarget-goal has {len(args.retarget_goal)} value(s), but "
+            f"{args.controller_params} has {goals} y_tasks (one goal value each)"
+        )
     return args
+
+
+def goal_count(controller_params: str) -> int:
+    """How many y_tasks (goal values) the controller parameter file names."""
+    from rhothetaphi_ros.parameter_files import ParameterFileError, read_ros_parameters
+
+    tasks = read_ros_parameters(controller_params, "controller").get("y_tasks", [])
+    if not isinstance(tasks, list):
+        raise ParameterFileError(controller_params, "expected a list of strings", "y_tasks")
+    return len(tasks)
 
 
 def _terminate_as_interrupt(signum, frame):

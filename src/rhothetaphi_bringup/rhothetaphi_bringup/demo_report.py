@@ -20,7 +20,13 @@ def write_report(args, run_dir: Path, bag: Path, processes: dict, failed: dict) 
     from rhothetaphi_recording.transient_summary import summarise
 
     transient = load_transient(bag)
-    summary = summarise(transient)
+    layout = task_layout(args.controller_params, args.simulator_params)
+    summary = summarise(transient, layout["groups"])
+    summary["tasks"] = {"y": layout["y_names"], "z": layout["z_names"]}
+    summary["measured_groups"] = [
+        [layout["names"][column] for column in group] for group in layout["groups"]
+    ]
+    summary["robot"] = args.robot
     summary["mode"] = "lockstep" if args.lockstep else "realtime"
     summary["retarget"] = {"time": args.retarget_time, "y_goal": list(args.retarget_goal)}
     summary["recorded_messages"] = recorded_counts(processes["recorder"])
@@ -39,9 +45,14 @@ def write_report(args, run_dir: Path, bag: Path, processes: dict, failed: dict) 
     draw_transient(
         transient,
         run_dir / "transient.png",
-        y_units=["m"],
-        z_units=["rad", "m"],
-        title=f"RHOTHETAPHI, paper section 5 ({summary['mode']})",
+        prismatic_joints=layout["prismatic_joints"],
+        y_units=layout["y_units"],
+        z_units=layout["z_units"],
+        y_names=layout["y_names"],
+        z_names=layout["z_names"],
+        y_groups=layout["y_groups"],
+        z_groups=layout["z_groups"],
+        title=f"{args.title} ({summary['mode']})",
     )
 
     print_table(summary)
@@ -66,6 +77,39 @@ def write_report(args, run_dir: Path, bag: Path, processes: dict, failed: dict) 
         f"  summary:  {run_dir / 'summary.json'}"
     )
     return 0 if not failed else 1
+
+
+def task_layout(controller_params, simulator_params) -> dict:
+    """The run's tasks from its parameter files (the setup the offline loop reads):
+    names (their definitions as the file gives them), units, the prismatic joints, the vector groups of y and of z (task_groups), and
+    ``groups``, the columns of (y, z) stacked that the summary measures: every group in
+    weighted-sum mode, the y groups only in prioritized mode (z then moves in the null space
+    of y and need not reach Z^f: no step response to measure)."""
+    from rhothetaphi_control.tasks import task_groups, task_unit
+
+    from .offline import load_setup
+
+    robot, parameters, _, _ = load_setup("", controller_params, simulator_params)
+    y_tasks, z_tasks = parameters.y_tasks.tasks, parameters.z_tasks.tasks
+    y_groups = task_groups(y_tasks)
+    z_groups = [[len(y_tasks) + i for i in group] for group in task_groups(z_tasks)]
+    names = [f"y{j + 1}" for j in range(len(y_tasks))]
+    names += [f"z{k + 1}" for k in range(len(z_tasks))]
+    return {
+        "y_names": [" ".join(entry.split()) for entry in parameters.y_task_definitions],
+        "z_names": [" ".join(entry.split()) for entry in parameters.z_task_definitions],
+        "y_units": [task_unit(robot, task) for task in y_tasks],
+        "z_units": [task_unit(robot, task) for task in z_tasks],
+        "y_groups": y_groups,
+        "z_groups": task_groups(z_tasks),
+        "names": names,
+        "prismatic_joints": [
+            name
+            for name, kind in zip(robot.joint_names, robot.joint_types, strict=True)
+            if kind == "prismatic"
+        ],
+        "groups": y_groups + ([] if parameters.task_mode == "prioritized" else z_groups),
+    }
 
 
 def loop_report(processes: dict) -> dict:

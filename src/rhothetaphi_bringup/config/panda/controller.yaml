@@ -1,0 +1,33 @@
+# Controller node parameters of the Panda pose demo (`make demo ROBOT=panda`; ros2 run
+# rhothetaphi_control controller --ros-args --params-file
+# src/rhothetaphi_bringup/config/panda/controller.yaml) and the offline loop's --params.
+# The choices of benchmarks/study_pose.py (docs/CONTROL.md, "Pose goals"): prioritized mode,
+# joint centring in the null space, critical damping, gravity compensated.
+controller:
+  ros__parameters:
+    # The Franka Panda of the example-robot-data PyPI package (requirements.txt), resolved at
+    # run time from its share folder (rhothetaphi_ros.robot_description.resolve_robot_file).
+    robot_description_file: "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
+    # Goal: the pose of the tool centre point, position x, y, z (m, base frame) then
+    # orientation roll, pitch, yaw (rad): the pose the TCP has at
+    # q = [0.5, -0.3, 0.2, -2.0, 0.1, 1.9, 0.5] (fingers 0.02 m), so it is reachable.
+    y_tasks: ["point panda_hand_tcp x", "point panda_hand_tcp y", "point panda_hand_tcp z",
+              "orientation panda_hand_tcp x", "orientation panda_hand_tcp y",
+              "orientation panda_hand_tcp z"]
+    y_goal: [0.3727, 0.3433, 0.4996, 3.1256, -0.1979, 0.9609]
+    y_weights: [200.0, 200.0, 200.0, 20.0, 20.0, 20.0]   # J/m^2, J/rad^2
+    # Secondary: every joint towards the middle of its range, in the pose's null space.
+    z_tasks: ["joint panda_joint1", "joint panda_joint2", "joint panda_joint3",
+              "joint panda_joint4", "joint panda_joint5", "joint panda_joint6",
+              "joint panda_joint7", "joint panda_finger_joint1"]
+    z_goal: [0.0, 0.0, 0.0, -1.5708, 0.0, 1.8675, 0.0, 0.02]   # rad (fingers m)
+    z_weights: [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]
+    task_mode: "prioritized"            # the pose exactly, the centring in its null space
+    gravity_compensation: true
+    damping:
+      mode: "critical"
+      zeta: 1.0
+      floor_ratio: 0.1
+      floor_frequency: 0.1
+    control_rate: 500.0                 # Hz; 1/(control_rate dt) must be a whole number
+    convergence_tolerance: 1.0e-4
