@@ -260,3 +260,18 @@ def test_brake_intervals_are_read_from_the_simulator_status(tmp_path):
     from rhothetaphi_recording.plot import draw_transient
 
     assert draw_transient(tr, tmp_path / "t.png").stat().st_size > 10_000
+
+
+def test_task_panels_one_per_vector_group_and_one_for_the_scalar_rows():
+    from rhothetaphi_recording.plot import task_panels
+
+    names = [f"point tcp {a}" for a in "xyz"] + [f"orientation tcp {a}" for a in "xyz"]
+    panels = task_panels(
+        "y", 7, [*names, "joint j1"], ["m"] * 3 + ["rad"] * 4, [[0, 1, 2], [3, 4, 5], [6]]
+    )
+    assert [p["columns"] for p in panels] == [[0, 1, 2], [3, 4, 5], [6]]
+    assert panels[0]["title"] == "$y_{1, 2, 3}$: point tcp [m]"
+    assert panels[1]["labels"] == ["$y_{4}$ x", "$y_{5}$ y", "$y_{6}$ z"]
+    assert panels[2]["labels"] == ["$y_{7}$ joint j1 [rad]"]
+    assert [p["columns"] for p in task_panels("z", 3)] == [[0, 1, 2]]  # no groups: one panel
+    assert task_panels("z", 0) == []

@@ -2,6 +2,8 @@
 file, at most one; the topic source; what the controller's parameter set and the simulator's
 plant model and the offline loop make of it."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
@@ -11,6 +13,7 @@ from rhothetaphi_control.parameters import (
     robot_description_from_topic,
     robot_from_parameters,
 )
+from rhothetaphi_ros.parameter_files import packaged_config_file
 from rhothetaphi_ros.parameter_schema import ParameterError
 from rhothetaphi_ros.robot_description import load_robot_description, robot_description_source
 from rhothetaphi_sim.parameters import SIMULATOR_PARAMETERS
@@ -118,3 +121,39 @@ def test_the_offline_loop_reads_robot_description_from_the_parameter_files(tmp_p
     paper, _, _, _ = load_setup("", config / "controller.yaml", config / "simulator.yaml")
     q = np.array([0.1, 0.4, 0.6])
     assert not np.allclose(robot.gravity(q), paper.gravity(q))
+
+
+def test_a_package_uri_is_resolved_from_the_python_distribution():
+    from rhothetaphi_ros.robot_description import resolve_robot_file
+
+    path = resolve_robot_file(
+        "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
+    )
+    assert path.endswith("share/example-robot-data/robots/panda_description/urdf/panda.urdf")
+    assert resolve_robot_file("robots/arm.urdf") == "robots/arm.urdf"  # a path as it is
+
+
+@pytest.mark.parametrize(
+    ("uri", "words"),
+    [
+        ("package://no-such-package-xyz/robot.urdf", "`pip install no-such-package-xyz`"),
+        ("package://example-robot-data/robots/none.urdf", "no file robots/none.urdf"),
+        ("package://example-robot-data", "expected package://<package>/<path"),
+    ],
+)
+def test_an_unresolvable_package_uri_names_the_parameter_and_the_fix(uri, words):
+    with pytest.raises(ParameterError, match="robot_description_file") as error:
+        load_robot_description("", uri)
+    assert words in str(error.value)
+
+
+def test_the_offline_loop_names_the_file_whose_package_is_missing(tmp_path):
+    config = Path(packaged_config_file("panda/controller.yaml"))
+    controller = tmp_path / "controller.yaml"
+    controller.write_text(
+        config.read_text().replace("package://example-robot-data", "package://no-such-pkg-xyz")
+    )
+    simulator = tmp_path / "simulator.yaml"
+    simulator.write_text("simulator:\n  ros__parameters:\n    dt: 0.002\n")
+    with pytest.raises(ValueError, match=f"{controller}: parameter 'robot_description_file'"):
+        load_setup("", controller, simulator)

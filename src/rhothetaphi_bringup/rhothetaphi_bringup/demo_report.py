@@ -81,7 +81,8 @@ def write_report(args, run_dir: Path, bag: Path, processes: dict, failed: dict) 
 
 def task_layout(controller_params, simulator_params) -> dict:
     """The run's tasks from its parameter files (the setup the offline loop reads):
-    names (their definitions as the file gives them), units, the prismatic joints, the vector groups of y and of z (task_groups), and
+    names (their definitions as the file gives them), units, the prismatic joints, the
+    vector groups of y and of z (task_groups), and
     ``groups``, the columns of (y, z) stacked that the summary measures: every group in
     weighted-sum mode, the y groups only in prioritized mode (z then moves in the null space
     of y and need not reach Z^f: no step response to measure)."""

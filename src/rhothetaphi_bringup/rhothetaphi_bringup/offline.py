@@ -43,13 +43,14 @@ from rhothetaphi_control.parameters import (
     ParameterError,
     unknown_parameters,
 )
+from rhothetaphi_control.tasks import task_groups
 from rhothetaphi_model.metrics import transient_metrics
 from rhothetaphi_ros.parameter_files import (
     ParameterFileError,
     packaged_config_file,
     read_ros_parameters,
 )
-from rhothetaphi_control.tasks import task_groups
+from rhothetaphi_ros.robot_description import load_robot_description, resolve_robot_file
 from rhothetaphi_sim.parameters import (
     SimulatorParameterError,
     SimulatorSettings,
@@ -57,7 +58,6 @@ from rhothetaphi_sim.parameters import (
 )
 from rhothetaphi_sim.plant import Plant
 from rhothetaphi_sim.plant_model import select_plant_model
-from rhothetaphi_ros.robot_description import load_robot_description
 
 
 @dataclass(frozen=True, eq=False)
@@ -257,11 +257,19 @@ def load_setup(robot_file: str, params_file, sim_params_file):
     # --robot, else the first file that names a robot (robot_description URDF text or
     # robot_description_file; a controller waiting on the topic names none), else RHOTHETAPHI
     names = [
-        (d.get("robot_description", ""), d.get("robot_description_file", ""))
-        for d in (controller_dict, sim_dict)
+        (d.get("robot_description", ""), d.get("robot_description_file", ""), path)
+        for d, path in ((controller_dict, params_file), (sim_dict, sim_params_file))
     ]
-    text, file = next((pair for pair in names if pair != ("", "")), ("", ""))
-    robot = load_robot(robot_file) if robot_file else load_robot_description(text, file)
+    text, file, origin = next((n for n in names if n[:2] != ("", "")), ("", "", params_file))
+    try:
+        robot = (
+            load_robot(resolve_robot_file(robot_file))
+            if robot_file
+            else load_robot_description(text, file)
+        )
+    except ParameterError as error:  # a package:// file not found: name the file it is in
+        where = "--robot" if robot_file else origin
+        raise ParameterFileError(where, error.reason, error.parameter) from error
     try:
         parameters = ControllerParameters.from_dict(robot, controller_dict)
     except ParameterError as error:

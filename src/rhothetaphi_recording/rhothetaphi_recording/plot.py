@@ -4,11 +4,12 @@
 
 Panels: joint trajectories (revolute in rad, prismatic in m); goal variables y and secondary
 variables z against their goals Y^f, Z^f (dashed), a panel per vector task (a point's x, y, z,
-an orientation) and one for the scalar ones, labelled with the task definitions when given; potential V and kinetic energy T on a log
-scale (12 decades below the peak, so the convergence and any disturbance show); and for
-each joint the commanded effort Q with its parts: potential Q_p, damping Q_d and gravity
-compensation (any number of joints: four panels a row).  Goal changes are marked by dotted vertical lines.  Time is in seconds from the
-first message (header stamps when the messages have them).
+an orientation) and one for the scalar ones, labelled with the task definitions when given;
+potential V and kinetic energy T on a log scale (12 decades below the peak, so the
+convergence and any disturbance show); and for each joint the commanded effort Q with its
+parts: potential Q_p, damping Q_d and gravity compensation (any number of joints: four panels
+a row).  Goal changes are marked by dotted vertical lines.  Time is in seconds from the first
+message (header stamps when the messages have them).
 """
 
 from __future__ import annotations
@@ -263,9 +264,7 @@ def draw_transient(
     )
     effort_axes = []
     for i, name in enumerate(tr.joint_names):
-        ax = fig.add_subplot(
-            effort_grid[i // effort_columns, i % effort_columns], sharex=ax_rev
-        )
+        ax = fig.add_subplot(effort_grid[i // effort_columns, i % effort_columns], sharex=ax_rev)
         for field, label, style in parts:
             ax.plot(tr.state_time, getattr(tr, field)[:, i], label=label, **style)
         ax.set_title(f"Effort, {name}", fontsize="medium")
