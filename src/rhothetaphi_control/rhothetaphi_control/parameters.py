@@ -34,8 +34,7 @@ from rhothetaphi_ros.parameter_schema import (
 )
 from rhothetaphi_ros.parameter_schema import not_an_array as _not_an_array
 from rhothetaphi_ros.robot_description import (
-    ROBOT_DESCRIPTION_FILE_HELP,
-    ROBOT_DESCRIPTION_HELP,
+    ROBOT_DESCRIPTION_PARAMETERS,
     ROBOT_DESCRIPTION_TOPIC,
     load_robot_description,
     robot_description_source,
@@ -60,10 +59,7 @@ def _description(name, default, kind, text, read_only=False, minimum=None, maxim
 PARAMETER_DESCRIPTIONS: Mapping[str, ParameterDescription] = MappingProxyType(
     dict(
         [
-            _description(
-                "robot_description_file", "", "string", ROBOT_DESCRIPTION_FILE_HELP, read_only=True
-            ),
-            _description("robot_description", "", "string", ROBOT_DESCRIPTION_HELP, read_only=True),
+            *((p.name, p) for p in ROBOT_DESCRIPTION_PARAMETERS),
             _description(
                 "robot_description_source",
                 "parameter",

@@ -20,7 +20,7 @@ message names the URDF element and field as well.  ROS-free: the nodes' ROS side
 
 from __future__ import annotations
 
-from .parameter_schema import ParameterError
+from .parameter_schema import ParameterDescription, ParameterError
 
 #: Where robot_state_publisher publishes the URDF (std_msgs/String, transient local).
 ROBOT_DESCRIPTION_TOPIC = "/robot_description"
@@ -35,6 +35,13 @@ ROBOT_DESCRIPTION_HELP = (
 ROBOT_DESCRIPTION_FILE_HELP = (
     "Robot description file, our YAML or a .urdf; empty = robot_description if set, else "
     "the packaged RHOTHETAPHI description."
+)
+#: The two parameters that name the robot, declared alike by both nodes (read-only).
+ROBOT_DESCRIPTION_PARAMETERS = (
+    ParameterDescription(
+        "robot_description_file", "", "string", ROBOT_DESCRIPTION_FILE_HELP, read_only=True
+    ),
+    ParameterDescription("robot_description", "", "string", ROBOT_DESCRIPTION_HELP, read_only=True),
 )
 PREVIEW = 60  # characters of a non-URDF value quoted in the error
 

@@ -25,7 +25,7 @@ from rhothetaphi_ros.parameter_schema import (
     read_positive_number,
     realtime_priority_parameter,
 )
-from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_FILE_HELP, ROBOT_DESCRIPTION_HELP
+from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_PARAMETERS
 
 MODES = ("realtime", "lockstep")
 STEP_RATIO_TOLERANCE = 1e-9
@@ -37,10 +37,7 @@ class SimulatorParameterError(ParameterError):
 
 #: The simulator's parameters; read-only unless marked writable (read_only=False).
 SIMULATOR_PARAMETERS: tuple[ParameterDescription, ...] = (
-    ParameterDescription(
-        "robot_description_file", "", "string", ROBOT_DESCRIPTION_FILE_HELP, read_only=True
-    ),
-    ParameterDescription("robot_description", "", "string", ROBOT_DESCRIPTION_HELP, read_only=True),
+    *ROBOT_DESCRIPTION_PARAMETERS,
     ParameterDescription(
         "plant_model",
         "description",
