@@ -10,6 +10,10 @@ constant generalised force ``tau`` (zero-order hold):
 Around the step: |tau| is clamped to ``robot.effort_limits``; after it, positions are clamped
 to [lower_limits, upper_limits] (hard stops) and the velocity component pointing into a stop
 that was hit is removed (a perfectly inelastic stop).  Velocity limits are not enforced here.
+With ``joint_dynamics`` (a ``rhothetaphi_model.joint_dynamics.JointDynamics``: the joints'
+viscous damping and Coulomb friction), those are applied to the step's result as one implicit
+velocity step (after the effort clamp, before the hard stops; joint_dynamics.py gives the
+equations); without it, or with all zeros, the step is exactly the bare rigid-body one.
 Non-finite input raises ValueError; a step whose result would be non-finite raises
 NonFiniteStateError (a ValueError) and nothing is returned: the state never becomes
 non-finite.  The model's own errors (LinAlgError for a singular A) pass through unchanged.
@@ -71,8 +75,18 @@ def apply_hard_stops(robot, q: np.ndarray, qd: np.ndarray) -> tuple:
     return q, qd
 
 
-def integrate_step(robot, q, qd, tau, dt, method: str = "rk4", enforce_limits: bool = True):
-    """Advance (q, qd) by ``dt`` seconds under the constant generalised force ``tau``.
+def integrate_step(
+    robot,
+    q,
+    qd,
+    tau,
+    dt,
+    method: str = "rk4",
+    enforce_limits: bool = True,
+    joint_dynamics=None,
+):
+    """Advance (q, qd) by ``dt`` seconds under the constant generalised force ``tau``
+    (plus, with ``joint_dynamics``, the joints' damping and friction; module docstring).
 
     Returns fresh arrays (q_next, qd_next).  ``enforce_limits=False`` skips the effort clamp
     and the hard stops (the bare equations of motion, used by the energy-conservation tests).
@@ -97,6 +111,8 @@ def integrate_step(robot, q, qd, tau, dt, method: str = "rk4", enforce_limits: b
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             q_next, qd_next = integrator(robot, q, qd, tau, float(dt))
+            if joint_dynamics is not None and joint_dynamics.active:
+                q_next, qd_next = joint_dynamics.apply(robot, q, qd, q_next, qd_next, float(dt))
         finite = np.isfinite(q_next).all() and np.isfinite(qd_next).all()
     except np.linalg.LinAlgError:  # the model's own error (e.g. A singular): not a step issue
         raise
