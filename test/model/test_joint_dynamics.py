@@ -130,7 +130,7 @@ def test_closed_form_has_no_joint_dynamics_and_steps_unchanged():
     q, qd, tau = np.array([-1.0, 0.2, 0.5]), np.array([0.3, -0.2, 0.1]), np.ones(3)
     a = integrate_step(robot, q, qd, tau, DT, joint_dynamics=dynamics)
     b = integrate_step(robot, q, qd, tau, DT)
-    assert all((x == y).all() for x, y in zip(a, b))
+    assert all((x == y).all() for x, y in zip(a, b, strict=True))
 
 
 def test_negative_damping_is_refused_naming_the_joint():
