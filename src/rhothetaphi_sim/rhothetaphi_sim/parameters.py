@@ -14,7 +14,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_FILE_HELP, ROBOT_DESCRIPTION_HELP
 from rhothetaphi_ros.parameter_schema import (
     LOCK_MEMORY_PARAMETER,
     LOOP_QOS_CHOICES,
@@ -26,6 +25,7 @@ from rhothetaphi_ros.parameter_schema import (
     read_positive_number,
     realtime_priority_parameter,
 )
+from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_FILE_HELP, ROBOT_DESCRIPTION_HELP
 
 MODES = ("realtime", "lockstep")
 STEP_RATIO_TOLERANCE = 1e-9
@@ -40,9 +40,7 @@ SIMULATOR_PARAMETERS: tuple[ParameterDescription, ...] = (
     ParameterDescription(
         "robot_description_file", "", "string", ROBOT_DESCRIPTION_FILE_HELP, read_only=True
     ),
-    ParameterDescription(
-        "robot_description", "", "string", ROBOT_DESCRIPTION_HELP, read_only=True
-    ),
+    ParameterDescription("robot_description", "", "string", ROBOT_DESCRIPTION_HELP, read_only=True),
     ParameterDescription(
         "plant_model",
         "description",
@@ -50,6 +48,16 @@ SIMULATOR_PARAMETERS: tuple[ParameterDescription, ...] = (
         "'description': the generic model of the robot description (load_robot); "
         "'closed_form': the paper's eqs. (12)-(13) (RhothetaphiClosedForm, "
         "RHOTHETAPHI only, same equations, several times faster).",
+        read_only=True,
+    ),
+    ParameterDescription(
+        "joint_dynamics",
+        True,
+        "bool",
+        "Apply the joints' viscous damping and Coulomb friction of the description (the URDF "
+        "joint dynamics damping/friction attributes, YAML damping/friction; none for the closed "
+        "form) as joint forces added after the effort clamp (implicit damping, friction with "
+        "stiction: rhothetaphi_model.joint_dynamics); false: the bare rigid-body plant.",
         read_only=True,
     ),
     ParameterDescription(
@@ -227,6 +235,7 @@ class SimulatorSettings:
     realtime_priority: int
     steps_per_publish: int
     lock_memory: bool = True
+    joint_dynamics: bool = True
 
     @classmethod
     def from_dict(cls, robot, params: Mapping) -> SimulatorSettings:
@@ -293,6 +302,11 @@ class SimulatorSettings:
             raise SimulatorParameterError(
                 "lock_memory", f"expected true or false, got {lock_memory!r}"
             )
+        joint_dynamics = values["joint_dynamics"]
+        if not isinstance(joint_dynamics, bool | np.bool_):
+            raise SimulatorParameterError(
+                "joint_dynamics", f"expected true or false, got {joint_dynamics!r}"
+            )
         for array in (q0, qd0):
             array.setflags(write=False)
         return cls(
@@ -313,6 +327,7 @@ class SimulatorSettings:
             int(priority),
             k,
             bool(lock_memory),
+            bool(joint_dynamics),
         )
 
     @property

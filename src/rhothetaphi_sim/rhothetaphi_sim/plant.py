@@ -3,7 +3,10 @@
 ROS-free; the node (simulator_node.py) only moves messages and reads the wall clock.
 
 - Plant: (q, qd) advanced with ``integrate_step(robot, q, qd, tau, dt, integrator)`` (effort
-  clamp and hard stops as in the model), one fixed step ``dt`` at a time.  Simulation time is
+  clamp and hard stops as in the model), one fixed step ``dt`` at a time; with the
+  joint_dynamics setting (the default) the joints' own damping and Coulomb friction of the
+  description (``JointDynamics.of(robot)``; zeros for the closed form) act after the effort
+  clamp, as in a physical joint (rhothetaphi_model.joint_dynamics).  Simulation time is
   ``steps * dt`` (an integer step count, no accumulated sums).
 - Zero-order hold: the latest accepted command is applied until the next one arrives.
 - A step whose result would not be finite (an unclamped huge command: ``effort: .inf``) or
@@ -67,12 +70,15 @@ class Plant:
             clamp_effort,
             integrate_step,
         )
+        from rhothetaphi_model.joint_dynamics import JointDynamics
 
         self.robot = robot
         self.settings = settings
         self._integrate_step = integrate_step
         self._clamp_effort = clamp_effort
         self._step_errors = (NonFiniteStateError, np.linalg.LinAlgError)
+        #: the joints' damping and friction the steps apply (None: joint_dynamics off)
+        self.joint_dynamics = JointDynamics.of(robot) if settings.joint_dynamics else None
         self.steps = 0
         self.braked = False
         self.faults = 0  # steps refused (non-finite result or singular A): the plant braked
@@ -133,7 +139,15 @@ class Plant:
         q, qd = self.q, self.qd
         for _ in range(steps):
             try:
-                q, qd = self._integrate_step(self.robot, q, qd, effort, s.dt, s.integrator)
+                q, qd = self._integrate_step(
+                    self.robot,
+                    q,
+                    qd,
+                    effort,
+                    s.dt,
+                    s.integrator,
+                    joint_dynamics=self.joint_dynamics,
+                )
             except self._step_errors as error:
                 self.q = q
                 self._fault(error)
