@@ -158,7 +158,7 @@ def test_xarm7_damping_and_friction_come_from_its_urdf_per_joint():
 
 def test_xarm7_steps_satisfy_the_joint_force_law_on_every_joint():
     """A (v+ - v_f) = dt (-d v+ - f sign v+) on sliding joints, |.| <= dt f on held ones,
-    with each joint's own d and f; stable at dt = 1 ms although dt d / A_77 ~ 15."""
+    with each joint's own d and f; stable at dt = 1 ms although dt d / A_77 ~ 14."""
     robot = xarm7()
     dynamics = JointDynamics.of(robot)
     rng = np.random.default_rng(7)

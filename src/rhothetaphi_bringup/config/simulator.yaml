@@ -18,5 +18,6 @@ simulator:
     # Added by the nodes (docs/NODES.md): the closed form integrates the same equations as
     # the description's generic model (agreement ~1e-15 over the run), several times faster.
     plant_model: "closed_form"          # or "description" (load_robot of the file above)
+    joint_dynamics: true                # joints' damping/friction of the description (RHOTHETAPHI: none)
     duration: 0.0                       # s of simulation time, then exit; 0 = until stopped
     loop_qos: "best_effort"             # command subscription (keep last 10): best_effort | reliable

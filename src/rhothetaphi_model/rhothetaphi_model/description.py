@@ -69,8 +69,10 @@ class BodyDescription:
     mass: float
     com: np.ndarray
     inertia: np.ndarray
-    damping: float = 0.0  # viscous joint damping (N m s/rad or per unit q/s), kept only
-    friction: float = 0.0  # Coulomb joint friction (N m or per unit q), kept only
+    # the joint's own forces, not in the model's equations; the simulated plant applies them
+    # (rhothetaphi_model.joint_dynamics)
+    damping: float = 0.0  # viscous joint damping (N m s/rad or N s/m per unit q/s)
+    friction: float = 0.0  # Coulomb joint friction (N m or N)
     # (leader joint name, multiplier, offset): q_i = multiplier q_leader + offset, or None
     mimic: tuple | None = None
 

@@ -15,7 +15,7 @@ f_i >= 0 the Coulomb friction (N m revolute, N prismatic).  Its optimality condi
     Q_f,i = -f_i sign(v+_i) if v+_i != 0,   |Q_f,i| <= f_i if v+_i = 0,
 
 i.e. viscous damping -d_i qd_i taken implicitly (implicit Euler: unconditionally stable, which
-matters: the xArm7's joint 7 has d / A_77 ~ 1.5e4 1/s, dt d / A_77 ~ 15 at dt = 1 ms, far
+matters: the xArm7's joint 7 has d / A_77 ~ 1.4e4 1/s, dt d / A_77 ~ 14 at dt = 1 ms, far
 outside explicit RK4's stability limit of 2.8) and Coulomb friction with stiction: a joint at
 rest stays at rest, velocity exactly 0, while the force needed to hold it is at most f_i, and
 otherwise slides against a friction force of exactly f_i (a single joint under a constant
@@ -36,6 +36,7 @@ damping and friction are the joint's physics, added after the clamp, as in a rea
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -73,19 +74,27 @@ class JointDynamics:
             values[field] = read_only(array)
         return cls(values["damping"], values["friction"])
 
-    @property
+    @cached_property
     def active(self) -> bool:
         """Whether any joint has damping or friction (otherwise the step is left untouched)."""
         return bool(self.damping.any() or self.friction.any())
+
+    @cached_property
+    def _has_friction(self) -> bool:
+        return bool(self.friction.any())
+
+    @cached_property
+    def _damping_matrix(self) -> np.ndarray:
+        return read_only(np.diag(self.damping))
 
     def apply(self, robot, q, qd, q_free, qd_free, dt: float) -> tuple:
         """(q+, v+) from the rigid-body step (q, qd) -> (q_free, qd_free) of length dt."""
         if not self.active:
             return q_free, qd_free
         inertia = np.asarray(robot.inertia(q_free), dtype=float)
-        hessian = inertia + dt * np.diag(self.damping)
+        hessian = inertia + dt * self._damping_matrix
         rhs = inertia @ qd_free
-        if self.friction.any():
+        if self._has_friction:
             v = _coulomb_velocity(hessian, rhs, dt * self.friction)
         else:
             v = np.linalg.solve(hessian, rhs)
@@ -109,8 +118,10 @@ def _coulomb_velocity(hessian, rhs, limit) -> np.ndarray:
     for _ in range(ACTIVE_SET_ITERATIONS):
         slide = ~stuck
         v = np.zeros(n)
-        if slide.any():
-            h = hessian[np.ix_(slide, slide)]
+        if slide.all():
+            v = np.linalg.solve(hessian, rhs - limit * sign)
+        elif slide.any():
+            h = hessian[slide][:, slide]
             v[slide] = np.linalg.solve(h, rhs[slide] - limit[slide] * sign[slide])
         residual = rhs - hessian @ v
         flipped = slide & (v * sign <= 0.0)

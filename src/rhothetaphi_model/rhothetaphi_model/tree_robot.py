@@ -148,7 +148,8 @@ class TreeRobot:
         self.upper_limits = read_only([b.upper for b in bodies])
         self.velocity_limits = read_only([b.velocity for b in bodies])
         self.effort_limits = read_only([b.effort for b in bodies])
-        # joint <dynamics damping friction> of a URDF (or the YAML fields): kept, not applied
+        # joint <dynamics damping friction> of a URDF (or the YAML fields): not in the model's
+        # equations; integrate_step(joint_dynamics=JointDynamics.of(robot)) applies them
         self.joint_damping = read_only([b.damping for b in bodies])
         self.joint_friction = read_only([b.friction for b in bodies])
         self.gravity_vector = read_only(description.gravity)

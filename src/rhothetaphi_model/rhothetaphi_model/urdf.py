@@ -12,7 +12,8 @@ URDF adds is resolved here:
 * ``continuous`` joints are revolute joints with no position limits;
 * ``<inertial>`` and joint ``<origin>`` with ``rpy``; any non-zero ``<axis>`` (normalised);
 * a missing or zero ``velocity`` / ``effort`` limit means unbounded (.inf);
-* ``<dynamics damping friction>`` is kept (``TreeRobot.joint_damping``, ``joint_friction``);
+* ``<dynamics damping friction>`` is kept (``TreeRobot.joint_damping``, ``joint_friction``;
+  applied by the simulated plant, ``rhothetaphi_model.joint_dynamics``);
 * prismatic joints get the normalisation l = 1 m (q is the displacement in metres).
 
 Mimic joints (``mimic=``): "couple" (the default) keeps them as joints with

@@ -32,7 +32,8 @@
 #     - {name, parent: <body>, origin: [x, y, z], rpy: [r, p, y]}   (rpy optional); point tasks
 #                                     may name them (URDF links merged by fixed joints are these)
 #   Optional joint fields damping: <num >= 0>, friction: <num >= 0> (default 0) are kept as
-#   robot.joint_damping / joint_friction and not applied by the model.  Optional joint field
+#   robot.joint_damping / joint_friction (applied by the simulator, not in the model's
+#   equations; this robot has none, so the paper's experiment is the bare plant).  Optional joint field
 #   mimic: {joint: <leader>, multiplier: 1, offset: 0} couples q_i = multiplier q_leader + offset
 #   (the model then has the independent joints only).  .urdf files are read too (docs/MODEL.md).
 #   The motion of joint i: T_parent_body(q_i) = Trans(origin) Rot(rpy) M(q_i), with
