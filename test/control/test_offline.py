@@ -123,11 +123,11 @@ def test_a_refused_plant_step_brakes_as_in_the_simulator(robot, paper_parameters
 
     real_step, calls = integration.integrate_step, []
 
-    def failing_step(*args):
+    def failing_step(*args, **kwargs):
         calls.append(1)
         if len(calls) > 10:
             raise integration.NonFiniteStateError("non-finite state (test)")
-        return real_step(*args)
+        return real_step(*args, **kwargs)
 
     monkeypatch.setattr(integration, "integrate_step", failing_step)
     trajectory = run_closed_loop(robot, paper_parameters, PAPER_SIM, 0.02)
