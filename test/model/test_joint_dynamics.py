@@ -196,3 +196,53 @@ def test_xarm7_falls_slower_with_its_joint_damping_and_comes_to_rest_where_frict
         q_bare, qd_bare = integrate_step(robot, q_bare, qd_bare, zero, DT)
     assert np.abs(qd).max() < np.abs(qd_bare).max()
     assert np.abs(q - q0).max() < np.abs(q_bare - q0).max()
+
+
+def kkt_error(hessian, rhs, limit, v):
+    """Largest violation of the optimality conditions of the friction step, relative."""
+    r = rhs - hessian @ v
+    sliding = v != 0.0
+    scale = np.abs(rhs).max() + limit.max() + 1e-300
+    slide = np.abs(r[sliding] - limit[sliding] * np.sign(v[sliding])).max(initial=0.0)
+    stick = (np.abs(r[~sliding]) - limit[~sliding]).max(initial=0.0)
+    return max(slide, stick) / scale
+
+
+def random_problems(count, seed=0):
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        n = int(rng.integers(1, 9))
+        m = rng.normal(size=(n, n))
+        hessian = m @ m.T + 10 ** rng.uniform(-4, 0) * np.eye(n)
+        rhs = rng.normal(size=n) * 10 ** rng.uniform(-3, 1)
+        limit = np.abs(rng.normal(size=n)) * rng.uniform(0, 2)
+        limit[rng.random(n) < 0.2] = 0.0
+        yield hessian, rhs, limit
+
+
+def test_coupled_friction_step_meets_its_optimality_conditions():
+    from rhothetaphi_model.joint_dynamics import _coulomb_velocity
+
+    for hessian, rhs, limit in random_problems(400):
+        assert kkt_error(hessian, rhs, limit, _coulomb_velocity(hessian, rhs, limit)) < 1e-10
+
+
+def test_coordinate_descent_fallback_finds_the_same_optimum(monkeypatch):
+    """An active-set start that does not settle: coordinate descent finds the pattern, the
+    active set from it finishes exactly."""
+    from rhothetaphi_model import joint_dynamics
+
+    problems = list(random_problems(60, seed=1))
+    direct = [joint_dynamics._coulomb_velocity(*p) for p in problems]
+    real, calls = joint_dynamics._active_set, []
+
+    def unsettled_first(*args):
+        calls.append(1)
+        return None if len(calls) % 2 else real(*args)
+
+    monkeypatch.setattr(joint_dynamics, "_active_set", unsettled_first)
+    for problem, expected in zip(problems, direct, strict=True):
+        v = joint_dynamics._coulomb_velocity(*problem)
+        assert kkt_error(*problem, v) < 1e-10
+        np.testing.assert_allclose(v, expected, rtol=1e-9, atol=1e-12 * np.abs(expected).max())
+    assert len(calls) == 2 * len(problems)

@@ -21,8 +21,9 @@ rest stays at rest, velocity exactly 0, while the force needed to hold it is at 
 otherwise slides against a friction force of exactly f_i (a single joint under a constant
 tau > f accelerates at exactly (tau - f) / I).  No smoothing, no velocity epsilon, no chatter.
 The problem is strictly convex (A > 0), so v+ is unique; it is found by an active-set
-iteration (which joints stick, the others' sliding signs) with a coordinate-descent fallback,
-in a fixed order: deterministic, bit-identical between runs.
+iteration (which joints stick, the others' sliding signs), with a bounded coordinate-descent
+fallback that finds the pattern when the iteration does not settle, in a fixed order:
+deterministic, bit-identical between runs.
 
 Positions: the joint forces are taken constant over the step, so q+ = q_f + dt/2 (v+ - v_f);
 a joint at rest at both ends of the step (qd_i = v+_i = 0: held by stiction) keeps q_i exactly.
@@ -43,8 +44,8 @@ import numpy as np
 from .validation import read_only
 
 ACTIVE_SET_ITERATIONS = 50
-DESCENT_SWEEPS = 10_000
-DESCENT_TOLERANCE = 1e-14  # relative change of v per sweep at which coordinate descent stops
+DESCENT_SWEEPS = 500  # bounded (a real-time step); the active set then finishes exactly
+DESCENT_TOLERANCE = 1e-12  # optimality residual (relative) at which coordinate descent stops
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,10 +112,24 @@ def _coulomb_velocity(hessian, rhs, limit) -> np.ndarray:
     Optimality: r = rhs - H v; r_i = limit_i sign(v_i) where v_i != 0, |r_i| <= limit_i where
     v_i = 0.  Active set: solve for the sliding joints with the sticking ones at 0, move a joint
     whose sign flipped to sticking and a sticking joint needing more than its limit to sliding,
-    until nothing changes; coordinate descent (always convergent) if it does not settle."""
-    n = rhs.size
+    until nothing changes (then the conditions hold: the unique optimum).  If it does not
+    settle: coordinate descent (always convergent) to find the pattern, then the active set
+    again from that pattern to finish exactly."""
     stuck = np.abs(rhs) <= limit  # start: stuck if its own friction could hold it alone
     sign = np.where(stuck, 0.0, np.sign(rhs))
+    v = _active_set(hessian, rhs, limit, stuck, sign)
+    if v is not None:
+        return v
+    v = _coordinate_descent(hessian, rhs, limit)
+    stuck = v == 0.0
+    polished = _active_set(hessian, rhs, limit, stuck, np.sign(v))
+    return v if polished is None else polished
+
+
+def _active_set(hessian, rhs, limit, stuck, sign):
+    """The optimum from a guess of the sticking joints and the others' signs, or None if the
+    pattern has not settled within ACTIVE_SET_ITERATIONS."""
+    n = rhs.size
     for _ in range(ACTIVE_SET_ITERATIONS):
         slide = ~stuck
         v = np.zeros(n)
@@ -130,20 +145,25 @@ def _coulomb_velocity(hessian, rhs, limit) -> np.ndarray:
             return v
         stuck = (stuck & ~released) | flipped
         sign = np.where(stuck, 0.0, np.where(released, np.sign(residual), sign))
-    return _coordinate_descent(hessian, rhs, limit, v)
+    return None
 
 
-def _coordinate_descent(hessian, rhs, limit, v) -> np.ndarray:
-    """Cyclic coordinate descent with soft thresholding (converges for H > 0)."""
-    v = v.copy()
+def _coordinate_descent(hessian, rhs, limit) -> np.ndarray:
+    """Cyclic coordinate descent with soft thresholding from v = 0 (converges for H > 0),
+    until the optimality conditions hold to DESCENT_TOLERANCE (relative) or DESCENT_SWEEPS."""
+    v = np.zeros(rhs.size)
     diagonal = np.diag(hessian)
+    scale = float(np.abs(rhs).max() + limit.max()) or 1.0
     for _ in range(DESCENT_SWEEPS):
-        change = 0.0
         for i in range(v.size):
             r = rhs[i] - hessian[i] @ v + diagonal[i] * v[i]
-            new = np.sign(r) * max(abs(r) - limit[i], 0.0) / diagonal[i]
-            change = max(change, abs(new - v[i]))
-            v[i] = new
-        if change <= DESCENT_TOLERANCE * max(float(np.abs(v).max()), 1e-300):
+            v[i] = np.sign(r) * max(abs(r) - limit[i], 0.0) / diagonal[i]
+        r = rhs - hessian @ v
+        moving = v != 0.0
+        error = max(
+            np.abs(r[moving] - limit[moving] * np.sign(v[moving])).max(initial=0.0),
+            (np.abs(r[~moving]) - limit[~moving]).max(initial=0.0),
+        )
+        if error <= DESCENT_TOLERANCE * scale:
             break
     return v
