@@ -48,6 +48,16 @@ SIMULATOR_PARAMETERS: tuple[ParameterDescription, ...] = (
         read_only=True,
     ),
     ParameterDescription(
+        "joint_dynamics",
+        True,
+        "bool",
+        "Apply the joints' viscous damping and Coulomb friction of the description (the URDF "
+        "joint dynamics damping/friction attributes, YAML damping/friction; none for the closed "
+        "form) as joint forces added after the effort clamp (implicit damping, friction with "
+        "stiction: rhothetaphi_model.joint_dynamics); false: the bare rigid-body plant.",
+        read_only=True,
+    ),
+    ParameterDescription(
         "dt",
         0.001,
         "double",
@@ -222,6 +232,7 @@ class SimulatorSettings:
     realtime_priority: int
     steps_per_publish: int
     lock_memory: bool = True
+    joint_dynamics: bool = True
 
     @classmethod
     def from_dict(cls, robot, params: Mapping) -> SimulatorSettings:
@@ -288,6 +299,11 @@ class SimulatorSettings:
             raise SimulatorParameterError(
                 "lock_memory", f"expected true or false, got {lock_memory!r}"
             )
+        joint_dynamics = values["joint_dynamics"]
+        if not isinstance(joint_dynamics, bool | np.bool_):
+            raise SimulatorParameterError(
+                "joint_dynamics", f"expected true or false, got {joint_dynamics!r}"
+            )
         for array in (q0, qd0):
             array.setflags(write=False)
         return cls(
@@ -308,6 +324,7 @@ class SimulatorSettings:
             int(priority),
             k,
             bool(lock_memory),
+            bool(joint_dynamics),
         )
 
     @property
