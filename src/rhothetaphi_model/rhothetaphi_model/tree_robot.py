@@ -239,12 +239,17 @@ class TreeRobot:
             rank[order] = np.arange(1, n + 1)
             self._slot_order = None if (order == np.arange(n)).all() else rank
             size = 4 * (n + 1)
-            # coefficients (1, sin q, cos q, q) as four blocks of n; output: -T_i, flattened
-            self._solve_basis = np.zeros((4, n, n, 16))
+            # coefficients exp(i (0, q)) read as floats, (1, 0, cos q_0, sin q_0, ...), then q if
+            # a joint is prismatic; output: -T_i, flattened
+            self._prismatic = bool(prismatic.any())
+            solve_basis = np.zeros((2 * (n + 1) + n * self._prismatic, n, 16))
             for i in range(n):
-                self._solve_basis[:, i, i] = -basis[i + 1]
-            self._solve_basis = self._solve_basis.reshape(4 * n, 16 * n)
-            self._ones = np.ones(n)
+                solve_basis[0, i] = -basis[i + 1, 0]
+                solve_basis[2 + 2 * i, i] = -basis[i + 1, 2]
+                solve_basis[3 + 2 * i, i] = -basis[i + 1, 1]
+                if self._prismatic:
+                    solve_basis[2 * (n + 1) + i, i] = -basis[i + 1, 3]
+            self._solve_basis = solve_basis.reshape(-1, 16 * n)
             # positions of -T_i[a, b] in M^T (C order): M[4 r_i + b, 4 r_p + a]
             parent_rank = np.where(parent < 0, 0, rank[np.maximum(parent, 0)])
             a, b = np.divmod(np.arange(16), 4)
@@ -296,6 +301,14 @@ class TreeRobot:
             transform = transform.take(jump, axis=0) @ transform
         return transform
 
+    def _workspace(self):
+        """The solve's buffers, one per evaluation in flight: M^T, the exponent i (0, q) (and
+        a float view of its q part), the coefficients (and their exp(i (0, q)) and q parts)."""
+        m = 2 * (self.n + 1)
+        phase, coefficients = np.zeros(self.n + 1, dtype=complex), np.empty(len(self._solve_basis))
+        parts = phase.view(float)[3::2], coefficients[:m].view(complex), coefficients[m:]
+        return (self._system.copy(), phase, coefficients) + parts
+
     def _kinematics(self, q: np.ndarray) -> _Kinematics:
         """s_j, I_i, I^c_j from one congruence X_i (L_j, J_i) X_i^T and one readout product.
 
@@ -304,7 +317,7 @@ class TreeRobot:
         Y_i - T_i^T Y_parent(i) = 0, unit lower triangular, so one BLAS dtrsm (forward
         substitution: the same products as composing one joint after the other).  Its matrix
         is a constant with the -T_i^T blocks put in, T_i from one product with the transform
-        basis.  Then H_i = [L_i Y_i | J_i Y_i] is one product of Y with a constant spread of the
+        basis (cos q_i and sin q_i from one complex exp(i q), buffers reused: ``_workspace``).  Then H_i = [L_i Y_i | J_i Y_i] is one product of Y with a constant spread of the
         body forms, and W_i = X_i H_i one batched product (n > _SOLVE_MAX_N: pointer jumping,
         then two batched products).
         """
@@ -314,16 +327,19 @@ class TreeRobot:
             return cached
         n = self.n
         if self._solve:
-            local = np.concatenate((self._ones, np.sin(q), np.cos(q), q)).dot(self._solve_basis)
-            # M^T: the constant identity with the -T_i entries put in (every call puts all of
-            # them).  A spare copy is taken atomically (dict.pop), so threads never share one.
-            system = self.__dict__.pop("_system_spare", None)
-            if system is None:
-                system = self._system.copy()
-            system.put(self._solve_index, local)
+            # A spare workspace is taken atomically (dict.pop), so threads never share one.
+            workspace = self.__dict__.pop("_workspace_spare", None) or self._workspace()
+            system, phase, coefficients, exponent, exponential, linear = workspace
+            # (1, sin q_i, cos q_i) by one complex exponential: exp(i (0, q)) = (1, cos + i sin)
+            exponent[...] = q  # the imaginary parts (a float setitem: no complex cast)
+            np.exp(phase, out=exponential)
+            if self._prismatic:
+                linear[...] = q
+            # M^T: the constant identity with the -T_i entries put in (every call puts all)
+            system.put(self._solve_index, coefficients.dot(self._solve_basis))
             # Y, (4(n+1), 4): side=0, lower=1, trans_a=0, diag=1 (unit), positional (cheaper)
             solution = dtrsm(1.0, system.T, self._system_rhs, 0, 1, 0, 1)
-            self._system_spare = system
+            self._workspace_spare = workspace
             spread = self._forms_spread.dot(solution).reshape(n, 4, 8)
             # X_s = Y_s^T: solution.T is C-ordered [b, (s, c)] = X_s[b, c]
             transform = solution.T.reshape(4, n + 1, 4).transpose(1, 0, 2)[1:]
