@@ -98,6 +98,28 @@ def test_point_memos_follow_q_and_hand_out_fresh_arrays():
         robot.point(q, "no_such_link", np.zeros(3))
 
 
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+def test_forward_dynamics_names_a_non_finite_qd_or_tau():
+    """forward_dynamics checks native qd and tau for finiteness on qdd (one dot, not two): a
+    NaN or inf in either still raises the ValueError naming it (after numpy's RuntimeWarnings
+    of the arithmetic on it), lists are converted, and a finite call after a failed one is
+    unaffected."""
+    robot = load_robot(PANDA, mimic="fixed")
+    rng = np.random.default_rng(7)
+    q, qd, tau = rng.uniform(-2, 2, robot.n), rng.normal(size=robot.n), rng.normal(size=robot.n)
+    expected = robot.forward_dynamics(q, qd, tau)
+    for bad in (np.nan, np.inf, -np.inf):
+        for name in ("qd", "tau"):
+            args = {"qd": qd.copy(), "tau": tau.copy()}
+            args[name][3] = bad
+            with pytest.raises(ValueError, match=f"{name} must be finite"):
+                robot.forward_dynamics(q, args["qd"], args["tau"])
+            with pytest.raises(ValueError, match=f"{name} must be finite"):
+                robot.forward_dynamics(q, list(args["qd"]), list(args["tau"]))
+    np.testing.assert_array_equal(robot.forward_dynamics(q, qd, tau), expected)
+    np.testing.assert_array_equal(robot.forward_dynamics(list(q), list(qd), list(tau)), expected)
+
+
 def test_a_call_in_the_middle_of_another_never_shares_its_system(monkeypatch):
     """The solve's spare system matrix is taken atomically: a second evaluation that starts
     between the first one's fill and its solve (another thread at the worst moment, made

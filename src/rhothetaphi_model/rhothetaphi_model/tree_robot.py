@@ -50,6 +50,7 @@ at small n their ~0.5-1 us overhead each dominates, so the code keeps that numbe
 bytes), with the points placed at that q (``_point``); every returned array is new.
 """
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -69,6 +70,7 @@ from .validation import (
     body_index,
     fast_vector,
     inertia_problem,
+    native_vector,
     read_only,
     reference_configuration,
 )
@@ -548,8 +550,10 @@ class TreeRobot:
         n = self.n
         q = fast_vector(q, n, "q")
         kinematics = self._kinematics(q)
-        qd = fast_vector(qd, n, "qd")
-        rhs = fast_vector(tau, n, "tau") - self._joint_forces(kinematics, qd, self._gravity_hat)
+        if not (native_vector(qd, n) and native_vector(tau, n)):
+            qd, tau = fast_vector(qd, n, "qd"), fast_vector(tau, n, "tau")
+        # native qd, tau are checked for finiteness on qdd below (a NaN or inf spreads to it)
+        rhs = tau - self._joint_forces(kinematics, qd, self._gravity_hat)
         if self._topological:
             upper = self._ancestor_products(kinematics, masked=not self._chain)
         else:
@@ -559,6 +563,8 @@ class TreeRobot:
             raise np.linalg.LinAlgError(
                 f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
             )
+        if not math.isfinite(qdd.dot(qdd)):  # a non-finite qd or tau raises here, as usual
+            fast_vector(qd, n, "qd"), fast_vector(tau, n, "tau")
         return qdd
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:

@@ -53,10 +53,16 @@ def read_only(array: np.ndarray) -> np.ndarray:
     return array
 
 
+def native_vector(value, n: int) -> bool:
+    """Whether ``value`` is a native float64 (n,) ndarray (finite or not): what ``fast_vector``
+    returns as it is once it is finite."""
+    return type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (n,)
+
+
 def fast_vector(value, n: int, name: str) -> np.ndarray:
     """Like ``as_vector`` but returns a finite native float64 (n,) ndarray as it is (the caller
     must never mutate it)."""
-    if type(value) is np.ndarray and value.dtype is _FLOAT64 and value.shape == (n,):
+    if native_vector(value, n):
         # value . value is finite for every finite value below 1e154 (ndarray.dot: ~0.3 us)
         if math.isfinite(value.dot(value)) or np.isfinite(value).all():
             return value
