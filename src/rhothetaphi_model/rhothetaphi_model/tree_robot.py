@@ -87,8 +87,10 @@ _rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i"
 # [[p]x; 1] (6 x 3, flattened) = _LEVER p + _LEVER_CONSTANT; s_j^T [[p]x; 1] = (w_j x p + v_j)^T
 _LEVER = np.concatenate([-_EPS.reshape(9, 3), np.zeros((9, 3))])
 _LEVER_CONSTANT = np.concatenate([np.zeros(9), np.eye(3).reshape(9)])
-_S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
-_H = forms.HAT_START
+# readout column splits: s_j [:_S], I_i [_S:_I], I_i a_g [_I:_G], J_i [_G:_H], hat(s_j) [_H:]
+_S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE
+_G = forms.HAT_START
+_H = _G + 16
 _MEMO_SIZE = 64  # entries of the point memos (see TreeRobot._point)
 _SOLVE_MAX_N = 20  # up to this n the placements come from one triangular solve (dtrsm)
 
@@ -100,6 +102,7 @@ class _Kinematics:
         "transform",
         "body",
         "motion",
+        "stacked",
         "composite_all",
         "composite",
         "twist",
@@ -107,12 +110,15 @@ class _Kinematics:
         "points",
     )
 
-    def __init__(self, transform, world, body, composite):
+    def __init__(self, transform, world, body, stacked):
+        n = len(body)
         self.transform = transform  # (n, 4, 4) body placements T_i in the base frame
-        self.body = body  # (n, 64) readout: s_j, I_i, I_i a_g, hat(s_j)
+        self.body = body  # (n, 80) readout: s_j, I_i, I_i a_g, J_i, hat(s_j)
         self.motion = body[:, :_S]  # (n, 6) joint motion vectors s_j
-        self.composite_all = composite  # (n, 42) I^c_j = sum_i E_ji I_i, I^c_j a_g
-        self.composite = composite[:, : _I - _S].reshape(len(body), 6, 6)  # I^c_j
+        # (2n, 58): rows i < n (I_i, I_i a_g, J_i), rows n + j (I^c_j, I^c_j a_g, J^c_j)
+        self.stacked = stacked
+        self.composite_all = stacked[n:]  # I^c_j = sum_i E_ji I_i, I^c_j a_g, J^c_j
+        self.composite = stacked[n:, : _I - _S].reshape(n, 6, 6)  # I^c_j
         self.twist = body[:, _H:]  # (n, 16) hat(s_j), flattened
         self.pseudo_inertia = world[:, :, 4:]  # (n, 4, 4) J_i in the base frame
         self.points = {}  # (body, offset bytes) -> (body index, base-frame point) at this q
@@ -123,7 +129,7 @@ class _Kinematics:
 
     @property
     def composite_gravity(self):  # (n, 6) I^c_j a_g, a_g = (0, -g)
-        return self.composite_all[:, _I - _S :]
+        return self.composite_all[:, _I - _S : _G - _S]
 
     @property
     def rotation(self):  # (n, 3, 3) body frames in the base frame
@@ -225,9 +231,20 @@ class TreeRobot:
         ).reshape(n, 2, 4, 4)
         # The congruence gives W_i = [X_i F_i0 X_i^T | X_i F_i1 X_i^T] (4 x 8, [a, (k, b)]):
         # the readout's rows are put in that order.
+        # J_i itself (16 columns, for the composite J^c_j) is put before hat(s_j).
+        readout = forms.readout(description.gravity)
+        pseudo = np.zeros((32, 16))
+        pseudo[16:] = np.eye(16)  # rows (form 1 = J, entry)
+        readout = np.hstack([readout[:, :_G], pseudo, readout[:, _G:]])
         self._readout = np.ascontiguousarray(
-            forms.readout(description.gravity).reshape(2, 4, 4, -1).transpose(1, 0, 2, 3)
+            readout.reshape(2, 4, 4, -1).transpose(1, 0, 2, 3)
         ).reshape(32, -1)
+        # [1; E]: the body rows and the composites I^c_j = sum_i E_ji I_i by one product
+        self._stack = np.vstack([np.eye(n), ancestors])
+        # blockdiag(E, 1): forward_dynamics' subtree sums and the Z_k rows passed through
+        self._stack_forces = np.zeros((2 * n, 2 * n))
+        self._stack_forces[:n, :n] = ancestors
+        self._stack_forces[n:, n:] = np.eye(n)
         # T_i of every slot from (1, sin q_i, cos q_i, q_i): pointer jumping (n > _SOLVE_MAX_N)
         # and the batched workspace sampling of ``points`` use it
         self._transform_basis = np.ascontiguousarray(basis)
@@ -351,9 +368,9 @@ class TreeRobot:
             transform = self._placements(q)[1:]
             spread = (self._forms_rows @ transform.transpose(0, 2, 1)).reshape(n, 4, 8)
         world = transform @ spread  # W_i = [X_i L_i X_i^T | X_i J_i X_i^T]
-        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g, hat s_j)
-        composite = self._E.dot(body[:, _S:_H])  # (I^c_j, I^c_j a_g)
-        kinematics = _Kinematics(transform, world, body, composite)
+        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g, J_i, hat s_j)
+        stacked = self._stack.dot(body[:, _S:_H])  # body rows, then I^c_j, I^c_j a_g, J^c_j
+        kinematics = _Kinematics(transform, world, body, stacked)
         self._cached = (key, kinematics)
         return kinematics
 
@@ -493,7 +510,10 @@ class TreeRobot:
 
     def _inertia(self, kinematics: _Kinematics) -> np.ndarray:
         """A: the ancestor products s_j^T I^c_k s_k mirrored, 0 for different branches."""
-        products = self._ancestor_products(kinematics, masked=False)
+        return self._mirrored(self._ancestor_products(kinematics, masked=False))
+
+    def _mirrored(self, products: np.ndarray) -> np.ndarray:
+        """A from the unmasked products s_j^T I^c_k s_k (``_inertia``)."""
         inertia = products.take(self._mirror).reshape(self.n, self.n)
         return inertia if self._mirror_mask is None else inertia * self._mirror_mask
 
@@ -510,6 +530,15 @@ class TreeRobot:
         Acc_i = hat(a_0) + sum_k E_ki qd_k hat(V_k + V_parent(k)) hat(s_k): one batched product.
         a_0 = 0 gives coriolis = -S; a_0 = (0, -g) adds gravity.
         """
+        n = self.n
+        acceleration = self._accelerations(kinematics, qd, base_acceleration)
+        # tr(hat(s_j) J_i Acc_i^T) = hat(s_j) : (Acc_i J_i), J_i symmetric
+        moments = acceleration.reshape(n, 4, 4) @ kinematics.pseudo_inertia  # Acc_i J_i
+        subtree = self._E.dot(moments.reshape(n, 16))  # M_j = sum_i E_ji Acc_i J_i
+        return _rowwise_dot(kinematics.twist, subtree)
+
+    def _accelerations(self, kinematics: _Kinematics, qd, base_acceleration) -> np.ndarray:
+        """Acc_i (``_joint_forces``), flattened, (n, 16)."""
         n, twist = self.n, kinematics.twist
         weights = self._velocity_weights * qd  # [i, k] = E_ki qd_k; [n + k, m]: V_k + V_p(k)
         pairs = weights[n:].dot(twist).reshape(n, 4, 4)  # hat(V_k + V_parent(k))
@@ -517,10 +546,7 @@ class TreeRobot:
         acceleration = weights[:n].dot(products.reshape(n, 16))
         if base_acceleration is not None:
             acceleration += base_acceleration
-        # tr(hat(s_j) J_i Acc_i^T) = hat(s_j) : (Acc_i J_i), J_i symmetric
-        moments = acceleration.reshape(n, 4, 4) @ kinematics.pseudo_inertia  # Acc_i J_i
-        subtree = self._E.dot(moments.reshape(n, 16))  # M_j = sum_i E_ji Acc_i J_i
-        return _rowwise_dot(twist, subtree)
+        return acceleration
 
     def _bias(self, kinematics: _Kinematics, qd: np.ndarray) -> np.ndarray:
         """coriolis + gravity (base acceleration a_0 = (0, -g)), (n,)."""
@@ -543,9 +569,16 @@ class TreeRobot:
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """qdd solving A qdd + coriolis + gravity = tau (LAPACK Cholesky dposv).
 
-        dposv reads one triangle of A only: with parents before children the upper triangle
-        of A is ``_ancestor_products``, and the symmetrisation of ``_inertia`` is skipped (for
-        a serial chain so is the ancestor mask: every upper pair is ancestor, descendant).
+        The bias and A come from the same products: with the composite pseudo-inertias
+        J^c_k = sum_i E_ki J_i, s_j^T I^c_k s_k = tr(hat(s_j) J^c_k hat(s_k)^T)
+        = hat(s_j) : (hat(s_k) J^c_k), next to ``_joint_forces``' hat(s_j) : M_j.  So one
+        batched product [Acc_i; hat(s_k)] [J_i; J^c_k], one product with blockdiag(E, 1)
+        (M_j = sum_i E_ji Acc_i J_i; Z_k = hat(s_k) J^c_k as is) and one with hat(s_j) give
+        G = [hat(s_j) : M_l | hat(s_j) : Z_k]: the bias is the diagonal of the first block,
+        the second is ``_ancestor_products`` unmasked.  dposv reads one triangle of A only:
+        with parents before children the upper triangle of A is those ancestor products, and
+        the symmetrisation of ``_inertia`` is skipped (for a serial chain so is the ancestor
+        mask: every upper pair is ancestor, descendant).
         """
         n = self.n
         q = fast_vector(q, n, "q")
@@ -553,11 +586,18 @@ class TreeRobot:
         if not (native_vector(qd, n) and native_vector(tau, n)):
             qd, tau = fast_vector(qd, n, "qd"), fast_vector(tau, n, "tau")
         # native qd, tau are checked for finiteness on qdd below (a NaN or inf spreads to it)
-        rhs = tau - self._joint_forces(kinematics, qd, self._gravity_hat)
+        twist = kinematics.twist
+        acceleration = self._accelerations(kinematics, qd, self._gravity_hat)
+        left = np.concatenate((acceleration, twist)).reshape(2 * n, 4, 4)
+        right = kinematics.stacked[:, _G - _S :].reshape(2 * n, 4, 4)  # [J_i; J^c_k]
+        sums = self._stack_forces.dot((left @ right).reshape(2 * n, 16))  # [M_j; Z_k]
+        products = twist.dot(sums.T)
+        rhs = tau - products.diagonal()
+        products = products[:, n:]  # s_j^T I^c_k s_k
         if self._topological:
-            upper = self._ancestor_products(kinematics, masked=not self._chain)
+            upper = products if self._chain else products * self._E
         else:
-            upper = self._inertia(kinematics)
+            upper = self._mirrored(products)
         _, qdd, info = dposv(upper, rhs, 0, 1, 1)  # lower=0, overwrite_a, overwrite_b
         if info != 0:
             raise np.linalg.LinAlgError(
