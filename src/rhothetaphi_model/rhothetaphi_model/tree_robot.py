@@ -98,30 +98,36 @@ _SOLVE_MAX_N = 20  # up to this n the placements come from one triangular solve 
 class _Kinematics:
     """Per-q quantities (internal; neither they nor views of them are handed to callers)."""
 
-    __slots__ = (
-        "transform",
-        "body",
-        "motion",
-        "stacked",
-        "composite_all",
-        "composite",
-        "twist",
-        "pseudo_inertia",
-        "points",
-    )
+    __slots__ = ("transform", "world", "body", "stacked", "twist", "points")
 
     def __init__(self, transform, world, body, stacked):
-        n = len(body)
         self.transform = transform  # (n, 4, 4) body placements T_i in the base frame
+        self.world = world  # (n, 4, 8) [X_i L_i X_i^T | X_i J_i X_i^T]
         self.body = body  # (n, 80) readout: s_j, I_i, I_i a_g, J_i, hat(s_j)
-        self.motion = body[:, :_S]  # (n, 6) joint motion vectors s_j
-        # (2n, 58): rows i < n (I_i, I_i a_g, J_i), rows n + j (I^c_j, I^c_j a_g, J^c_j)
+        # (3n, 58): rows i < n (I_i, I_i a_g, J_i), rows n + j (I^c_j, I^c_j a_g, J^c_j), then
+        # the body rows again (forward_dynamics' gravity rows)
         self.stacked = stacked
-        self.composite_all = stacked[n:]  # I^c_j = sum_i E_ji I_i, I^c_j a_g, J^c_j
-        self.composite = stacked[n:, : _I - _S].reshape(n, 6, 6)  # I^c_j
         self.twist = body[:, _H:]  # (n, 16) hat(s_j), flattened
-        self.pseudo_inertia = world[:, :, 4:]  # (n, 4, 4) J_i in the base frame
         self.points = {}  # (body, offset bytes) -> (body index, base-frame point) at this q
+
+    # views made when asked for (forward_dynamics needs none of them)
+    @property
+    def motion(self):  # (n, 6) joint motion vectors s_j
+        return self.body[:, :_S]
+
+    @property
+    def composite_all(self):  # (n, 58) I^c_j = sum_i E_ji I_i, I^c_j a_g, J^c_j
+        n = len(self.body)
+        return self.stacked[n : 2 * n]
+
+    @property
+    def composite(self):  # (n, 6, 6) I^c_j
+        n = len(self.body)
+        return self.stacked[n : 2 * n, : _I - _S].reshape(n, 6, 6)
+
+    @property
+    def pseudo_inertia(self):  # (n, 4, 4) J_i in the base frame
+        return self.world[:, :, 4:]
 
     @property
     def inertia(self):  # (n, 6, 6) spatial inertias I_i at O, base axes
@@ -239,12 +245,15 @@ class TreeRobot:
         self._readout = np.ascontiguousarray(
             readout.reshape(2, 4, 4, -1).transpose(1, 0, 2, 3)
         ).reshape(32, -1)
-        # [1; E]: the body rows and the composites I^c_j = sum_i E_ji I_i by one product
-        self._stack = np.vstack([np.eye(n), ancestors])
-        # blockdiag(E, 1): forward_dynamics' subtree sums and the Z_k rows passed through
-        self._stack_forces = np.zeros((2 * n, 2 * n))
+        # [1; E; 1]: the body rows, the composites I^c_j = sum_i E_ji I_i, the body rows again
+        # (forward_dynamics' [J_i; J^c_k; J_i]) by one product
+        self._stack = np.vstack([np.eye(n), ancestors, np.eye(n)])
+        # [[E, 0, E], [0, 1, 0]]: forward_dynamics' subtree sums of Acc_i J_i and hat(a_0) J_i,
+        # the Z_k rows passed through
+        self._stack_forces = np.zeros((2 * n, 3 * n))
         self._stack_forces[:n, :n] = ancestors
-        self._stack_forces[n:, n:] = np.eye(n)
+        self._stack_forces[:n, 2 * n :] = ancestors
+        self._stack_forces[n:, n : 2 * n] = np.eye(n)
         # T_i of every slot from (1, sin q_i, cos q_i, q_i): pointer jumping (n > _SOLVE_MAX_N)
         # and the batched workspace sampling of ``points`` use it
         self._transform_basis = np.ascontiguousarray(basis)
@@ -292,6 +301,7 @@ class TreeRobot:
         self._coms = np.array([b.com for b in bodies])
         self._gravity_hat = forms.hat(np.concatenate([np.zeros(3), -description.gravity]))
         self._gravity_hat = self._gravity_hat.reshape(16)  # hat(a_0), a_0 = (0, -g)
+        self._gravity_rows = np.tile(self._gravity_hat, (n, 1))  # hat(a_0) for every body
         # Named frames: the root, every body, and the description's frames fixed on a body
         # (URDF links merged through fixed joints): name -> (body index or -1, origin, R).
         self.root_name = description.root_name
@@ -572,10 +582,11 @@ class TreeRobot:
         The bias and A come from the same products: with the composite pseudo-inertias
         J^c_k = sum_i E_ki J_i, s_j^T I^c_k s_k = tr(hat(s_j) J^c_k hat(s_k)^T)
         = hat(s_j) : (hat(s_k) J^c_k), next to ``_joint_forces``' hat(s_j) : M_j.  So one
-        batched product [Acc_i; hat(s_k)] [J_i; J^c_k], one product with blockdiag(E, 1)
-        (M_j = sum_i E_ji Acc_i J_i; Z_k = hat(s_k) J^c_k as is) and one with hat(s_j) give
-        G = [hat(s_j) : M_l | hat(s_j) : Z_k]: the bias is the diagonal of the first block,
-        the second is ``_ancestor_products`` unmasked.  dposv reads one triangle of A only:
+        batched product [Acc'_i; hat(s_k); hat(a_0)] [J_i; J^c_k; J_i] (Acc'_i: Acc_i without
+        its hat(a_0), which the third block adds to M_j), one product with
+        [[E, 0, E], [0, 1, 0]] (M_j = sum_i E_ji Acc_i J_i; Z_k = hat(s_k) J^c_k as is) and
+        one with hat(s_j) give G = [hat(s_j) : M_l | hat(s_j) : Z_k]: the bias is the
+        diagonal of the first block, the second is ``_ancestor_products`` unmasked.  dposv reads one triangle of A only:
         with parents before children the upper triangle of A is those ancestor products, and
         the symmetrisation of ``_inertia`` is skipped (for a serial chain so is the ancestor
         mask: every upper pair is ancestor, descendant).
@@ -587,10 +598,10 @@ class TreeRobot:
             qd, tau = fast_vector(qd, n, "qd"), fast_vector(tau, n, "tau")
         # native qd, tau are checked for finiteness on qdd below (a NaN or inf spreads to it)
         twist = kinematics.twist
-        acceleration = self._accelerations(kinematics, qd, self._gravity_hat)
-        left = np.concatenate((acceleration, twist)).reshape(2 * n, 4, 4)
-        right = kinematics.stacked[:, _G - _S :].reshape(2 * n, 4, 4)  # [J_i; J^c_k]
-        sums = self._stack_forces.dot((left @ right).reshape(2 * n, 16))  # [M_j; Z_k]
+        acceleration = self._accelerations(kinematics, qd, None)
+        left = np.concatenate((acceleration, twist, self._gravity_rows)).reshape(3 * n, 4, 4)
+        right = kinematics.stacked[:, _G - _S :].reshape(3 * n, 4, 4)  # [J_i; J^c_k; J_i]
+        sums = self._stack_forces.dot((left @ right).reshape(3 * n, 16))  # [M_j; Z_k]
         products = twist.dot(sums.T)
         rhs = tau - products.diagonal()
         products = products[:, n:]  # s_j^T I^c_k s_k
