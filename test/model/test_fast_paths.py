@@ -99,23 +99,23 @@ def test_point_memos_follow_q_and_hand_out_fresh_arrays():
 
 
 @pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
-def test_forward_dynamics_names_a_non_finite_qd_or_tau():
-    """forward_dynamics checks native qd and tau for finiteness on qdd (one dot, not two): a
-    NaN or inf in either still raises the ValueError naming it (after numpy's RuntimeWarnings
-    of the arithmetic on it), lists are converted, and a finite call after a failed one is
-    unaffected."""
+def test_forward_dynamics_names_a_non_finite_input():
+    """forward_dynamics checks native q, qd and tau for finiteness at the end (one dot, not
+    three): a NaN or inf in any still raises the ValueError naming it (after numpy's
+    RuntimeWarnings of the arithmetic on it), lists are converted, and a finite call after a
+    failed one is unaffected (the kinematics cached at a NaN q is never used for another)."""
     robot = load_robot(PANDA, mimic="fixed")
     rng = np.random.default_rng(7)
     q, qd, tau = rng.uniform(-2, 2, robot.n), rng.normal(size=robot.n), rng.normal(size=robot.n)
     expected = robot.forward_dynamics(q, qd, tau)
     for bad in (np.nan, np.inf, -np.inf):
-        for name in ("qd", "tau"):
-            args = {"qd": qd.copy(), "tau": tau.copy()}
+        for name in ("q", "qd", "tau"):
+            args = {"q": q.copy(), "qd": qd.copy(), "tau": tau.copy()}
             args[name][3] = bad
             with pytest.raises(ValueError, match=f"{name} must be finite"):
-                robot.forward_dynamics(q, args["qd"], args["tau"])
+                robot.forward_dynamics(args["q"], args["qd"], args["tau"])
             with pytest.raises(ValueError, match=f"{name} must be finite"):
-                robot.forward_dynamics(q, list(args["qd"]), list(args["tau"]))
+                robot.forward_dynamics(*(list(args[k]) for k in ("q", "qd", "tau")))
     np.testing.assert_array_equal(robot.forward_dynamics(q, qd, tau), expected)
     np.testing.assert_array_equal(robot.forward_dynamics(list(q), list(qd), list(tau)), expected)
 

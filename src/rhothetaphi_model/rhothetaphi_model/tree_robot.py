@@ -24,8 +24,8 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    readout of the results gives the joint motion vectors
    s_j = ((1 - lambda_j) z_j, (1 - lambda_j) o_j x z_j + lambda_j l_j z_j) (z_j: world joint
    axis, o_j: body origin), their 4x4 twist matrices hat(s_j), the world spatial inertias
-   I_i at O and I_i a_g (a_g = (0, -g)); one product with E gives the composite inertias
-   I^c_j = sum_i E_ji I_i (and I^c_j a_g).
+   I_i at O, I_i a_g (a_g = (0, -g)) and J_i; one product with [1; E; 1] gives the body
+   rows, the composites I^c_j = sum_i E_ji I_i (and I^c_j a_g, J^c_j), the body rows again.
 3. A: body i's spatial Jacobian has columns E_ji s_j, so
    a^{jk} = sum_i E_ji E_ki s_j^T I_i s_k = s_j^T I^c_k s_k when joint j is an ancestor of
    (or is) joint k, symmetric, and 0 for joints on different branches.
@@ -42,11 +42,12 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    I^c_{lk}, I^c_{ljk} the inertia of the bodies moved by all of those joints, and
    b^{l,jk} = (B[l,j,k] + B[l,k,j]) / 2.  Then dA_lj/dq_k = b^{l,jk} + b^{j,lk}.
 6. qdd = A^-1 (tau - coriolis - gravity) by LAPACK's Cholesky solver dposv (A is SPD), which
-   reads one triangle of A only.
+   reads one triangle of A only; the bias and A from one batched product of 4 and 3's
+   s_j^T I^c_k s_k = hat(s_j) : (hat(s_k) J^c_k) (``forward_dynamics``).
 
 Every step is a fixed number of numpy calls whatever n (pointer jumping: ceil(log2(depth))):
 at small n their ~0.5-1 us overhead each dominates, so the code keeps that number low
-(forward_dynamics: about 25).  The per-q kinematics of the last q is cached (keyed by its
+(forward_dynamics: about 21).  The per-q kinematics of the last q is cached (keyed by its
 bytes), with the points placed at that q (``_point``); every returned array is new.
 """
 
@@ -346,9 +347,10 @@ class TreeRobot:
         Y_i - T_i^T Y_parent(i) = 0, unit lower triangular, so one BLAS dtrsm (forward
         substitution: the same products as composing one joint after the other).  Its matrix
         is a constant with the -T_i^T blocks put in, T_i from one product with the transform
-        basis (cos q_i and sin q_i from one complex exp(i q), buffers reused: ``_workspace``).  Then H_i = [L_i Y_i | J_i Y_i] is one product of Y with a constant spread of the
-        body forms, and W_i = X_i H_i one batched product (n > _SOLVE_MAX_N: pointer jumping,
-        then two batched products).
+        basis (cos q_i and sin q_i from one complex exp(i q), buffers reused: ``_workspace``).
+        Then H_i = [L_i Y_i | J_i Y_i] is one product of Y with a constant spread of the body
+        forms, and W_i = X_i H_i one batched product (n > _SOLVE_MAX_N: pointer jumping, then
+        two batched products).
         """
         key = q.tobytes()
         cached_key, cached = self._cached
@@ -586,17 +588,18 @@ class TreeRobot:
         its hat(a_0), which the third block adds to M_j), one product with
         [[E, 0, E], [0, 1, 0]] (M_j = sum_i E_ji Acc_i J_i; Z_k = hat(s_k) J^c_k as is) and
         one with hat(s_j) give G = [hat(s_j) : M_l | hat(s_j) : Z_k]: the bias is the
-        diagonal of the first block, the second is ``_ancestor_products`` unmasked.  dposv reads one triangle of A only:
-        with parents before children the upper triangle of A is those ancestor products, and
-        the symmetrisation of ``_inertia`` is skipped (for a serial chain so is the ancestor
-        mask: every upper pair is ancestor, descendant).
+        diagonal of the first block, the second is ``_ancestor_products`` unmasked.  dposv
+        reads one triangle of A only: with parents before children the upper triangle of A is
+        those ancestor products, and the symmetrisation of ``_inertia`` is skipped (for a
+        serial chain so is the ancestor mask: every upper pair is ancestor, descendant).
         """
         n = self.n
-        q = fast_vector(q, n, "q")
+        if not (native_vector(q, n) and native_vector(qd, n) and native_vector(tau, n)):
+            q, qd = fast_vector(q, n, "q"), fast_vector(qd, n, "qd")
+            tau = fast_vector(tau, n, "tau")
+        # native q, qd, tau are checked for finiteness at the end (a NaN or inf spreads to A or
+        # qdd; one dot instead of three)
         kinematics = self._kinematics(q)
-        if not (native_vector(qd, n) and native_vector(tau, n)):
-            qd, tau = fast_vector(qd, n, "qd"), fast_vector(tau, n, "tau")
-        # native qd, tau are checked for finiteness on qdd below (a NaN or inf spreads to it)
         twist = kinematics.twist
         acceleration = self._accelerations(kinematics, qd, None)
         left = np.concatenate((acceleration, twist, self._gravity_rows)).reshape(3 * n, 4, 4)
@@ -610,12 +613,13 @@ class TreeRobot:
         else:
             upper = self._mirrored(products)
         _, qdd, info = dposv(upper, rhs, 0, 1, 1)  # lower=0, overwrite_a, overwrite_b
-        if info != 0:
-            raise np.linalg.LinAlgError(
-                f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
-            )
-        if not math.isfinite(qdd.dot(qdd)):  # a non-finite qd or tau raises here, as usual
-            fast_vector(qd, n, "qd"), fast_vector(tau, n, "tau")
+        if info != 0 or not math.isfinite(qdd.dot(qdd)):
+            # the usual ValueError for a non-finite input first
+            fast_vector(q, n, "q"), fast_vector(qd, n, "qd"), fast_vector(tau, n, "tau")
+            if info != 0:
+                raise np.linalg.LinAlgError(
+                    f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
+                )
         return qdd
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
