@@ -24,8 +24,8 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    readout of the results gives the joint motion vectors
    s_j = ((1 - lambda_j) z_j, (1 - lambda_j) o_j x z_j + lambda_j l_j z_j) (z_j: world joint
    axis, o_j: body origin), their 4x4 twist matrices hat(s_j), the world spatial inertias
-   I_i at O and I_i a_g (a_g = (0, -g)); one product with E gives the composite inertias
-   I^c_j = sum_i E_ji I_i (and I^c_j a_g).
+   I_i at O, I_i a_g (a_g = (0, -g)) and J_i; one product with [1; E; 1] gives the body
+   rows, the composites I^c_j = sum_i E_ji I_i (and I^c_j a_g, J^c_j), the body rows again.
 3. A: body i's spatial Jacobian has columns E_ji s_j, so
    a^{jk} = sum_i E_ji E_ki s_j^T I_i s_k = s_j^T I^c_k s_k when joint j is an ancestor of
    (or is) joint k, symmetric, and 0 for joints on different branches.
@@ -42,14 +42,16 @@ Method (exact, no augmented bodies; all quantities in the base frame, spatial ve
    I^c_{lk}, I^c_{ljk} the inertia of the bodies moved by all of those joints, and
    b^{l,jk} = (B[l,j,k] + B[l,k,j]) / 2.  Then dA_lj/dq_k = b^{l,jk} + b^{j,lk}.
 6. qdd = A^-1 (tau - coriolis - gravity) by LAPACK's Cholesky solver dposv (A is SPD), which
-   reads one triangle of A only.
+   reads one triangle of A only; the bias and A from one batched product of 4 and 3's
+   s_j^T I^c_k s_k = hat(s_j) : (hat(s_k) J^c_k) (``forward_dynamics``).
 
 Every step is a fixed number of numpy calls whatever n (pointer jumping: ceil(log2(depth))):
 at small n their ~0.5-1 us overhead each dominates, so the code keeps that number low
-(forward_dynamics: about 25).  The per-q kinematics of the last q is cached (keyed by its
+(forward_dynamics: about 21).  The per-q kinematics of the last q is cached (keyed by its
 bytes), with the points placed at that q (``_point``); every returned array is new.
 """
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -69,6 +71,7 @@ from .validation import (
     body_index,
     fast_vector,
     inertia_problem,
+    native_vector,
     read_only,
     reference_configuration,
 )
@@ -85,8 +88,10 @@ _rowwise_dot = getattr(np, "vecdot", None) or (lambda a, b: np.einsum("ij,ij->i"
 # [[p]x; 1] (6 x 3, flattened) = _LEVER p + _LEVER_CONSTANT; s_j^T [[p]x; 1] = (w_j x p + v_j)^T
 _LEVER = np.concatenate([-_EPS.reshape(9, 3), np.zeros((9, 3))])
 _LEVER_CONSTANT = np.concatenate([np.zeros(9), np.eye(3).reshape(9)])
-_S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE  # readout column splits
-_H = forms.HAT_START
+# readout column splits: s_j [:_S], I_i [_S:_I], I_i a_g [_I:_G], J_i [_G:_H], hat(s_j) [_H:]
+_S, _I = forms.MOTION_SIZE, forms.MOTION_SIZE + forms.INERTIA_SIZE
+_G = forms.HAT_START
+_H = _G + 16
 _MEMO_SIZE = 64  # entries of the point memos (see TreeRobot._point)
 _SOLVE_MAX_N = 20  # up to this n the placements come from one triangular solve (dtrsm)
 
@@ -94,26 +99,36 @@ _SOLVE_MAX_N = 20  # up to this n the placements come from one triangular solve 
 class _Kinematics:
     """Per-q quantities (internal; neither they nor views of them are handed to callers)."""
 
-    __slots__ = (
-        "transform",
-        "body",
-        "motion",
-        "composite_all",
-        "composite",
-        "twist",
-        "pseudo_inertia",
-        "points",
-    )
+    __slots__ = ("transform", "world", "body", "stacked", "twist", "points")
 
-    def __init__(self, transform, world, body, composite):
+    def __init__(self, transform, world, body, stacked):
         self.transform = transform  # (n, 4, 4) body placements T_i in the base frame
-        self.body = body  # (n, 64) readout: s_j, I_i, I_i a_g, hat(s_j)
-        self.motion = body[:, :_S]  # (n, 6) joint motion vectors s_j
-        self.composite_all = composite  # (n, 42) I^c_j = sum_i E_ji I_i, I^c_j a_g
-        self.composite = composite[:, : _I - _S].reshape(len(body), 6, 6)  # I^c_j
+        self.world = world  # (n, 4, 8) [X_i L_i X_i^T | X_i J_i X_i^T]
+        self.body = body  # (n, 80) readout: s_j, I_i, I_i a_g, J_i, hat(s_j)
+        # (3n, 58): rows i < n (I_i, I_i a_g, J_i), rows n + j (I^c_j, I^c_j a_g, J^c_j), then
+        # the body rows again (forward_dynamics' gravity rows)
+        self.stacked = stacked
         self.twist = body[:, _H:]  # (n, 16) hat(s_j), flattened
-        self.pseudo_inertia = world[:, :, 4:]  # (n, 4, 4) J_i in the base frame
         self.points = {}  # (body, offset bytes) -> (body index, base-frame point) at this q
+
+    # views made when asked for (forward_dynamics needs none of them)
+    @property
+    def motion(self):  # (n, 6) joint motion vectors s_j
+        return self.body[:, :_S]
+
+    @property
+    def composite_all(self):  # (n, 58) I^c_j = sum_i E_ji I_i, I^c_j a_g, J^c_j
+        n = len(self.body)
+        return self.stacked[n : 2 * n]
+
+    @property
+    def composite(self):  # (n, 6, 6) I^c_j
+        n = len(self.body)
+        return self.stacked[n : 2 * n, : _I - _S].reshape(n, 6, 6)
+
+    @property
+    def pseudo_inertia(self):  # (n, 4, 4) J_i in the base frame
+        return self.world[:, :, 4:]
 
     @property
     def inertia(self):  # (n, 6, 6) spatial inertias I_i at O, base axes
@@ -121,7 +136,7 @@ class _Kinematics:
 
     @property
     def composite_gravity(self):  # (n, 6) I^c_j a_g, a_g = (0, -g)
-        return self.composite_all[:, _I - _S :]
+        return self.composite_all[:, _I - _S : _G - _S]
 
     @property
     def rotation(self):  # (n, 3, 3) body frames in the base frame
@@ -223,9 +238,23 @@ class TreeRobot:
         ).reshape(n, 2, 4, 4)
         # The congruence gives W_i = [X_i F_i0 X_i^T | X_i F_i1 X_i^T] (4 x 8, [a, (k, b)]):
         # the readout's rows are put in that order.
+        # J_i itself (16 columns, for the composite J^c_j) is put before hat(s_j).
+        readout = forms.readout(description.gravity)
+        pseudo = np.zeros((32, 16))
+        pseudo[16:] = np.eye(16)  # rows (form 1 = J, entry)
+        readout = np.hstack([readout[:, :_G], pseudo, readout[:, _G:]])
         self._readout = np.ascontiguousarray(
-            forms.readout(description.gravity).reshape(2, 4, 4, -1).transpose(1, 0, 2, 3)
+            readout.reshape(2, 4, 4, -1).transpose(1, 0, 2, 3)
         ).reshape(32, -1)
+        # [1; E; 1]: the body rows, the composites I^c_j = sum_i E_ji I_i, the body rows again
+        # (forward_dynamics' [J_i; J^c_k; J_i]) by one product
+        self._stack = np.vstack([np.eye(n), ancestors, np.eye(n)])
+        # [[E, 0, E], [0, 1, 0]]: forward_dynamics' subtree sums of Acc_i J_i and hat(a_0) J_i,
+        # the Z_k rows passed through
+        self._stack_forces = np.zeros((2 * n, 3 * n))
+        self._stack_forces[:n, :n] = ancestors
+        self._stack_forces[:n, 2 * n :] = ancestors
+        self._stack_forces[n:, n : 2 * n] = np.eye(n)
         # T_i of every slot from (1, sin q_i, cos q_i, q_i): pointer jumping (n > _SOLVE_MAX_N)
         # and the batched workspace sampling of ``points`` use it
         self._transform_basis = np.ascontiguousarray(basis)
@@ -239,12 +268,17 @@ class TreeRobot:
             rank[order] = np.arange(1, n + 1)
             self._slot_order = None if (order == np.arange(n)).all() else rank
             size = 4 * (n + 1)
-            # coefficients (1, sin q, cos q, q) as four blocks of n; output: -T_i, flattened
-            self._solve_basis = np.zeros((4, n, n, 16))
+            # coefficients exp(i (0, q)) read as floats, (1, 0, cos q_0, sin q_0, ...), then q if
+            # a joint is prismatic; output: -T_i, flattened
+            self._prismatic = bool(prismatic.any())
+            solve_basis = np.zeros((2 * (n + 1) + n * self._prismatic, n, 16))
             for i in range(n):
-                self._solve_basis[:, i, i] = -basis[i + 1]
-            self._solve_basis = self._solve_basis.reshape(4 * n, 16 * n)
-            self._ones = np.ones(n)
+                solve_basis[0, i] = -basis[i + 1, 0]
+                solve_basis[2 + 2 * i, i] = -basis[i + 1, 2]
+                solve_basis[3 + 2 * i, i] = -basis[i + 1, 1]
+                if self._prismatic:
+                    solve_basis[2 * (n + 1) + i, i] = -basis[i + 1, 3]
+            self._solve_basis = solve_basis.reshape(-1, 16 * n)
             # positions of -T_i[a, b] in M^T (C order): M[4 r_i + b, 4 r_p + a]
             parent_rank = np.where(parent < 0, 0, rank[np.maximum(parent, 0)])
             a, b = np.divmod(np.arange(16), 4)
@@ -268,6 +302,7 @@ class TreeRobot:
         self._coms = np.array([b.com for b in bodies])
         self._gravity_hat = forms.hat(np.concatenate([np.zeros(3), -description.gravity]))
         self._gravity_hat = self._gravity_hat.reshape(16)  # hat(a_0), a_0 = (0, -g)
+        self._gravity_rows = np.tile(self._gravity_hat, (n, 1))  # hat(a_0) for every body
         # Named frames: the root, every body, and the description's frames fixed on a body
         # (URDF links merged through fixed joints): name -> (body index or -1, origin, R).
         self.root_name = description.root_name
@@ -296,6 +331,14 @@ class TreeRobot:
             transform = transform.take(jump, axis=0) @ transform
         return transform
 
+    def _workspace(self):
+        """The solve's buffers, one per evaluation in flight: M^T, the exponent i (0, q) (and
+        a float view of its q part), the coefficients (and their exp(i (0, q)) and q parts)."""
+        m = 2 * (self.n + 1)
+        phase, coefficients = np.zeros(self.n + 1, dtype=complex), np.empty(len(self._solve_basis))
+        parts = phase.view(float)[3::2], coefficients[:m].view(complex), coefficients[m:]
+        return (self._system.copy(), phase, coefficients) + parts
+
     def _kinematics(self, q: np.ndarray) -> _Kinematics:
         """s_j, I_i, I^c_j from one congruence X_i (L_j, J_i) X_i^T and one readout product.
 
@@ -304,9 +347,10 @@ class TreeRobot:
         Y_i - T_i^T Y_parent(i) = 0, unit lower triangular, so one BLAS dtrsm (forward
         substitution: the same products as composing one joint after the other).  Its matrix
         is a constant with the -T_i^T blocks put in, T_i from one product with the transform
-        basis.  Then H_i = [L_i Y_i | J_i Y_i] is one product of Y with a constant spread of the
-        body forms, and W_i = X_i H_i one batched product (n > _SOLVE_MAX_N: pointer jumping,
-        then two batched products).
+        basis (cos q_i and sin q_i from one complex exp(i q), buffers reused: ``_workspace``).
+        Then H_i = [L_i Y_i | J_i Y_i] is one product of Y with a constant spread of the body
+        forms, and W_i = X_i H_i one batched product (n > _SOLVE_MAX_N: pointer jumping, then
+        two batched products).
         """
         key = q.tobytes()
         cached_key, cached = self._cached
@@ -314,16 +358,19 @@ class TreeRobot:
             return cached
         n = self.n
         if self._solve:
-            local = np.concatenate((self._ones, np.sin(q), np.cos(q), q)).dot(self._solve_basis)
-            # M^T: the constant identity with the -T_i entries put in (every call puts all of
-            # them).  A spare copy is taken atomically (dict.pop), so threads never share one.
-            system = self.__dict__.pop("_system_spare", None)
-            if system is None:
-                system = self._system.copy()
-            system.put(self._solve_index, local)
+            # A spare workspace is taken atomically (dict.pop), so threads never share one.
+            workspace = self.__dict__.pop("_workspace_spare", None) or self._workspace()
+            system, phase, coefficients, exponent, exponential, linear = workspace
+            # (1, sin q_i, cos q_i) by one complex exponential: exp(i (0, q)) = (1, cos + i sin)
+            exponent[...] = q  # the imaginary parts (a float setitem: no complex cast)
+            np.exp(phase, out=exponential)
+            if self._prismatic:
+                linear[...] = q
+            # M^T: the constant identity with the -T_i entries put in (every call puts all)
+            system.put(self._solve_index, coefficients.dot(self._solve_basis))
             # Y, (4(n+1), 4): side=0, lower=1, trans_a=0, diag=1 (unit), positional (cheaper)
             solution = dtrsm(1.0, system.T, self._system_rhs, 0, 1, 0, 1)
-            self._system_spare = system
+            self._workspace_spare = workspace
             spread = self._forms_spread.dot(solution).reshape(n, 4, 8)
             # X_s = Y_s^T: solution.T is C-ordered [b, (s, c)] = X_s[b, c]
             transform = solution.T.reshape(4, n + 1, 4).transpose(1, 0, 2)[1:]
@@ -333,9 +380,9 @@ class TreeRobot:
             transform = self._placements(q)[1:]
             spread = (self._forms_rows @ transform.transpose(0, 2, 1)).reshape(n, 4, 8)
         world = transform @ spread  # W_i = [X_i L_i X_i^T | X_i J_i X_i^T]
-        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g, hat s_j)
-        composite = self._E.dot(body[:, _S:_H])  # (I^c_j, I^c_j a_g)
-        kinematics = _Kinematics(transform, world, body, composite)
+        body = world.reshape(n, 32).dot(self._readout)  # (s_j, I_i, I_i a_g, J_i, hat s_j)
+        stacked = self._stack.dot(body[:, _S:_H])  # body rows, then I^c_j, I^c_j a_g, J^c_j
+        kinematics = _Kinematics(transform, world, body, stacked)
         self._cached = (key, kinematics)
         return kinematics
 
@@ -475,7 +522,10 @@ class TreeRobot:
 
     def _inertia(self, kinematics: _Kinematics) -> np.ndarray:
         """A: the ancestor products s_j^T I^c_k s_k mirrored, 0 for different branches."""
-        products = self._ancestor_products(kinematics, masked=False)
+        return self._mirrored(self._ancestor_products(kinematics, masked=False))
+
+    def _mirrored(self, products: np.ndarray) -> np.ndarray:
+        """A from the unmasked products s_j^T I^c_k s_k (``_inertia``)."""
         inertia = products.take(self._mirror).reshape(self.n, self.n)
         return inertia if self._mirror_mask is None else inertia * self._mirror_mask
 
@@ -492,6 +542,15 @@ class TreeRobot:
         Acc_i = hat(a_0) + sum_k E_ki qd_k hat(V_k + V_parent(k)) hat(s_k): one batched product.
         a_0 = 0 gives coriolis = -S; a_0 = (0, -g) adds gravity.
         """
+        n = self.n
+        acceleration = self._accelerations(kinematics, qd, base_acceleration)
+        # tr(hat(s_j) J_i Acc_i^T) = hat(s_j) : (Acc_i J_i), J_i symmetric
+        moments = acceleration.reshape(n, 4, 4) @ kinematics.pseudo_inertia  # Acc_i J_i
+        subtree = self._E.dot(moments.reshape(n, 16))  # M_j = sum_i E_ji Acc_i J_i
+        return _rowwise_dot(kinematics.twist, subtree)
+
+    def _accelerations(self, kinematics: _Kinematics, qd, base_acceleration) -> np.ndarray:
+        """Acc_i (``_joint_forces``), flattened, (n, 16)."""
         n, twist = self.n, kinematics.twist
         weights = self._velocity_weights * qd  # [i, k] = E_ki qd_k; [n + k, m]: V_k + V_p(k)
         pairs = weights[n:].dot(twist).reshape(n, 4, 4)  # hat(V_k + V_parent(k))
@@ -499,10 +558,7 @@ class TreeRobot:
         acceleration = weights[:n].dot(products.reshape(n, 16))
         if base_acceleration is not None:
             acceleration += base_acceleration
-        # tr(hat(s_j) J_i Acc_i^T) = hat(s_j) : (Acc_i J_i), J_i symmetric
-        moments = acceleration.reshape(n, 4, 4) @ kinematics.pseudo_inertia  # Acc_i J_i
-        subtree = self._E.dot(moments.reshape(n, 16))  # M_j = sum_i E_ji Acc_i J_i
-        return _rowwise_dot(twist, subtree)
+        return acceleration
 
     def _bias(self, kinematics: _Kinematics, qd: np.ndarray) -> np.ndarray:
         """coriolis + gravity (base acceleration a_0 = (0, -g)), (n,)."""
@@ -525,24 +581,45 @@ class TreeRobot:
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
         """qdd solving A qdd + coriolis + gravity = tau (LAPACK Cholesky dposv).
 
-        dposv reads one triangle of A only: with parents before children the upper triangle
-        of A is ``_ancestor_products``, and the symmetrisation of ``_inertia`` is skipped (for
-        a serial chain so is the ancestor mask: every upper pair is ancestor, descendant).
+        The bias and A come from the same products: with the composite pseudo-inertias
+        J^c_k = sum_i E_ki J_i, s_j^T I^c_k s_k = tr(hat(s_j) J^c_k hat(s_k)^T)
+        = hat(s_j) : (hat(s_k) J^c_k), next to ``_joint_forces``' hat(s_j) : M_j.  So one
+        batched product [Acc'_i; hat(s_k); hat(a_0)] [J_i; J^c_k; J_i] (Acc'_i: Acc_i without
+        its hat(a_0), which the third block adds to M_j), one product with
+        [[E, 0, E], [0, 1, 0]] (M_j = sum_i E_ji Acc_i J_i; Z_k = hat(s_k) J^c_k as is) and
+        one with hat(s_j) give G = [hat(s_j) : M_l | hat(s_j) : Z_k]: the bias is the
+        diagonal of the first block, the second is ``_ancestor_products`` unmasked.  dposv
+        reads one triangle of A only: with parents before children the upper triangle of A is
+        those ancestor products, and the symmetrisation of ``_inertia`` is skipped (for a
+        serial chain so is the ancestor mask: every upper pair is ancestor, descendant).
         """
         n = self.n
-        q = fast_vector(q, n, "q")
+        if not (native_vector(q, n) and native_vector(qd, n) and native_vector(tau, n)):
+            q, qd = fast_vector(q, n, "q"), fast_vector(qd, n, "qd")
+            tau = fast_vector(tau, n, "tau")
+        # native q, qd, tau are checked for finiteness at the end (a NaN or inf spreads to A or
+        # qdd; one dot instead of three)
         kinematics = self._kinematics(q)
-        qd = fast_vector(qd, n, "qd")
-        rhs = fast_vector(tau, n, "tau") - self._joint_forces(kinematics, qd, self._gravity_hat)
+        twist = kinematics.twist
+        acceleration = self._accelerations(kinematics, qd, None)
+        left = np.concatenate((acceleration, twist, self._gravity_rows)).reshape(3 * n, 4, 4)
+        right = kinematics.stacked[:, _G - _S :].reshape(3 * n, 4, 4)  # [J_i; J^c_k; J_i]
+        sums = self._stack_forces.dot((left @ right).reshape(3 * n, 16))  # [M_j; Z_k]
+        products = twist.dot(sums.T)
+        rhs = tau - products.diagonal()
+        products = products[:, n:]  # s_j^T I^c_k s_k
         if self._topological:
-            upper = self._ancestor_products(kinematics, masked=not self._chain)
+            upper = products if self._chain else products * self._E
         else:
-            upper = self._inertia(kinematics)
+            upper = self._mirrored(products)
         _, qdd, info = dposv(upper, rhs, 0, 1, 1)  # lower=0, overwrite_a, overwrite_b
-        if info != 0:
-            raise np.linalg.LinAlgError(
-                f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
-            )
+        if info != 0 or not math.isfinite(qdd.dot(qdd)):
+            # the usual ValueError for a non-finite input first
+            fast_vector(q, n, "q"), fast_vector(qd, n, "qd"), fast_vector(tau, n, "tau")
+            if info != 0:
+                raise np.linalg.LinAlgError(
+                    f"{self.name}: inertia matrix A is not positive definite at q = {q.tolist()}"
+                )
         return qdd
 
     def inverse_dynamics(self, q, qd, qdd) -> np.ndarray:
