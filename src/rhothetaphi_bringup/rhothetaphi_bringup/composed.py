@@ -37,7 +37,6 @@ at exit, each with "node".  Exit 2 on a bad parameter of either node, naming it.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 
@@ -99,40 +98,22 @@ def parse_args(extra: list[str]) -> argparse.Namespace:
 
 
 def main(args=None) -> int:
-    import rclpy
-    from rclpy.signals import SignalHandlerOptions
     from rclpy.utilities import remove_ros_args
-    from rhothetaphi_control.controller_node import ControllerNode
-    from rhothetaphi_ros.node_runtime import run_nodes
-    from rhothetaphi_ros.ros_parameters import refuse_duplicate_node
+    from rhothetaphi_control.controller_node import ControllerNode, await_robot
+    from rhothetaphi_ros.node_runtime import run_nodes, start_nodes
     from rhothetaphi_sim.simulator_node import SimulatorNode
 
     argv = list(args if args is not None else sys.argv)
     options = parse_args(remove_ros_args(argv)[1:])
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    nodes = []
-    try:
-        simulator = SimulatorNode()
-        nodes.append(simulator)
-        controller = ControllerNode()
-        nodes.append(controller)
-        refuse_duplicate_node(simulator)  # DuplicateNodeError is a ValueError: exit 2
-        refuse_duplicate_node(controller, wait=0.0)  # the graph was watched just now
-        # robot_description_source 'topic': the controller waits for the URDF (the simulator
-        # does not run meanwhile), as its own executable does
-        waited = controller.controller is not None or controller.wait_for_robot_description()
-    except (ValueError, FileNotFoundError) as error:  # ParameterError is a ValueError
-        print(f"composed: error: {error}", file=sys.stderr, flush=True)
-        for node in nodes:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    nodes = start_nodes([SimulatorNode, ControllerNode], "composed", argv)
+    if nodes is None:
         return 2
-    if not waited:  # stopped while waiting for /robot_description
-        for node in nodes:
-            print(json.dumps({"node": node.get_fully_qualified_name(), **node.statistics()}))
-            node.destroy_node()
-        rclpy.try_shutdown()
-        return 0
+    simulator, controller = nodes
+    # robot_description_source 'topic': the controller waits for the URDF (the simulator does
+    # not run meanwhile), as its own executable does
+    code = await_robot(controller, "composed", nodes)
+    if code is not None:
+        return code
 
     fair = simulator.lockstep and options.lockstep_executor == "fair"
     if simulator.lockstep and not fair:

@@ -27,19 +27,23 @@ answer never changes a lockstep run.  SIGINT/SIGTERM: clean exit 0.
 
 from __future__ import annotations
 
-import json
 import signal
 import sys
 import time
 
 import numpy as np
-import rclpy
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rhothetaphi_ros.age_log import AgeLog
 from rhothetaphi_ros.command_tag import format_answer_tag
-from rhothetaphi_ros.node_runtime import Throttle, flush_publishers, run_node, start_node
+from rhothetaphi_ros.node_runtime import (
+    Throttle,
+    flush_publishers,
+    run_node,
+    start_node,
+    stop_before_loop,
+)
 from rhothetaphi_ros.parameter_schema import LOOP_QOS_CHOICES
 from rhothetaphi_ros.robot_description import ROBOT_DESCRIPTION_TOPIC
 from rhothetaphi_ros.ros_parameters import (
@@ -401,23 +405,27 @@ class ControllerNode(Node):
         return {"event": "stopped", **self.counts, "response_time": self.response_time.summary()}
 
 
+def await_robot(controller: ControllerNode, label: str, nodes) -> int | None:
+    """Before the loop: with robot_description_source 'topic' wait for the URDF (the
+    controller executable and the composed one).  None once the controller is configured;
+    else the process's exit code after stopping `nodes`: 2 for a malformed URDF (printed as
+    ``<label>: error: ...``), 0 when stopped while waiting (statistics printed)."""
+    try:
+        if controller.controller is not None or controller.wait_for_robot_description():
+            return None
+    except (ValueError, FileNotFoundError) as error:  # a malformed /robot_description
+        print(f"{label}: error: {error}", file=sys.stderr, flush=True)
+        return stop_before_loop(nodes, 2)
+    return stop_before_loop(nodes, 0)
+
+
 def main(args=None) -> int:
     node = start_node(ControllerNode, "controller", args)
     if node is None:
         return 2
-    try:
-        waited = node.controller is not None or node.wait_for_robot_description()
-    except (ValueError, FileNotFoundError) as error:  # a malformed /robot_description
-        print(f"controller: error: {error}", file=sys.stderr, flush=True)
-        node.destroy_node()
-        rclpy.try_shutdown()
-        return 2
-    if not waited:  # stopped while waiting for /robot_description
-        print(json.dumps(node.statistics()), flush=True)
-        node.destroy_node()
-        rclpy.try_shutdown()
-        return 0
-
+    code = await_robot(node, "controller", [node])
+    if code is not None:
+        return code
     return run_node(node, node.realtime_priority, node.ready(), memory_lock=node.lock_memory)
 
 

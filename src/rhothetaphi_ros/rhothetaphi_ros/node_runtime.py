@@ -170,13 +170,14 @@ def lock_memory(enabled: bool = True) -> SchedulingResult:
     return SchedulingResult("memory locked")
 
 
-def start_node(make_node, label: str, args=None):
+def start_nodes(makers, label: str, args=None):
     """Initialise rclpy (no signal handlers of its own: run_node installs them), create the
-    node (`make_node()`) and refuse a second node of its name on the graph.
+    nodes (each ``make_node()`` in order) and refuse a second node of any of their names on
+    the graph (the discovery wait once, for the first: the graph was watched just then).
 
-    Returns the node, or None after printing ``<label>: error: <reason>`` (a bad parameter, a
-    missing file, a duplicate node: every one a ValueError or FileNotFoundError) and shutting
-    rclpy down: the caller then exits with code 2.
+    Returns the nodes, or None after printing ``<label>: error: <reason>`` (a bad parameter,
+    a missing file, a duplicate node: every one a ValueError or FileNotFoundError), destroying
+    those created and shutting rclpy down: the caller then exits with code 2.
     """
     import rclpy
     from rclpy.signals import SignalHandlerOptions
@@ -186,14 +187,45 @@ def start_node(make_node, label: str, args=None):
     rclpy.init(
         args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO
     )
+    nodes = []
     try:
-        node = make_node()
-        refuse_duplicate_node(node)  # DuplicateNodeError is a ValueError: exit 2
+        for make_node in makers:
+            nodes.append(make_node())
+        for index, node in enumerate(nodes):
+            # DuplicateNodeError is a ValueError: exit 2
+            refuse_duplicate_node(node, wait=None if index == 0 else 0.0)
     except (ValueError, FileNotFoundError) as error:
         print(f"{label}: error: {error}", file=sys.stderr, flush=True)
+        for node in nodes:
+            node.destroy_node()
         rclpy.try_shutdown()
         return None
-    return node
+    return nodes
+
+
+def start_node(make_node, label: str, args=None):
+    """One node's start_nodes: the node, or None (the caller exits with code 2)."""
+    nodes = start_nodes([make_node], label, args)
+    return None if nodes is None else nodes[0]
+
+
+def print_statistics(node) -> None:
+    """The node's statistics as one JSON line on stdout, with its name ("node")."""
+    print(json.dumps({**node.statistics(), "node": node.get_fully_qualified_name()}), flush=True)
+
+
+def stop_before_loop(nodes, code: int) -> int:
+    """End a process whose loop never started (e.g. stopped while waiting for its robot):
+    each node's statistics line as run_node prints it, the nodes destroyed, rclpy shut down;
+    returns `code`."""
+    import rclpy
+
+    for node in nodes:
+        if code == 0:
+            print_statistics(node)
+        node.destroy_node()
+    rclpy.try_shutdown()
+    return code
 
 
 def run_node(
@@ -263,8 +295,7 @@ def run_nodes(
         for node, _ in nodes:
             node.flush_publishers()
         for node, _ in nodes:
-            statistics = node.statistics()
-            print(json.dumps({**statistics, "node": node.get_fully_qualified_name()}), flush=True)
+            print_statistics(node)
         executor.shutdown(timeout_sec=1.0)
         for node, _ in nodes:
             node.destroy_node()
