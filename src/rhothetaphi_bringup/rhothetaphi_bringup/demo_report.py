@@ -86,14 +86,13 @@ def task_layout(controller_params, simulator_params) -> dict:
     ``groups``, the columns of (y, z) stacked that the summary measures: every group in
     weighted-sum mode, the y groups only in prioritized mode (z then moves in the null space
     of y and need not reach Z^f: no step response to measure)."""
-    from rhothetaphi_control.tasks import task_groups, task_unit
+    from rhothetaphi_control.tasks import stacked_task_groups, task_groups, task_unit
 
     from .offline import load_setup
 
     robot, parameters, _, _ = load_setup("", controller_params, simulator_params)
     y_tasks, z_tasks = parameters.y_tasks.tasks, parameters.z_tasks.tasks
-    y_groups = task_groups(y_tasks)
-    z_groups = [[len(y_tasks) + i for i in group] for group in task_groups(z_tasks)]
+    y_groups, z_groups = stacked_task_groups(y_tasks, z_tasks)
     names = [f"y{j + 1}" for j in range(len(y_tasks))]
     names += [f"z{k + 1}" for k in range(len(z_tasks))]
     return {

@@ -43,7 +43,7 @@ from rhothetaphi_control.parameters import (
     ParameterError,
     unknown_parameters,
 )
-from rhothetaphi_control.tasks import task_groups
+from rhothetaphi_control.tasks import stacked_task_groups
 from rhothetaphi_model.metrics import transient_metrics
 from rhothetaphi_ros.parameter_files import (
     ParameterFileError,
@@ -175,9 +175,8 @@ def summarize(trajectory: Trajectory, parameters: ControllerParameters, robot) -
     names = [f"y_{i + 1}" for i in range(trajectory.y.shape[1])] + [
         f"z_{k + 1}" for k in range(trajectory.z.shape[1])
     ]
-    m = len(parameters.y_tasks)
-    groups = task_groups(parameters.y_tasks.tasks)
-    groups += [[m + i for i in group] for group in task_groups(parameters.z_tasks.tasks)]
+    y_groups, z_groups = stacked_task_groups(parameters.y_tasks.tasks, parameters.z_tasks.tasks)
+    groups = y_groups + z_groups
     metrics = transient_metrics(
         trajectory.t, values, goals, trajectory.effort, trajectory.control_period, names, groups
     )

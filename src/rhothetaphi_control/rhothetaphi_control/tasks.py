@@ -225,6 +225,12 @@ def task_groups(tasks) -> list[list[int]]:
     return list(groups.values())
 
 
+def stacked_task_groups(y_tasks, z_tasks) -> tuple[list[list[int]], list[list[int]]]:
+    """task_groups of y and of z as columns of (y, z) stacked: z's shifted by len(y_tasks)."""
+    m = len(y_tasks)
+    return task_groups(y_tasks), [[m + i for i in group] for group in task_groups(z_tasks)]
+
+
 def _joint_index(robot, name: str, entry: str) -> int:
     if name not in robot.joint_names:
         raise TaskDefinitionError(

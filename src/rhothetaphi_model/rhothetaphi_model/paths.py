@@ -27,8 +27,8 @@ def package_file(package: str, relative: str | Path, start: Path | None = None) 
         Path("share") / package / relative,
         Path(package) / "share" / package / relative,
     )
-    for start in (here.resolve(), here.absolute()):
-        for folder in start.parents:
+    for origin in (here.resolve(), here.absolute()):
+        for folder in origin.parents:
             for form in forms:
                 candidate = folder / form
                 if candidate.is_file():

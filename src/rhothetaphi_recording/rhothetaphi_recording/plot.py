@@ -98,7 +98,7 @@ def _common_and_rest(names: list[str]) -> tuple[str, list[str]]:
     width = min(len(t) for t in tokens)
     same = [k for k in range(width) if len({t[k] for t in tokens}) == 1]
     common = " ".join(tokens[0][k] for k in same)
-    rest = [" ".join(tok for k, tok in enumerate(t) if k not in same) or "" for t in tokens]
+    rest = [" ".join(tok for k, tok in enumerate(t) if k not in same) for t in tokens]
     return common, rest
 
 
