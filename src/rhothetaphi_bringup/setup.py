@@ -15,6 +15,7 @@ setup(
         ("share/" + package_name + "/config", glob("config/*.yaml")),
         ("share/" + package_name + "/config/panda", glob("config/panda/*.yaml")),
         ("share/" + package_name + "/config/ur5", glob("config/ur5/*.yaml")),
+        ("share/" + package_name + "/config/rhothetaphi", glob("config/rhothetaphi/*.yaml")),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -136,7 +136,7 @@ def test_summary_table_counts_and_times():
     assert "| panda | pose | 10 | 10.0 | 80.0 % (8) | 4.50 / 7.65 |" in line
     assert "2.00e-02" in line and "slow 1, stop 1" in line
     assert "TRAC-IK 99.7 %" in table and "Beeson and B. Ames" in table
-    assert set(ROBOTS) == {"panda", "ur5", "xarm7", "kinova", "rhothetaphi"}
+    assert set(ROBOTS) == {"panda", "ur5", "xarm7", "xarm7_friction", "kinova", "rhothetaphi"}
 
 
 def test_an_unreachable_scheduler_is_one_clear_error(tmp_path, capsys):

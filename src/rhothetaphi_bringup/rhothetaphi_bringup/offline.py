@@ -136,12 +136,26 @@ def with_model_backend(parameters, settings, backend: str):
     )
 
 
-def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Trajectory:
+def run_closed_loop(
+    robot,
+    controller_params,
+    sim_params,
+    duration: float,
+    converged_for: float = 0.0,
+    model=None,
+) -> Trajectory:
     """Run plant and controller for `duration` seconds (whole control periods, rounded down).
+
+    converged_for > 0: end early, at the first control instant from which the converged flag
+    has held for `converged_for` seconds (whole control periods, rounded up) with the arm at
+    rest (every |qd_k| <= convergence_tolerance).  The samples are then those up to that
+    instant; the ones a full run would add follow from W = T + U non-increasing between goal
+    changes (tested): the arm stays there.  0 (the default): always the whole duration.
 
     robot: the robot description's model (load_robot, or a closed form); the controller
     evaluates controller_model(robot), the plant the model plant_model selects for it, as the
-    two nodes do.
+    two nodes do (model: that (backend name, model) pair built once by the caller, for many
+    runs: then controller_params parsed for that model are used as they are).
     controller_params: ControllerParameters or a flat dict of controller ROS parameters.
     sim_params: SimulatorSettings or a flat dict of simulator ROS parameters.
     """
@@ -150,7 +164,7 @@ def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Tr
         if isinstance(controller_params, ControllerParameters)
         else dict(controller_params).get("model_backend", "auto")
     )
-    model_name, model = controller_model(robot, backend)
+    model_name, model = model if model is not None else controller_model(robot, backend)
     if not isinstance(controller_params, ControllerParameters):
         controller_params = ControllerParameters.from_dict(model, controller_params)
     elif not controller_params.parsed_for(model):  # validated for the description
@@ -166,6 +180,10 @@ def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Tr
     k = steps_per_control(controller_params.control_rate, dt)
     period = k * dt
     samples = int(math.floor(duration / period + 1e-9))
+    if not (math.isfinite(converged_for) and converged_for >= 0):
+        raise ValueError(f"converged_for must be a finite number >= 0, got {converged_for!r}")
+    hold = int(math.ceil(converged_for / period - 1e-9)) if converged_for > 0 else 0
+    held = 0
     plant = Plant(plant_robot, settings)
     # goal_posture 'ik': Z^f = the goal configuration nearest the initial q (posture.py), as
     # the node computes it at its first state
@@ -190,22 +208,30 @@ def run_closed_loop(robot, controller_params, sim_params, duration: float) -> Tr
         y_log[sample], z_log[sample] = out.y, out.z
         potential_log[sample], kinetic_log[sample] = out.potential, out.kinetic_energy
         converged_log[sample], saturated_log[sample] = out.converged, out.saturated
+        if hold:
+            at_rest = out.converged and float(np.abs(qd).max(initial=0.0)) <= (
+                controller_params.convergence_tolerance
+            )
+            held = held + 1 if at_rest else 0
+            if held > hold:
+                samples = sample
         if sample == samples:
             break
         plant.hold(np.array(out.effort, dtype=float))  # the command, as the node receives it
         plant.advance(k)
     t = np.arange(samples + 1) * k * dt
+    end = samples + 1
     return Trajectory(
         t,
-        q_log,
-        qd_log,
-        effort_log,
-        y_log,
-        z_log,
-        potential_log,
-        kinetic_log,
-        converged_log,
-        saturated_log,
+        q_log[:end],
+        qd_log[:end],
+        effort_log[:end],
+        y_log[:end],
+        z_log[:end],
+        potential_log[:end],
+        kinetic_log[:end],
+        converged_log[:end],
+        saturated_log[:end],
         period,
         k,
         tuple(faults),

@@ -43,7 +43,6 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from rhothetaphi_control.parameters import ControllerParameters
 from rhothetaphi_model.description import matrix_rpy
 from rhothetaphi_model.rotations import log_rotation
 
@@ -54,6 +53,9 @@ ANGLE_TOLERANCE = 1e-3  # rad
 STOP_MARGIN = 1e-3  # rad (m for prismatic joints)
 SINGULAR_VALUE = 0.02  # smallest singular value of the goal Jacobian (m or rad per rad)
 MOVING_ENERGY = 1e-6  # J
+#: a run ends once converged has held this long with the arm at rest (run_closed_loop's
+#: converged_for; W = T + U is non-increasing, so the rest of `duration` changes nothing)
+CONVERGED_FOR = 1.0  # s
 
 #: the row's columns, in CSV order (q_target, goal and q_final are space-separated lists)
 REACH_COLUMNS = (
@@ -62,6 +64,7 @@ REACH_COLUMNS = (
     "goal",
     "seed",
     "duration",
+    "simulated",
     "q_target",
     "y_goal",
     "position_error",
@@ -164,15 +167,15 @@ def reach_row(task: dict) -> dict:
     """Run task (see the module docstring) and measure it: one row of REACH_COLUMNS."""
     from .study import robot_setup  # the robots' configurations (study.py)
 
-    setup = robot_setup(task["robot"], task["goal"], task.get("params", ""))
+    setup = robot_setup(task["robot"], task["goal"], task.get("params") or "")
     robot, tasks = setup.robot, setup.parameters.y_tasks
     rng = target_rng(task["seed"], task["index"])
     q_target = sample_configuration(rng, setup.sample_lower, setup.sample_upper)
     goal = goal_at(robot, tasks, q_target)
-    parameters = ControllerParameters.from_dict(
-        robot, {**setup.parameters.as_dict(), "y_goal": goal.tolist()}
+    parameters = setup.parameters.with_updates(setup.model[1], {"y_goal": goal.tolist()})
+    trajectory = run_closed_loop(
+        robot, parameters, setup.simulator, float(task["duration"]), CONVERGED_FOR, setup.model
     )
-    trajectory = run_closed_loop(robot, parameters, setup.simulator, float(task["duration"]))
     q_final = trajectory.q[-1]
     pose = task["goal"] == "pose"
     position, orientation = goal_errors(tasks, trajectory.y, goal)
@@ -197,6 +200,7 @@ def reach_row(task: dict) -> dict:
         "goal": task["goal"],
         "seed": int(task["seed"]),
         "duration": float(task["duration"]),
+        "simulated": float(trajectory.t[-1]),
         "q_target": format_floats(q_target),
         "y_goal": format_floats(goal),
         "position_error": position_error,

@@ -10,15 +10,18 @@ for any backend, resumable, a lost worker costs only its tasks).  At the end the
 (success rate, median and p95 time to 1 mm, worst final errors, counts per failure reason) is
 printed as Markdown beside TRAC-IK's published anchors, and written to --summary if given.
 
-Robots (ROBOTS): panda, ur5, xarm7, kinova (example-robot-data's URDFs) and rhothetaphi (the
-paper's arm, plane goals y1^f).  Panda and RHOTHETAPHI use the shipped parameter files
-(config/panda/, config/), an arm with shipped config/<robot>/controller.yaml (and
-simulator.yaml) those; the others a configuration of the same choices as
-config/panda/controller.yaml (arm_parameters: tool-frame pose in prioritized mode, every joint
-pulled to the middle of its range in the null space, critical damping, gravity compensated,
-control 500 Hz, RK4 at 2 ms), starting at rest at mid-range.  --params FILE replaces the
-controller configuration (its y_goal is replaced per target; with --goal position its
-orientation rows are dropped); on a --scheduler cluster the file must exist on the workers.
+Robots (ROBOTS): panda, ur5, xarm7, kinova (example-robot-data's URDFs), xarm7_friction (the
+xArm7 with its URDF's joint damping and friction: a measured limit, see ROBOTS) and rhothetaphi
+(the paper's arm, plane goals y1^f).  An arm with shipped config/<robot>/controller.yaml (and
+simulator.yaml) uses those: the Panda and the UR5 (weighted sum, goal posture 'ik'),
+RHOTHETAPHI (config/rhothetaphi/: the paper's tasks, prioritized, weights from natural
+frequencies).  The others a generated configuration (arm_parameters): the tool-frame pose in
+weighted sum with every joint pulled to the goal configuration (goal_posture 'ik'), weights
+from natural frequencies (rhothetaphi_control.tuning: OMEGA_Y for the tool point and
+orientation, OMEGA_Z for every joint), critical damping, gravity compensated, control 500 Hz,
+RK4 at 2 ms, starting at rest at mid-range.  --params FILE replaces the controller
+configuration (its y_goal is replaced per target; with --goal position its orientation rows
+are dropped); on a --scheduler cluster the file must exist on the workers.
 """
 
 from __future__ import annotations
@@ -30,8 +33,10 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
-from rhothetaphi_control.parameters import ControllerParameters, ParameterError
+from rhothetaphi_control.controller import controller_model
+from rhothetaphi_control.parameters import ControllerParameters, ParameterError, _parse_tasks
 from rhothetaphi_control.tasks import pose_task_definitions
+from rhothetaphi_control.tuning import frequency_weights
 from rhothetaphi_ros.parameter_files import (
     ParameterFileError,
     packaged_config_file,
@@ -43,6 +48,13 @@ from .reach_core import REACH_COLUMNS, reach_row
 from .study_runner import Backend, StudyError, run_study
 
 ERD = "package://example-robot-data/robots/"
+#: natural frequencies of the generated configurations (arm_parameters, tuning.py), rad/s:
+#: the tool point, the tool orientation; every joint's posture.  Measured (seed 1, 20 poses):
+#: the xArm7 with the Panda's weights halved 4x by within_sampling_limit (its wrist is 1e-4
+#: kg m^2) 0 %; (20, 40) and 10 (the task terms stiffer) 0 % on the xArm7 and 90 % on the
+#: Kinova (local minima of U); (8, 8) and 16 (the posture stiffer) 100 % on both
+OMEGA_Y = (8.0, 8.0)
+OMEGA_Z = 16.0
 
 
 @dataclass(frozen=True)
@@ -56,6 +68,8 @@ class RobotEntry:
     simulator_file: str = ""
     goals: tuple[str, ...] = ("pose", "position")
     start: tuple[float, ...] = ()  # generated configuration's start (default: mid-range)
+    # the plant applies the URDF's joint damping and friction (simulator joint_dynamics)
+    joint_dynamics: bool = True
 
 
 ROBOTS = {
@@ -72,10 +86,17 @@ ROBOTS = {
         "tool0",
         start=(0.0, -math.pi / 2, math.pi / 2, -math.pi / 2, -math.pi / 2, 0.0),
     ),
-    "xarm7": RobotEntry(ERD + "xarm_description/urdf/xarm7.urdf", "link_eef"),
+    # its URDF's joint dynamics (damping 2-10 N m s/rad, Coulomb friction 1 N m on every joint,
+    # joint 7's inertia 1e-4 kg m^2) are beyond a sampled torque loop: holding joint 7 within
+    # 1e-3 rad against 1 N m of stiction takes 1000 N m/rad, omega = 3200 rad/s against the
+    # 250 rad/s that 500 Hz stabilises; the study runs its rigid-body arm ("xarm7") and, as a
+    # measured limit, the arm with them ("xarm7_friction")
+    "xarm7": RobotEntry(ERD + "xarm_description/urdf/xarm7.urdf", "link_eef", joint_dynamics=False),
+    "xarm7_friction": RobotEntry(ERD + "xarm_description/urdf/xarm7.urdf", "link_eef"),
     "kinova": RobotEntry(ERD + "kinova_description/robots/kinova.urdf", "j2s6s200_end_effector"),
+    # the paper's tasks, prioritized, weights from natural frequencies (config/rhothetaphi/)
     "rhothetaphi": RobotEntry(
-        "", "telescope", "controller.yaml", "simulator.yaml", goals=("plane",)
+        "", "telescope", "rhothetaphi/controller.yaml", "simulator.yaml", goals=("plane",)
     ),
 }
 
@@ -101,6 +122,7 @@ class RobotSetup:
     sample_upper: np.ndarray
     urdf: str  # file path for Pinocchio ("" = none: RHOTHETAPHI)
     frame: str
+    model: tuple  # (backend name, model) of the controller (controller_model), built once
 
 
 def _middle(robot) -> np.ndarray:
@@ -109,21 +131,27 @@ def _middle(robot) -> np.ndarray:
     return np.where(bounded, (np.where(bounded, lower, 0) + np.where(bounded, upper, 0)) / 2, 0.0)
 
 
-def arm_parameters(robot, frame: str, start=()) -> tuple[dict, dict]:
-    """(controller, simulator) parameter dicts of an arm with the choices of
-    config/panda/controller.yaml: the tool frame's pose (200 J/m^2, 20 J/rad^2) in prioritized
-    mode, every joint to mid-range (weight 1) in its null space, critical damping zeta 1,
-    gravity compensated, control 500 Hz; the plant RK4 at 2 ms from rest at `start` (default:
-    mid-range)."""
+def arm_parameters(robot, frame: str, start=(), joint_dynamics=True) -> tuple[dict, dict]:
+    """(controller, simulator) parameter dicts of an arm: the tool frame's pose in weighted
+    sum with every joint pulled to the goal configuration q* (goal_posture 'ik'; z_goal, the
+    middle of the ranges, is replaced by q*), weights from natural frequencies
+    (tuning.frequency_weights: OMEGA_Y for the tool point and orientation, OMEGA_Z for each
+    joint, the posture the stiffer, so that U(q) has no minimum but q* in practice: measured,
+    docs/CONTROL.md), critical damping zeta 1, gravity compensated, control 500 Hz; the plant
+    RK4 at 2 ms from rest at `start` (default: mid-range), with the URDF's joint damping and
+    friction if joint_dynamics."""
     middle = _middle(robot).tolist()
+    y_tasks = _parse_tasks(robot, "y_tasks", pose_task_definitions(frame))
+    z_tasks = _parse_tasks(robot, "z_tasks", [f"joint {j}" for j in robot.joint_names])
     controller = {
         "y_tasks": pose_task_definitions(frame),
         "y_goal": [0.0] * 6,  # replaced per target
-        "y_weights": [200.0] * 3 + [20.0] * 3,
+        "y_weights": frequency_weights(robot, y_tasks, OMEGA_Y),
         "z_tasks": [f"joint {j}" for j in robot.joint_names],
         "z_goal": middle,
-        "z_weights": [1.0] * robot.n,
-        "task_mode": "prioritized",
+        "z_weights": frequency_weights(robot, z_tasks, OMEGA_Z),
+        "goal_posture": "ik",
+        "task_mode": "weighted_sum",
         "gravity_compensation": True,
         "damping.mode": "critical",
         "damping.zeta": 1.0,
@@ -138,6 +166,7 @@ def arm_parameters(robot, frame: str, start=()) -> tuple[dict, dict]:
         "integrator": "rk4",
         "initial_positions": list(start) if start else middle,
         "initial_velocities": [0.0] * robot.n,
+        "joint_dynamics": bool(joint_dynamics),
     }
     return controller, simulator
 
@@ -182,7 +211,7 @@ def setup_parameter_dicts(name: str, params_file: str = "") -> tuple[dict, dict,
     arm_parameters; the simulator's from the shipped file, else arm_parameters."""
     entry = ROBOTS[name]
     robot = load_robot_description("", entry.urdf)
-    generated = arm_parameters(robot, entry.frame, entry.start)
+    generated = arm_parameters(robot, entry.frame, entry.start, entry.joint_dynamics)
     controller_file = entry.controller_file or _shipped(f"{name}/controller.yaml")
     simulator_file = entry.simulator_file or (
         _shipped(f"{name}/simulator.yaml") if controller_file else ""
@@ -226,6 +255,8 @@ def robot_setup(name: str, goal: str, params_file: str = "") -> RobotSetup:
         controller = within_sampling_limit(robot, controller)
     try:
         parameters = ControllerParameters.from_dict(robot, controller)
+        model = controller_model(robot, parameters.model_backend)
+        parameters = ControllerParameters.from_dict(model[1], controller)  # tasks parsed once
     except ParameterError as error:
         where = source or f"the generated configuration of {name}"
         raise ParameterFileError(where, error.reason, error.parameter) from error
@@ -236,7 +267,7 @@ def robot_setup(name: str, goal: str, params_file: str = "") -> RobotSetup:
         lower = np.array([lower[0], z_goal["alpha2"], z_goal["x3"]])
         upper = np.array([upper[0], z_goal["alpha2"], z_goal["x3"]])
     urdf = str(resolve_robot_file(entry.urdf)) if entry.urdf else ""
-    return RobotSetup(robot, parameters, simulator, lower, upper, urdf, entry.frame)
+    return RobotSetup(robot, parameters, simulator, lower, upper, urdf, entry.frame, model)
 
 
 def reach_tasks(robot: str, goal: str, targets: int, seed: int, duration: float, params=""):

@@ -83,6 +83,25 @@ def _box(robot):
     return lower, upper, sample_lower, sample_upper
 
 
+def nearest_turn(q, q_ref, revolute, lower, upper) -> np.ndarray:
+    """q with each revolute joint's angle moved by whole turns 2 pi n to the value nearest
+    q_ref within [lower, upper] (where a turn fits: an unlimited joint, or one whose range
+    spans more than a turn).  Every frame's pose is a function of the angles mod 2 pi, so the
+    goal is met as before, and the posture does not send a joint around the long way (a
+    continuous joint's solution -9.95 rad for an arm at 0)."""
+    q = np.array(q, dtype=float)
+    turns = np.round((np.asarray(q_ref, dtype=float) - q) / (2.0 * math.pi))
+    for _ in range(2):  # the nearest turn, else one back towards the range
+        moved = q + 2.0 * math.pi * turns
+        inside = (moved >= lower) & (moved <= upper)
+        if np.all(inside | ~revolute):
+            break
+        turns = np.where(inside | ~revolute, turns, turns - np.sign(turns))
+    moved = q + 2.0 * math.pi * turns
+    keep = revolute & (moved >= lower) & (moved <= upper)
+    return np.where(keep, moved, q)
+
+
 def solve_goal_configuration(
     robot, tasks, goal, weights, q_start, yield_gil: bool = False
 ) -> GoalConfiguration:
@@ -99,6 +118,7 @@ def solve_goal_configuration(
     sqrt_w = np.ones_like(alpha)
     q_start = np.asarray(q_start, dtype=float)
     lower, upper, sample_lower, sample_upper = _box(robot)
+    revolute = np.asarray([t == "revolute" for t in robot.joint_types])
     rng = np.random.default_rng(SEED)
     starts = [q_start] + [rng.uniform(sample_lower, sample_upper) for _ in range(RESTARTS)]
     # only the joints the tasks move are solved for (a finger, say, stays where it is)
@@ -134,7 +154,8 @@ def solve_goal_configuration(
             starts = [item[1] for item in misses[:ENOUGH]]
         found = []
         for k, start in enumerate(starts):
-            x0 = np.clip(start[active], lo + 1e-12 * (hi - lo), hi - 1e-12 * (hi - lo))
+            with np.errstate(invalid="ignore"):  # inf - inf of an unlimited joint
+                x0 = np.clip(start[active], lo + 1e-12 * (hi - lo), hi - 1e-12 * (hi - lo))
             x0 = np.where(np.isfinite(x0), x0, start[active])
             solution = least_squares(
                 residual,
@@ -151,6 +172,9 @@ def solve_goal_configuration(
             tried += 1
             q = q_start.copy()
             q[active] = solution.x
+            full_lo, full_hi = lower.copy(), upper.copy()
+            full_lo[active], full_hi[active] = lo, hi
+            q = nearest_turn(q, q_start, revolute, full_lo, full_hi)
             _, error, _ = tasks.errors(robot, q, goal)
             if float(np.abs(error).max()) <= GOAL_TOLERANCE:
                 found.append((float(np.linalg.norm(q - q_start)), q, error))
