@@ -34,7 +34,7 @@ def _files(robot_name):
 
 def _failures(rows):
     return [
-        (i, row["reason"], row["position_error"], row["orientation_error"], row["on_stop"])
+        (i, row["failure"], row["position_error"], row["orientation_error"], row["on_stop"])
         for i, row in enumerate(rows)
         if not row["success"]
     ]
@@ -49,7 +49,7 @@ def test_ten_random_full_poses_are_reached_in_10_s(robot_name):
     targets = reach_targets(robot, 10, SEED, "pose", tool_frame(controller))
     rows = [run_reach(controller, simulator, target, DURATION) for target in targets]
     assert _failures(rows) == []
-    assert max(row["time_to_tolerance"] for row in rows) < 5.0
+    assert max(row["time_to_1mm"] for row in rows) < 5.0
 
 
 def _target_at(robot, controller, q):

@@ -144,3 +144,46 @@ def test_an_unreachable_scheduler_is_one_clear_error(tmp_path, capsys):
     argv = ["reach", "--robot", "rhothetaphi", "--targets", "2", "--out", str(out)]
     assert study.main([*argv, "--scheduler", "tcp://127.0.0.1:9", "--quiet"]) == 2
     assert "--scheduler tcp://127.0.0.1:9: cannot connect" in capsys.readouterr().err
+
+
+def test_a_run_that_ends_once_converged_is_the_full_runs_prefix():
+    """run_closed_loop(converged_for): the samples are the full run's up to the first instant
+    from which converged (and the arm at rest) has held for converged_for; the full run stays
+    converged after it (W = T + U non-increasing), so the row's verdict is the same."""
+    from rhothetaphi_bringup.offline import run_closed_loop
+
+    setup = robot_setup("rhothetaphi", "plane")
+    goal = goal_at(setup.robot, setup.parameters.y_tasks, np.array([-1.0, np.pi / 4, 0.634]))
+    parameters = setup.parameters.with_updates(setup.model[1], {"y_goal": goal.tolist()})
+    args = (setup.robot, parameters, setup.simulator, 10.0)
+    full = run_closed_loop(*args, model=setup.model)
+    early = run_closed_loop(*args, converged_for=1.0, model=setup.model)
+    end = len(early.t)
+    assert end < len(full.t) / 2  # it did end early
+    for name in ("t", "q", "qd", "effort", "y", "potential", "converged"):
+        assert np.array_equal(getattr(early, name), getattr(full, name)[:end]), name
+    held = round(1.0 / early.control_period)
+    assert early.converged[-held - 1 :].all() and not early.converged[: end - held - 1].all()
+    assert full.converged[end:].all()
+    assert np.abs(full.y[-1] - early.y[-1]).max() < parameters.convergence_tolerance
+    with pytest.raises(ValueError, match="converged_for"):
+        run_closed_loop(*args, converged_for=float("nan"), model=setup.model)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "robot, index",
+    [
+        # on 2115faf (prioritized, joints centred, weights 1/4 of the Panda's) 1.5 mm / 3.6e-3
+        # rad away at 10 s, slow; with the goal posture but uniform weights a local minimum
+        # 4.6 cm / 0.98 rad away: joint 4 (continuous) sent to -9.95 rad, the long way round
+        ("kinova", 0),
+        # on 2115faf 26 cm / 0.67 rad away at 10 s, still moving: every weight halved 4x for
+        # the light wrist (1e-4 kg m^2), so the shoulder crawled
+        ("xarm7", 0),
+    ],
+)
+def test_the_generated_arms_reach_the_poses_they_missed(robot, index):
+    (row,) = [reach_row(task) for task in reach_tasks(robot, "pose", index + 1, 1, 10.0)][index:]
+    assert row["success"] and row["failure"] == "", row
+    assert row["position_error"] < 1e-3 and row["orientation_error"] < 1e-3

@@ -26,14 +26,18 @@ q with Pinocchio (the URDF arms; RHOTHETAPHI has no URDF here: our closed form, 
 Pinocchio to 1e-9 in the model tests): the distance |p(q_final) - p(q_target)| (m) and the
 angle |log(R(q_target)^T R(q_final))| (rad) of the tool frame.
 
-Success: position error <= 1 mm, angle <= 1e-3 rad (pose goals), and the controller's
-converged flag true at the end.  time_to_1mm: the first control instant from which the goal
-error stays within those tolerances to the end (empty if it does not).  failure: "" on
-success, else the first that applies of
-    stop         a joint within 1e-3 of a hard stop that q_target is not within 1e-3 of
-    slow         within tolerance without the converged flag
+Success: position error <= 1 mm, angle <= 1e-3 rad (pose goals), the controller's converged
+flag true at the end, the arm at rest (every |qd_i| <= REST_VELOCITY) and no joint within
+STOP_MARGIN of a hard stop that q_target is not within STOP_MARGIN of.  A run ends early once
+converged has held for CONVERGED_FOR with the arm at rest (run_closed_loop's converged_for;
+`simulated` says how long it ran).  time_to_1mm: the first control instant from which the
+goal error stays within those tolerances to the end (empty if it does not).  failure: "" on
+success, else the first that applies of (verdict(): the one classification, also of
+reach.run_reach)
+    stop         a joint on a hard stop the target is not on
     singularity  the smallest singular value of the goal Jacobian at q_final < 0.02
-    slow         still moving (kinetic energy > 1e-6 J at the end)
+    slow         still moving, or within tolerance without the converged flag, or the error
+                 still falling (it shrank by more than half over the last second)
     local_minimum  at rest away from the target
 """
 
@@ -52,7 +56,7 @@ POSITION_TOLERANCE = 1e-3  # m
 ANGLE_TOLERANCE = 1e-3  # rad
 STOP_MARGIN = 1e-3  # rad (m for prismatic joints)
 SINGULAR_VALUE = 0.02  # smallest singular value of the goal Jacobian (m or rad per rad)
-MOVING_ENERGY = 1e-6  # J
+REST_VELOCITY = 1e-3  # rad/s (m/s prismatic): every joint slower is at rest
 #: a run ends once converged has held this long with the arm at rest (run_closed_loop's
 #: converged_for; W = T + U is non-increasing, so the rest of `duration` changes nothing)
 CONVERGED_FOR = 1.0  # s
@@ -176,24 +180,9 @@ def reach_row(task: dict) -> dict:
     trajectory = run_closed_loop(
         robot, parameters, setup.simulator, float(task["duration"]), CONVERGED_FOR, setup.model
     )
-    q_final = trajectory.q[-1]
-    pose = task["goal"] == "pose"
-    position, orientation = goal_errors(tasks, trajectory.y, goal)
-    time_to = _time_within(trajectory.t, position, orientation, pose)
-    if setup.urdf:
-        position_error, orientation_error = pinocchio_errors(
-            setup.urdf, robot.joint_names, setup.frame, q_target, q_final
-        )
-    else:
-        position_error, orientation_error = float(position[-1]), float(orientation[-1])
-    if not pose:
-        orientation_error = float("nan")  # not a goal: not measured
-    within = position_error <= POSITION_TOLERANCE and (
-        not pose or orientation_error <= ANGLE_TOLERANCE
+    outcome = verdict(
+        robot, parameters, q_target, trajectory, setup.urdf, setup.frame, task["goal"] == "pose"
     )
-    converged = bool(trajectory.converged[-1])
-    success = within and converged
-    failure = "" if success else _failure(robot, setup, q_target, q_final, within, trajectory)
     return {
         "index": int(task["index"]),
         "robot": task["robot"],
@@ -203,28 +192,69 @@ def reach_row(task: dict) -> dict:
         "simulated": float(trajectory.t[-1]),
         "q_target": format_floats(q_target),
         "y_goal": format_floats(goal),
-        "position_error": position_error,
-        "orientation_error": orientation_error,
-        "time_to_1mm": time_to,
-        "converged": converged,
-        "success": success,
-        "failure": failure,
-        "q_final": format_floats(q_final),
+        "position_error": outcome["position_error"],
+        "orientation_error": outcome["orientation_error"],
+        "time_to_1mm": outcome["time_to_1mm"],
+        "converged": outcome["converged"],
+        "success": outcome["success"],
+        "failure": outcome["failure"],
+        "q_final": format_floats(trajectory.q[-1]),
     }
 
 
-def _failure(robot, setup, q_target, q_final, within, trajectory) -> str:
+def verdict(robot, parameters, q_target, trajectory, urdf: str, frame: str, pose: bool) -> dict:
+    """The measurement of one run (module docstring): position_error (m), orientation_error
+    (rad; nan for a position goal), time_to_1mm (s or None), converged, at_rest, on_stop (the
+    joints on a stop the target is not on), sigma_min (of the goal Jacobian at q_final),
+    success and failure ("" or stop | singularity | slow | local_minimum).
+
+    parameters: the run's ControllerParameters (y_goal the target's goal); urdf: the file
+    Pinocchio recomputes the final errors from ("" = our model's task errors, e.g.
+    RHOTHETAPHI); frame: the tool frame."""
+    goal = np.asarray(parameters.y_goal, dtype=float)
+    tasks = parameters.y_tasks
+    q_final, q_target = trajectory.q[-1], np.asarray(q_target, dtype=float)
+    position, orientation = goal_errors(tasks, trajectory.y, goal)
+    if urdf:
+        position_error, orientation_error = pinocchio_errors(
+            urdf, robot.joint_names, frame, q_target, q_final
+        )
+    else:
+        position_error, orientation_error = float(position[-1]), float(orientation[-1])
+    if not pose:
+        orientation_error = float("nan")  # not a goal: not measured
+    within = position_error <= POSITION_TOLERANCE and (
+        not pose or orientation_error <= ANGLE_TOLERANCE
+    )
     lower = np.asarray(robot.lower_limits, dtype=float)
     upper = np.asarray(robot.upper_limits, dtype=float)
     near = lambda q: (q - lower <= STOP_MARGIN) | (upper - q <= STOP_MARGIN)  # noqa: E731
-    if np.any(near(q_final) & ~near(q_target)):
-        return "stop"
-    if within:
-        return "slow"
-    tasks = setup.parameters.y_tasks
-    _, jacobian = tasks.evaluate(robot, q_final, np.asarray(setup.parameters.y_goal))
-    if np.linalg.svd(jacobian, compute_uv=False).min() < SINGULAR_VALUE:
-        return "singularity"
-    if trajectory.kinetic_energy[-1] > MOVING_ENERGY:
-        return "slow"
-    return "local_minimum"
+    on_stop = [robot.joint_names[i] for i in np.flatnonzero(near(q_final) & ~near(q_target))]
+    _, _, jacobian = tasks.errors(robot, q_final, goal)
+    sigma_min = float(np.linalg.svd(jacobian, compute_uv=False).min())
+    at_rest = bool(np.abs(trajectory.qd[-1]).max() <= REST_VELOCITY)
+    converged = bool(trajectory.converged[-1])
+    scale = position / POSITION_TOLERANCE + (orientation / ANGLE_TOLERANCE if pose else 0.0)
+    last_second = max(0, len(scale) - 1 - int(round(1.0 / trajectory.control_period)))
+    still_falling = bool(scale[-1] < 0.5 * scale[last_second])
+    if within and converged and at_rest and not on_stop:
+        failure = ""
+    elif on_stop:
+        failure = "stop"
+    elif sigma_min < SINGULAR_VALUE:
+        failure = "singularity"
+    elif not at_rest or within or still_falling:
+        failure = "slow"
+    else:
+        failure = "local_minimum"
+    return {
+        "position_error": position_error,
+        "orientation_error": orientation_error,
+        "time_to_1mm": _time_within(trajectory.t, position, orientation, pose),
+        "converged": converged,
+        "at_rest": at_rest,
+        "on_stop": on_stop,
+        "sigma_min": sigma_min,
+        "success": failure == "",
+        "failure": failure,
+    }

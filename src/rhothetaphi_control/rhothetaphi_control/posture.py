@@ -90,16 +90,12 @@ def nearest_turn(q, q_ref, revolute, lower, upper) -> np.ndarray:
     goal is met as before, and the posture does not send a joint around the long way (a
     continuous joint's solution -9.95 rad for an arm at 0)."""
     q = np.array(q, dtype=float)
-    turns = np.round((np.asarray(q_ref, dtype=float) - q) / (2.0 * math.pi))
-    for _ in range(2):  # the nearest turn, else one back towards the range
-        moved = q + 2.0 * math.pi * turns
-        inside = (moved >= lower) & (moved <= upper)
-        if np.all(inside | ~revolute):
-            break
-        turns = np.where(inside | ~revolute, turns, turns - np.sign(turns))
-    moved = q + 2.0 * math.pi * turns
-    keep = revolute & (moved >= lower) & (moved <= upper)
-    return np.where(keep, moved, q)
+    turn = 2.0 * math.pi
+    with np.errstate(invalid="ignore"):  # inf - inf cannot occur: q is finite
+        fewest = np.ceil((np.asarray(lower, dtype=float) - q) / turn)  # -inf if unlimited
+        most = np.floor((np.asarray(upper, dtype=float) - q) / turn)
+    turns = np.clip(np.round((np.asarray(q_ref, dtype=float) - q) / turn), fewest, most)
+    return np.where(revolute & (fewest <= most), q + turn * turns, q)
 
 
 def solve_goal_configuration(
