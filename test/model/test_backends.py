@@ -98,6 +98,17 @@ def check_equal(native, fast, seed, names=True):
         )
         assert_relative(fast.potential_energy(q), native.potential_energy(q), "U")
         assert_relative(fast.kinetic_energy(q, qd), native.kinetic_energy(q, qd), "T")
+        # every frame in one pass (the control law's path): placements and [J_v; J_w]
+        rotations, origins, stacked = fast.frame_jacobians(q, tuple(native.frame_names))
+        for k, frame in enumerate(native.frame_names):
+            what = f"frame_jacobians {frame} at q = {q.tolist()}"
+            transform = native.frame_transform(q, frame)
+            assert_relative(rotations[k], transform[:3, :3], what)
+            assert_relative(origins[k], transform[:3, 3], what)
+            linear = native.point_jacobian(q, frame, np.zeros(3))
+            assert_relative(stacked[6 * k : 6 * k + 3], linear, what)
+            angular = native.frame_angular_jacobian(q, frame)
+            assert_relative(stacked[6 * k + 3 : 6 * k + 6], angular, what)
         for frame in native.frame_names:  # the root, every body and every merged link
             what = f"{frame} at q = {q.tolist()}"
             assert_relative(fast.point(q, frame, OFFSET), native.point(q, frame, OFFSET), what)

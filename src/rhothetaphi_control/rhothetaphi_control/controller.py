@@ -21,10 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 from rhothetaphi_model.validation import fast_vector
 
-from .damping import critical_damping, diagonal_damping
+from .damping import (
+    critical_damping,
+    critical_damping_fast,
+    diagonal_damping,
+    inertia_factor,
+)
 from .parameters import ControllerParameters
 from .potential import Potential
-from .prioritized import prioritized_force
+from .prioritized import prioritized_force, prioritized_force_fast
 
 
 def controller_model(description, backend: str = "auto") -> tuple[str, object]:
@@ -146,24 +151,47 @@ class Controller:
         most convergence_tolerance (the goal has arrived and stays: z need not reach a
         conflicting Z^f, and its null-space settling does not hold the flag back; with no goal
         variables: every |qd_i| at most the tolerance).
+
+        The fast path of compute_reference: the tasks from one kinematics pass where the model
+        offers it (TaskSet.errors), the prioritized force and critical damping in fewer array
+        operations (prioritized_force_fast, critical_damping_fast); every output equal to
+        compute_reference's to rounding (test/control/test_fast_path.py).
         """
+        return self._compute(q, qd, False)
+
+    def compute_reference(self, q, qd) -> ControlOutput:
+        """compute, step by step as the paper writes it: tasks one by one from the model's
+        point and frame calls (TaskSet.errors_reference), N^T formed (prioritized_force), D by
+        critical_damping.  The oracle compute is tested against."""
+        return self._compute(q, qd, True)
+
+    def _compute(self, q, qd, reference: bool) -> ControlOutput:
         q = fast_vector(q, self.robot.n, "q")
         qd = fast_vector(qd, self.robot.n, "qd")
         p = self._parameters
         robot = self.robot
 
-        terms = self._potential.evaluate(robot, q)
+        terms = self._potential.evaluate(robot, q, reference)
         inertia = robot.inertia(q)
-        if p.task_mode == "prioritized":
-            effort_potential = prioritized_force(
-                terms.force_y, terms.force_z, terms.jacobian_y, inertia
-            )
+        prioritized, critical = p.task_mode == "prioritized", p.damping_mode == "critical"
+        # the fast path's one factorisation A = L L^T (None: not positive definite, where the
+        # reference functions give their own answer or error)
+        factor = None if reference or not (prioritized or critical) else inertia_factor(inertia)
+        if prioritized:
+            if factor is None:
+                effort_potential = prioritized_force(
+                    terms.force_y, terms.force_z, terms.jacobian_y, inertia
+                )
+            else:
+                effort_potential = prioritized_force_fast(
+                    terms.force_y, terms.force_z, terms.jacobian_y, factor
+                )
         else:
             effort_potential = terms.force
 
-        if p.damping_mode == "critical":
-            damping = critical_damping(
-                inertia,
+        if critical:
+            damping = (critical_damping if factor is None else critical_damping_fast)(
+                inertia if factor is None else factor,
                 terms.gauss_newton_hessian(),
                 p.damping_zeta,
                 p.damping_floor_ratio,

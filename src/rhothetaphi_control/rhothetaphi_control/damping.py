@@ -36,7 +36,7 @@ gravity compensation: dW/dt = -qd^T D qd <= 0 (tested).
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg.lapack import dsygv
+from scipy.linalg.lapack import dpotrf, dsyevd, dsygv, dtrtri
 
 DAMPING_MODES = ("diagonal", "critical")
 
@@ -72,6 +72,54 @@ def critical_damping(
     frequencies = np.maximum(frequencies, floor)
     shape = inertia @ modes
     return (shape * (2.0 * zeta * frequencies)) @ shape.T
+
+
+def inertia_factor(inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """(L, L^-1) with A = L L^T (LAPACK dpotrf, dtrtri; both lower triangular), or None where
+    A(q) is not positive definite: the one factorisation a control step's critical damping and
+    prioritized projection share (critical_damping_fast, prioritized_force_fast)."""
+    factor, info = dpotrf(inertia, 1)
+    if info != 0:
+        return None
+    inverse, info = dtrtri(factor, 1)
+    return (factor, inverse) if info == 0 else None
+
+
+def critical_damping_fast(
+    factor: tuple[np.ndarray, np.ndarray],
+    stiffness: np.ndarray,
+    zeta: float,
+    floor_ratio: float,
+    floor_frequency: float,
+) -> np.ndarray:
+    """critical_damping from A's Cholesky factor (inertia_factor): the control step's path,
+    the same D to rounding (tested) in fewer and cheaper LAPACK calls.
+
+    With A = L L^T the generalised problem K phi = omega^2 A phi is the ordinary one of
+    C = L^-1 K L^-T = V diag(omega^2) V^T (LAPACK dsyevd, divide and conquer), Phi = L^-T V,
+    and A Phi = L V, so
+
+        D = (L V) diag(2 zeta omega) (L V)^T
+
+    the floor applied to the eigenvalues: omega_i = sqrt(max(lambda_i, omega_floor^2)), the
+    same as max(sqrt(max(lambda_i, 0)), omega_floor) for omega_floor >= 0.
+    """
+    lower, inverse = factor
+    reduced = inverse.dot(stiffness).dot(inverse.T)
+    eigenvalues, vectors, info = dsyevd(reduced.T, compute_v=1, lower=1, overwrite_a=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(
+            f"critical damping: symmetric eigenproblem failed (dsyevd info {info})"
+        )
+    highest = float(eigenvalues[-1])
+    if highest > 0.0:
+        floor2 = floor_ratio * floor_ratio * highest
+    else:
+        floor2 = floor_frequency * floor_frequency
+    gains = np.sqrt(np.maximum(eigenvalues, floor2))
+    gains *= 2.0 * zeta
+    shape = lower.dot(vectors)
+    return (shape * gains).dot(shape.T)
 
 
 def modal_damping_ratios(

@@ -88,9 +88,11 @@ class Potential:
         p = parameters
         return cls(p.y_tasks, p.z_tasks, p.y_goal, p.z_goal, p.y_weights, p.z_weights)
 
-    def evaluate(self, robot, q) -> PotentialTerms:
-        """V, its parts and Q_p = -dU/dq at q."""
-        values, error, jacobian = self.tasks.errors(robot, q, self.goal)
+    def evaluate(self, robot, q, reference: bool = False) -> PotentialTerms:
+        """V, its parts and Q_p = -dU/dq at q (reference: the tasks by
+        TaskSet.errors_reference, the path the fast one is tested against)."""
+        errors = self.tasks.errors_reference if reference else self.tasks.errors
+        values, error, jacobian = errors(robot, q, self.goal)
         weighted = self.weights2 * error
         potential = 0.5 * float(weighted @ error)
         return PotentialTerms(

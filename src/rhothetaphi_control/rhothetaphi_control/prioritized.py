@@ -22,6 +22,7 @@ identities above then hold up to about SINGULARITY_DAMPING cond(J_y A^-1 J_y^T) 
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg.lapack import dposv
 
 SINGULARITY_DAMPING = 1e-9
 
@@ -45,3 +46,33 @@ def prioritized_force(
 ) -> np.ndarray:
     """Q_p = Q_p,y + N^T Q_p,z (module docstring)."""
     return force_y + null_space_projector(jacobian_y, inertia) @ force_z
+
+
+def prioritized_force_fast(
+    force_y: np.ndarray,
+    force_z: np.ndarray,
+    jacobian_y: np.ndarray,
+    factor: tuple[np.ndarray, np.ndarray],
+) -> np.ndarray:
+    """prioritized_force from A's Cholesky factor (damping.inertia_factor: A = L L^T), the
+    control step's path: the same Q_p to rounding (tested) without forming N^T, A^-1 or
+    Lambda:
+
+        X = L^-1 J_y^T,  x = L^-1 Q_p,z            (so J_y A^-1 J_y^T = X^T X, symmetric)
+        s = (X^T X + delta I)^-1 X^T x             (= Jbar^T Q_p,z; LAPACK dposv)
+        Q_p = Q_p,y + Q_p,z - J_y^T s              (= Q_p,y + N^T Q_p,z)
+
+    delta = SINGULARITY_DAMPING max|J_y A^-1 J_y^T| as in null_space_projector.
+    """
+    m, n = jacobian_y.shape
+    if m == 0:
+        return force_y + force_z
+    inverse = factor[1]
+    reduced = inverse.dot(jacobian_y.T)  # X = L^-1 J_y^T, (n, m)
+    operational = reduced.T.dot(reduced)  # J_y A^-1 J_y^T
+    scale = max(float(np.abs(operational).max()), 1e-300)
+    operational.flat[:: m + 1] += SINGULARITY_DAMPING * scale
+    _, step, info = dposv(operational, reduced.T.dot(inverse.dot(force_z)), 0, 1, 1)
+    if info != 0:  # not reached for a finite state: delta I makes it positive definite
+        raise np.linalg.LinAlgError(f"prioritized: operational matrix singular (dposv {info})")
+    return force_y + force_z - jacobian_y.T.dot(step)

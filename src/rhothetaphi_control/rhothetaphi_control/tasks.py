@@ -447,6 +447,7 @@ class TaskSet:
         self._orientation_starts = tuple(
             i for i, t in enumerate(self.tasks) if t.kind == "orientation" and t.axis == 0
         )
+        self._plan = _FramePlan(self.tasks)
 
     def __len__(self) -> int:
         return len(self.tasks)
@@ -458,6 +459,19 @@ class TaskSet:
 
     def errors(self, robot, q: np.ndarray, goal=None):
         """(values, values - goal, Jacobian) at q; orientation errors e computed directly.
+
+        Every row from one ``robot.frame_jacobians`` call (_FramePlan.errors) where the
+        model places all the frames in one pass (``frames_in_one_pass``: the pinocchio
+        backend); else (the native models, whose point calls are cheaper one by one)
+        ``errors_reference``.  Both give the same values to rounding
+        (test/control/test_fast_path.py).
+        """
+        if getattr(robot, "frames_in_one_pass", False):
+            return self._plan.errors(robot, q, goal)
+        return self.errors_reference(robot, q, goal)
+
+    def errors_reference(self, robot, q: np.ndarray, goal=None):
+        """``errors`` task by task from the model's point / frame calls: the reference.
 
         Point tasks on the same body and offset share one call of point / point_jacobian;
         joint tasks are read off q directly.
@@ -491,6 +505,124 @@ class TaskSet:
             error[i : i + 3] = e
             values[i : i + 3] = goal[i : i + 3] + e
             jacobian[i : i + 3] = rows
+        return values, error, jacobian
+
+
+class _FramePlan:
+    """The rows of a task list grouped for one ``robot.frame_jacobians`` pass (fast path).
+
+    The frames the point, axis and orientation rows use are placed once per q with their
+    stacked Jacobians [J_v; J_w] (origin velocity, base axes); then, per row group:
+
+        point at offset u:  p = o_f + R_f u,        dp/dq = J_v - [R_f u]x J_w
+        axis u:             d = R_f u,              dd/dq = -[d]x J_w
+        orientation:        e = log(R_goal^T R_f),  de/dq = Jr^-1(e) R_f^T J_w
+        joint / limit margin: read off q (vectorised)
+
+    the formulas of PointTask, AxisTask, orientation_rows and the joint tasks, evaluated
+    together (TaskSet.errors_reference is the reference it is tested against).
+    """
+
+    def __init__(self, tasks):
+        frames: dict = {}
+        points: dict = {}
+        axes: dict = {}
+        joints, margins = [], []
+        self.orientations = []
+        for i, task in enumerate(tasks):
+            kind = task.kind
+            if kind == "joint":
+                joints.append((i, task.index))
+                continue
+            if kind == "limit_margin":
+                margins.append((i, task.index, task.lower, task.upper))
+                continue
+            name = task.body if kind == "point" else task.frame
+            k = frames.setdefault(name, len(frames))
+            if kind == "point":
+                points.setdefault((k, task.offset), []).append((i, task.axis))
+            elif kind == "axis":
+                axes.setdefault((k, task.vector), []).append((i, task.axis))
+            elif task.axis == 0:  # orientation: the x row starts its frame's three
+                self.orientations.append((k, i))
+        self.frames = tuple(frames)
+        self.size = len(tasks)
+
+        def grouped(groups):
+            return [
+                (
+                    k,
+                    None if not any(vector) else np.array(vector, dtype=float),
+                    np.array([i for i, _ in rows]),
+                    np.array([a for _, a in rows]),
+                )
+                for (k, vector), rows in groups.items()
+            ]
+
+        self.points = grouped(points)
+        self.axes = grouped(axes)
+        self.joint_rows = np.array([i for i, _ in joints], dtype=int)
+        self.joint_columns = np.array([j for _, j in joints], dtype=int)
+        self.margin_rows = np.array([m[0] for m in margins], dtype=int)
+        self.margin_columns = np.array([m[1] for m in margins], dtype=int)
+        self.margin_lower = np.array([m[2] for m in margins], dtype=float)
+        self.margin_upper = np.array([m[3] for m in margins], dtype=float)
+        self._goal_rotations: dict = {}  # orientation start -> (goal rpy bytes, R_goal^T)
+
+    def _goal_rotation_transpose(self, i, rpy):
+        key = rpy.tobytes()
+        cached = self._goal_rotations.get(i)
+        if cached is None or cached[0] != key:
+            cached = (key, rpy_matrix(rpy).T)
+            self._goal_rotations[i] = cached
+        return cached[1]
+
+    def errors(self, robot, q, goal):
+        """(values, values - goal, Jacobian) at q: TaskSet.errors' result."""
+        goal = np.zeros(self.size) if goal is None else np.asarray(goal, dtype=float)
+        q = q if type(q) is np.ndarray else np.asarray(q, dtype=float)
+        values = np.empty(self.size)
+        jacobian = np.zeros((self.size, robot.n))
+        if self.joint_rows.size:
+            values[self.joint_rows] = q[self.joint_columns]
+            jacobian[self.joint_rows, self.joint_columns] = 1.0
+        if self.margin_rows.size:
+            x, lower, upper = q[self.margin_columns], self.margin_lower, self.margin_upper
+            width = upper - lower
+            values[self.margin_rows] = (x - lower) * (upper - x) / width
+            jacobian[self.margin_rows, self.margin_columns] = (upper + lower - 2.0 * x) / width
+        if not self.frames:
+            return values, values - goal, jacobian
+        rotations, origins, stacked = robot.frame_jacobians(q, self.frames)
+        for k, offset, rows, axes in self.points:
+            block = stacked[6 * k : 6 * k + 6]
+            if offset is None:
+                point, linear = origins[k], block[:3]
+            else:
+                x, y, z = lever = rotations[k].dot(offset)
+                point = lever + origins[k]
+                linear = block[:3] + np.array(((0.0, z, -y), (-z, 0.0, x), (y, -x, 0.0))).dot(
+                    block[3:]
+                )
+            values[rows] = point[axes]
+            jacobian[rows] = linear[axes]
+        for k, vector, rows, axes in self.axes:
+            x, y, z = direction = rotations[k].dot(vector)
+            angular = stacked[6 * k + 3 : 6 * k + 6]
+            values[rows] = direction[axes]
+            # d(R u)/dq column j = w_j x d = -[d]x w_j
+            minus_skew = np.array(((0.0, z, -y), (-z, 0.0, x), (y, -x, 0.0)))
+            jacobian[rows] = minus_skew.dot(angular)[axes]
+        error = values - goal
+        for k, i in self.orientations:
+            rotation = rotations[k]
+            rpy = goal[i : i + 3]
+            e = log_rotation(self._goal_rotation_transpose(i, rpy).dot(rotation))
+            error[i : i + 3] = e
+            values[i : i + 3] = rpy + e
+            jacobian[i : i + 3] = right_jacobian_inverse(e).dot(
+                rotation.T.dot(stacked[6 * k + 3 : 6 * k + 6])
+            )
         return values, error, jacobian
 
 

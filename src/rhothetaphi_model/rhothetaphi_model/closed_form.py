@@ -36,6 +36,7 @@ import math
 
 import numpy as np
 
+from .model_interface import frame_jacobians_by_calls
 from .validation import body_index, read_only, unpack3
 
 PI = math.pi
@@ -304,6 +305,10 @@ class RhothetaphiClosedForm:
             return np.array(((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (1.0, 0.0, 0.0)))
         s1, c1 = math.sin(a1), math.cos(a1)
         return np.array(((0.0, c1, 0.0), (0.0, s1, 0.0), (1.0, 0.0, 0.0)))
+
+    def frame_jacobians(self, q, frames) -> tuple[list, list, np.ndarray]:
+        """RobotModel.frame_jacobians (model_interface.frame_jacobians_by_calls)."""
+        return frame_jacobians_by_calls(self, q, frames)
 
 
 #: States (alpha1, alpha2, x3), (qd) where the closed form must match the description.

@@ -24,6 +24,7 @@ import numpy as np
 from scipy.linalg.lapack import dposv
 
 from .description import RobotDescription
+from .model_interface import frame_jacobians_by_calls
 from .tree_robot import TreeRobot
 from .validation import as_vector, fast_vector, read_only
 
@@ -163,6 +164,10 @@ class CoupledRobot:
 
     def frame_angular_jacobian(self, q, frame) -> np.ndarray:
         return self.full.frame_angular_jacobian(self.full_state(q), frame) @ self._G
+
+    def frame_jacobians(self, q, frames) -> tuple[list, list, np.ndarray]:
+        """RobotModel.frame_jacobians (model_interface.frame_jacobians_by_calls)."""
+        return frame_jacobians_by_calls(self, q, frames)
 
 
 def build_robot(description: RobotDescription):

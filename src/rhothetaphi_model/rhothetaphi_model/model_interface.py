@@ -72,3 +72,27 @@ class RobotModel(Protocol):
 
     def frame_angular_jacobian(self, q, frame) -> np.ndarray:
         """(3, n) J_w = d omega / d qd of a body or named frame: dR/dt = [J_w qd]x R."""
+
+    def frame_jacobians(self, q, frames) -> tuple[list, list, np.ndarray]:
+        """(rotations R_f (3, 3), origins o_f (3,), J (6 F, n)) of the frames (a tuple of
+        names) at q, J's rows 6 f .. 6 f + 5 the [J_v; J_w] of frame f (J_v: its origin's
+        velocity, base axes): what the control law's tasks read (rhothetaphi_control.tasks).
+        PinocchioRobot places them in one pass (and says so: ``frames_in_one_pass = True``,
+        an optional flag the tasks read with getattr); the native models by
+        frame_jacobians_by_calls.
+        """
+
+
+def frame_jacobians_by_calls(robot, q, frames) -> tuple[list, list, np.ndarray]:
+    """RobotModel.frame_jacobians from the model's frame_transform, point_jacobian (offset 0)
+    and frame_angular_jacobian (TreeRobot, CoupledRobot, the closed form: their kinematics
+    cache makes the calls at one q share one pass)."""
+    rotations, origins, blocks = [], [], []
+    zero = np.zeros(3)
+    for frame in frames:
+        placement = robot.frame_transform(q, frame)
+        rotations.append(placement[:3, :3])
+        origins.append(placement[:3, 3])
+        blocks.append(robot.point_jacobian(q, frame, zero))
+        blocks.append(robot.frame_angular_jacobian(q, frame))
+    return rotations, origins, (np.vstack(blocks) if blocks else np.zeros((0, robot.n)))

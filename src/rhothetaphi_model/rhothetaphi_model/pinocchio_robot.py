@@ -32,7 +32,12 @@ is T = 1/2 qd^T (K^T A_pin K) qd, U(K q + c), so (as for CoupledRobot)
 Points and frames: a body's placement is its joint's oMi (pin.computeJointJacobians), a named
 frame's the fixed placement our description gives on its body; the point Jacobian is
 J_p = (J_v - [p - o_i]x J_w) K from the joint Jacobian in LOCAL_WORLD_ALIGNED axes
-(pin.computeJointJacobians).  Units as the native model: rad, the joint's length unit, N m, N.
+(pin.computeJointJacobians).  Every body and named frame is also a Pinocchio frame, so
+``frame_jacobians`` places several and gives their Jacobians from one pass (the control
+step's path).  Where Pinocchio's mimic joints reduce the tree in our own coordinates (K_m = I,
+the Panda's finger), the kinematics, A and gravity run on that reduced model: no K products
+and no pass over the follower.  Units as the native model: rad, the joint's length unit,
+N m, N.
 
 The per-q kinematics (placements, and Jacobians once asked for) of the last q are kept, keyed
 by q's bytes, in their own pin.Data (the dynamics use another), so the calls of one control
@@ -112,6 +117,10 @@ def _inertia(body):
 class PinocchioRobot:
     """RobotModel of a RobotDescription evaluated by Pinocchio (see the module docstring)."""
 
+    #: frame_jacobians places every frame in one kinematics pass (rhothetaphi_control.tasks
+    #: reads all task rows from it; the native models' point calls are cheaper one by one)
+    frames_in_one_pass = True
+
     def __init__(self, description: RobotDescription, native=None):
         if pin is None:
             raise ImportError(
@@ -182,6 +191,28 @@ class PinocchioRobot:
         self._mimic = None
         if m > self.n:
             self._mimic = self._mimic_dynamics(bodies, joint_ids, coupling, offset, lengths)
+        # Kinematics, inertia and gravity: on Pinocchio's mimic model where its coordinates
+        # are ours (K_m = I: the Panda's finger), which reduces the tree itself (no K products,
+        # one joint fewer); else on the whole tree, mapped by (1).
+        self._kinematics_model, self._kinematics_identity = model, self._identity
+        self._reduced = None
+        if self._mimic is not None and self._mimic[3] and self._same_kinematics(self._mimic[0]):
+            reduced = self._mimic[0]
+            self._kinematics_model, self._kinematics_identity = reduced, True
+            self._frame_data = reduced.createData()
+            self._reduced = (reduced, reduced.createData(), self._mimic[4])
+        # every body and named frame as a Pinocchio frame of the kinematics model (the body's
+        # placement on its joint: identity; a named frame's: ours), for frame_jacobians
+        kinematics = self._kinematics_model
+        self._frame_ids = {}
+        for name in self.frame_names:
+            i, rotation, origin = self._frame(name)
+            placement = pin.SE3(np.array(rotation, dtype=float), np.array(origin, dtype=float))
+            joint = 0 if i < 0 else self._joint_of_body[i]
+            frame = pin.Frame(f"rhothetaphi:{name}", joint, 0, placement, pin.OP_FRAME)
+            self._frame_ids[name] = kinematics.addFrame(frame)
+        self._frame_data = kinematics.createData()
+        self._frame_plans = {}
 
     def _mimic_dynamics(self, bodies, joint_ids, coupling, offset, lengths):
         """Pinocchio's own mimic joints for forward dynamics (crba and nle reduce the tree
@@ -230,6 +261,19 @@ class PinocchioRobot:
         scale = max(float(np.abs(expected).max()), 1.0)
         return mimic if np.abs(got - expected).max() <= 1e-9 * scale else None
 
+    def _same_kinematics(self, reduced) -> bool:
+        """Whether the mimic model `reduced` (coordinates ours) places every joint as the
+        whole tree does at (1)'s q_pin, checked at one state to 1e-12."""
+        rng = np.random.default_rng(1)
+        q = np.clip(rng.uniform(-1, 1, self.n), self.lower_limits, self.upper_limits)
+        full, data = self.model.createData(), reduced.createData()
+        pin.forwardKinematics(self.model, full, self._pin_q(q))
+        pin.forwardKinematics(reduced, data, q)
+        return reduced.njoints == self.model.njoints and all(
+            np.abs(a.homogeneous - b.homogeneous).max() <= 1e-12
+            for a, b in zip(full.oMi, data.oMi, strict=True)
+        )
+
     def __repr__(self) -> str:
         return f"PinocchioRobot({self.name!r}, n={self.n}, joints={list(self.joint_names)})"
 
@@ -253,8 +297,11 @@ class PinocchioRobot:
         return pin.crba(self.model, self._data, q_pin).take(self._mirror)
 
     def inertia(self, q) -> np.ndarray:
-        """A(q) = K^T A_pin K, (n, n) (pin.crba)."""
+        """A(q) = K^T A_pin K, (n, n) (pin.crba; of the mimic model where K_m = I)."""
         q = fast_vector(q, self.n, "q")
+        if self._reduced is not None:
+            model, data, mirror = self._reduced
+            return pin.crba(model, data, q).take(mirror)
         inertia = self._full_inertia(self._pin_q(q))
         return inertia if self._identity else self._Kt @ inertia @ self._K
 
@@ -267,6 +314,8 @@ class PinocchioRobot:
     def gravity(self, q) -> np.ndarray:
         """dU_g/dq = K^T g_pin(q_pin), (n,) (pin.computeGeneralizedGravity)."""
         q = fast_vector(q, self.n, "q")
+        if self._reduced is not None:
+            return pin.computeGeneralizedGravity(self._reduced[0], self._reduced[1], q)
         return self._force(pin.computeGeneralizedGravity(self.model, self._data, self._pin_q(q)))
 
     def forward_dynamics(self, q, qd, tau) -> np.ndarray:
@@ -312,11 +361,13 @@ class PinocchioRobot:
     def _mimic_forward_dynamics(mimic, q, qd, tau, info=False):
         """The same by Pinocchio's mimic joints: A = K_m^T crba K_m, h = K_m^T nle."""
         model, data, K, identity, mirror = mimic
-        if not identity:
+        if identity:  # dposv reads the upper triangle pin.crba fills: no mirror
+            inertia = pin.crba(model, data, q)
+            bias = pin.nonLinearEffects(model, data, q, qd)
+        else:
             q, qd = K.dot(q), K.dot(qd)
-        inertia = pin.crba(model, data, q).take(mirror)
-        bias = pin.nonLinearEffects(model, data, q, qd)
-        if not identity:
+            inertia = pin.crba(model, data, q).take(mirror)
+            bias = pin.nonLinearEffects(model, data, q, qd)
             inertia, bias = K.T @ inertia @ K, K.T.dot(bias)
         _, qdd, code = dposv(inertia, tau - bias, 0, 1, 1)
         return (qdd, code) if info else qdd
@@ -354,7 +405,8 @@ class PinocchioRobot:
         key = q.tobytes()
         if key != self._kinematics_key:
             self._kinematics_key = None  # no stale key while _frame_data changes
-            pin.computeJointJacobians(self.model, self._frame_data, self._pin_q(q))
+            q_kinematics = q if self._kinematics_identity else self._pin_q(q)
+            pin.computeJointJacobians(self._kinematics_model, self._frame_data, q_kinematics)
             self._kinematics_key = key
         return self._frame_data
 
@@ -369,7 +421,7 @@ class PinocchioRobot:
         """(6, m) Jacobian (v; w) of body i's joint in LOCAL_WORLD_ALIGNED axes (eigenpy hands
         a one-column matrix over as a vector: reshaped)."""
         jacobian = pin.getJointJacobian(
-            self.model, data, self._joint_of_body[i], pin.LOCAL_WORLD_ALIGNED
+            self._kinematics_model, data, self._joint_of_body[i], pin.LOCAL_WORLD_ALIGNED
         )
         return jacobian.reshape(6, -1)
 
@@ -392,7 +444,40 @@ class PinocchioRobot:
         # v + w x r = J_v - [r]x J_w (np.cross costs ~10x this product)
         lever = np.array(((0.0, z, -y), (-z, 0.0, x), (y, -x, 0.0)))  # -[r]x
         linear = jacobian[:3] + lever.dot(jacobian[3:])
-        return linear if self._identity else linear.dot(self._K)
+        return linear if self._kinematics_identity else linear.dot(self._K)
+
+    def frame_jacobians(self, q, frames) -> tuple[list, list, np.ndarray]:
+        """(rotations R_f, origins o_f, J) of several bodies or named frames at q, from one
+        kinematics pass: R_f (3, 3) and o_f (3,) in the base frame, J (6 F, n) the stacked
+        [J_v; J_w] of frame f in rows 6 f .. 6 f + 5, J_v the velocity of the frame's origin,
+        LOCAL_WORLD_ALIGNED (pin.updateFramePlacement, pin.getFrameJacobian on the frames
+        added at construction, after the one pin.computeJointJacobians of q).  A point at
+        offset u in the frame's axes is o_f + R_f u with Jacobian J_v - [R_f u]x J_w: what
+        ``point`` / ``point_jacobian`` give (to rounding), and ``frame_rotation`` /
+        ``frame_angular_jacobian`` give R_f and J_w; the control law's tasks read them all
+        from here (rhothetaphi_control.tasks).  frames: a tuple of names (``frame_names``).
+        """
+        ids = self._frame_plans.get(frames)
+        if ids is None:
+            for frame in frames:  # the native model's error for an unknown name
+                if frame not in self._frame_ids:
+                    self._frame(frame)
+            ids = self._frame_plans[tuple(frames)] = tuple(self._frame_ids[f] for f in frames)
+        data = self._placements(q)
+        model, local = self._kinematics_model, pin.LOCAL_WORLD_ALIGNED
+        rotations, origins, blocks = [], [], []
+        for frame_id in ids:
+            placement = pin.updateFramePlacement(model, data, frame_id)
+            rotations.append(placement.rotation)
+            origins.append(placement.translation)
+            blocks.append(pin.getFrameJacobian(model, data, frame_id, local))
+        if len(blocks) == 1:
+            stacked = blocks[0].reshape(6, -1)  # eigenpy hands one column over as a vector
+        else:
+            stacked = np.concatenate(blocks).reshape(6 * len(blocks), -1)
+        if not self._kinematics_identity:
+            stacked = stacked.dot(self._K)
+        return rotations, origins, stacked
 
     def points(self, qs, body, offset) -> np.ndarray:
         """``point`` at B configurations (B, n) -> (B, 3): the native model's batched pass."""
@@ -421,7 +506,7 @@ class PinocchioRobot:
         data = self._placements(q)
         jacobian = self._joint_jacobian(data, i)
         angular = jacobian[3:]
-        return angular.copy() if self._identity else angular.dot(self._K)
+        return angular.copy() if self._kinematics_identity else angular.dot(self._K)
 
     # -- names: the native model's rules (one home) ----------------------------------------
     def native_locate(self, body, offset):

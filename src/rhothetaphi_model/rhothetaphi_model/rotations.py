@@ -36,25 +36,33 @@ def log_rotation(rotation) -> np.ndarray:
     every angle; near pi the axis comes from the symmetric part (E + E^T)/2 - cos(theta) I =
     (1 - cos theta) n n^T, its sign from v.
     """
-    r = np.asarray(rotation, dtype=float)
-    v = 0.5 * np.array((r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]))
-    c = 0.5 * (r[0, 0] + r[1, 1] + r[2, 2] - 1.0)
-    s = math.sqrt(float(v @ v))
+    # plain floats: one array call (a 3x3 in numpy calls costs ~10x this)
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = np.asarray(rotation, dtype=float).tolist()
+    vx, vy, vz = 0.5 * (r21 - r12), 0.5 * (r02 - r20), 0.5 * (r10 - r01)
+    c = 0.5 * (r00 + r11 + r22 - 1.0)
+    s = math.sqrt(vx * vx + vy * vy + vz * vz)
     theta = math.atan2(s, c)
     if c > 0.0:  # theta < pi/2: v / sin(theta) is well conditioned
         scale = 1.0 + theta * theta / 6.0 if theta < _SMALL else theta / s
-        return scale * v
-    symmetric = 0.5 * (r + r.T) - c * np.eye(3)  # (1 - c) n n^T
-    k = int(np.argmax(np.diag(symmetric)))
-    axis = symmetric[:, k] / math.sqrt(symmetric[k, k] * (1.0 - c))
-    if axis @ v < 0.0:
-        axis = -axis
-    return theta * axis
+        return np.array((scale * vx, scale * vy, scale * vz))
+    # the symmetric part (E + E^T)/2 - c I = (1 - c) n n^T: its largest diagonal entry's column
+    symmetric = (
+        (r00 - c, 0.5 * (r01 + r10), 0.5 * (r02 + r20)),
+        (0.5 * (r10 + r01), r11 - c, 0.5 * (r12 + r21)),
+        (0.5 * (r20 + r02), 0.5 * (r21 + r12), r22 - c),
+    )
+    diagonal = (symmetric[0][0], symmetric[1][1], symmetric[2][2])
+    k = diagonal.index(max(diagonal))
+    norm = math.sqrt(diagonal[k] * (1.0 - c))
+    ax, ay, az = symmetric[0][k] / norm, symmetric[1][k] / norm, symmetric[2][k] / norm
+    if ax * vx + ay * vy + az * vz < 0.0:
+        ax, ay, az = -ax, -ay, -az
+    return np.array((theta * ax, theta * ay, theta * az))
 
 
 def right_jacobian_inverse(e) -> np.ndarray:
     """Jr^-1(e) = I + 1/2 [e]x + c(theta) [e]x^2 (module docstring), (3, 3)."""
-    x, y, z = (float(v) for v in e)
+    x, y, z = np.asarray(e, dtype=float).tolist()
     theta2 = x * x + y * y + z * z
     theta = math.sqrt(theta2)
     if theta < _SMALL:

@@ -65,6 +65,7 @@ from .description import (
     _Context,
     read_robot_description,
 )
+from .model_interface import frame_jacobians_by_calls
 from .urdf import read_urdf_description, urdf_description
 from .validation import (
     _FLOAT64,
@@ -437,6 +438,10 @@ class TreeRobot:
         if i < 0:
             return np.zeros((3, self.n))
         return (kinematics.motion[:, :3] * self._E[:, i : i + 1]).T
+
+    def frame_jacobians(self, q, frames) -> tuple[list, list, np.ndarray]:
+        """RobotModel.frame_jacobians (model_interface.frame_jacobians_by_calls)."""
+        return frame_jacobians_by_calls(self, q, frames)
 
     def points(self, qs, body, offset) -> np.ndarray:
         """``point`` at many configurations at once: qs (B, n) -> (B, 3).
