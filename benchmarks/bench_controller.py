@@ -12,7 +12,10 @@ an end-point goal on panda_hand_tcp; mimic finger locked, n = 8, and coupled, n 
 tree joints) beside our forward_dynamics and Pinocchio's aba of the same file, the cases'
 calls interleaved in chunks of 50 states so that the machine's load falls on all alike;
 each Panda controller on the native model and on the model_backend 'pinocchio' ([pin]), with
-the demo's parameters (config/panda/controller.yaml: pose, prioritized, joint centring) too.
+the shipped parameters (config/panda/controller.yaml: pose, joint posture, weighted sum) and
+the issue's case (the same, prioritized), the [pin] ones also by compute_reference (the
+paper's step-by-step path the fast one is tested against).  The last lines say whether issue
+17's target (controller step <= 8x pin.aba in the same run, Panda as shipped) is met.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ from __future__ import annotations
 import argparse
 import gc
 import importlib.metadata
+import os
 import platform
 import sys
 import time
@@ -91,8 +95,17 @@ def time_interleaved(functions, states, chunk: int = 50) -> list[np.ndarray]:
     return [np.array(out) for out in samples]
 
 
+#: issue 17's target for the Panda controller step, as a multiple of pin.aba in the same run
+TARGET_ABA_RATIO = 8.0
+
+
 def bench_panda(calls: int) -> list[tuple[str, float, float]]:
-    """Controller.compute on the Panda (mimic finger locked, and coupled) with references."""
+    """Controller.compute on the Panda (mimic finger locked, and coupled) with references.
+
+    Each Panda controller runs its fast path (compute) and its reference
+    (compute_reference, the paper's formulation step by step) on the same states, for the
+    shipped parameters (config/panda/controller.yaml: weighted sum, pose goal, joint posture,
+    critical damping) and the issue's case (the same with task_mode prioritized)."""
     import pinocchio as pin
 
     path = importlib.metadata.distribution("example-robot-data").locate_file(PANDA)
@@ -102,6 +115,15 @@ def bench_panda(calls: int) -> list[tuple[str, float, float]]:
     data = model.createData()
     rng = np.random.default_rng(7)
     functions = []
+    shipped = {
+        **read_ros_parameters(packaged_config_file("panda/controller.yaml"), "controller"),
+        "robot_description_file": "",
+    }
+    cases = (
+        ("critical (weighted sum, end point)", None),
+        ("shipped (weighted sum, pose + posture)", shipped),
+        ("critical (prioritized + centring)", {**shipped, "task_mode": "prioritized"}),
+    )
     for label, mimic in (("Panda, mimic fixed", "fixed"), ("Panda, mimic coupled", "couple")):
         robot = load_robot(path, mimic=mimic)
         if not functions:
@@ -120,21 +142,17 @@ def bench_panda(calls: int) -> list[tuple[str, float, float]]:
                     lambda q, qd, r=robot, z=zero: r.forward_dynamics(q, qd, z),
                 )
             )
-        parameters = {**PANDA_TASKS, "damping.gains": [1.0] * robot.n}
-        demo = {
-            **read_ros_parameters(packaged_config_file("panda/controller.yaml"), "controller"),
-            "robot_description_file": "",
-        }
         for backend in ("native", "pinocchio"):
             backed = build_model(robot, backend)[1]
             tag = "" if backend == "native" else " [pin]"
-            controller = Controller(backed, ControllerParameters.from_dict(backed, parameters))
-            functions.append((f"{label}{tag}: critical (weighted sum)", controller.compute))
-            # the demo's: pose of panda_hand_tcp, prioritized, joint centring (issue 17 target)
-            controller = Controller(backed, ControllerParameters.from_dict(backed, demo))
-            functions.append(
-                (f"{label}{tag}: critical (prioritized + centring)", controller.compute)
-            )
+            for case, parameters in cases:
+                parameters = parameters or {**PANDA_TASKS, "damping.gains": [1.0] * robot.n}
+                controller = Controller(backed, ControllerParameters.from_dict(backed, parameters))
+                functions.append((f"{label}{tag}: {case}", controller.compute))
+                if backend == "pinocchio":
+                    functions.append(
+                        (f"{label}{tag}: {case}, reference", controller.compute_reference)
+                    )
     calls_only = [function for _, function in functions]
     time_interleaved(calls_only, states[:200])  # warm-up
     gc.collect()
@@ -145,6 +163,37 @@ def bench_panda(calls: int) -> list[tuple[str, float, float]]:
         (f"Panda URDF: {name}", float(np.median(times)), float(np.percentile(times, 99)))
         for (name, _), times in zip(functions, samples, strict=True)
     ]
+
+
+def panda_target_lines(rows) -> list[str]:
+    """Issue 17's controller-step target on the rows of bench_panda: each [pin] case of the
+    Panda as shipped (finger coupled), fast path and reference, as a multiple of pin.aba."""
+    medians = {name: median for name, median, _ in rows}
+    aba = medians["Panda URDF: ref: Pinocchio aba"]
+    lines = []
+    for name, median in medians.items():
+        if "mimic coupled [pin]" not in name or name.endswith(", reference"):
+            continue
+        ratio = median / aba
+        gap = median - TARGET_ABA_RATIO * aba
+        verdict = (
+            "met"
+            if ratio <= TARGET_ABA_RATIO
+            else f"missed by {ratio / TARGET_ABA_RATIO:.1f}x ({gap:.0f} us)"
+        )
+        case = name.removeprefix("Panda URDF: ")
+        lines.append(
+            f"target controller step <= {TARGET_ABA_RATIO:g}x aba: {case}: {median:.1f} us = "
+            f"{ratio:.1f}x aba ({aba:.1f} us): {verdict}"
+        )
+    for name, median in medians.items():
+        reference = medians.get(f"{name}, reference")
+        if "[pin]" in name and reference is not None:
+            lines.append(
+                f"fast path / reference, same run: {name.removeprefix('Panda URDF: ')}: "
+                f"{median:.1f} / {reference:.1f} us = {median / reference:.2f}"
+            )
+    return lines
 
 
 def bench_robot(label: str, robot, calls: int) -> list[tuple[str, float, float]]:
@@ -203,8 +252,12 @@ def main(argv=None) -> int:
     for label, robot in robots:
         for name, median, p99 in bench_robot(label, robot, args.calls):
             print(f"{name:62s} {median:10.1f} {p99:10.1f}")
-    for name, median, p99 in bench_panda(args.calls):
+    rows = bench_panda(args.calls)
+    for name, median, p99 in rows:
         print(f"{name:62s} {median:10.1f} {p99:10.1f}")
+    print(f"# load average {os.getloadavg()[0]:.1f} ({os.cpu_count()} cores) at the end")
+    for line in panda_target_lines(rows):
+        print(line)
     return 0
 
 
