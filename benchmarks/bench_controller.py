@@ -107,6 +107,7 @@ def bench_panda(calls: int) -> list[tuple[str, float, float]]:
     shipped parameters (config/panda/controller.yaml: weighted sum, pose goal, joint posture,
     critical damping) and the issue's case (the same with task_mode prioritized)."""
     import pinocchio as pin
+    from scipy.linalg.lapack import dsygv
 
     path = importlib.metadata.distribution("example-robot-data").locate_file(PANDA)
     model = pin.buildModelFromUrdf(str(path))
@@ -140,6 +141,19 @@ def bench_panda(calls: int) -> list[tuple[str, float, float]]:
                 (
                     "ref: model forward_dynamics",
                     lambda q, qd, r=robot, z=zero: r.forward_dynamics(q, qd, z),
+                )
+            )
+        if mimic == "couple":  # the eigenproblem of critical damping alone, on the same states
+            backed = build_model(robot, "pinocchio")[1]
+            controller = Controller(backed, ControllerParameters.from_dict(backed, shipped))
+            pairs = {}
+            for q, _ in states:
+                terms = controller._potential.evaluate(backed, q)
+                pairs[id(q)] = (backed.inertia(q), terms.gauss_newton_hessian())
+            functions.append(
+                (
+                    "ref: dsygv(K, A) alone (critical damping's eigenproblem, shipped)",
+                    lambda q, qd, p=pairs: dsygv(p[id(q)][1], p[id(q)][0]),
                 )
             )
         for backend in ("native", "pinocchio"):
@@ -185,6 +199,12 @@ def panda_target_lines(rows) -> list[str]:
         lines.append(
             f"target controller step <= {TARGET_ABA_RATIO:g}x aba: {case}: {median:.1f} us = "
             f"{ratio:.1f}x aba ({aba:.1f} us): {verdict}"
+        )
+    eigen = [m for name, m in medians.items() if "dsygv" in name]
+    if eigen:
+        lines.append(
+            f"floor of critical damping: its eigenproblem alone (dsygv, 8 x 8) {eigen[0]:.1f} us "
+            f"= {eigen[0] / aba:.1f}x aba"
         )
     for name, median in medians.items():
         reference = medians.get(f"{name}, reference")

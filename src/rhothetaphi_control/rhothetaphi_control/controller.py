@@ -86,6 +86,7 @@ class Controller:
     def __init__(self, robot, parameters: ControllerParameters):
         self.robot = robot
         self._effort_limits = np.asarray(robot.effort_limits, dtype=float)
+        self._negative_limits = -self._effort_limits
         self.set_parameters(parameters)
 
     @property
@@ -215,7 +216,7 @@ class Controller:
                 f"{effort_gravity.tolist()})"
             )
         limits = self._effort_limits
-        effort = np.minimum(np.maximum(total, -limits), limits)
+        effort = np.minimum(np.maximum(total, self._negative_limits), limits)
         saturated = np.abs(total) > limits
 
         converged = self._converged(terms, qd)

@@ -508,6 +508,13 @@ class TaskSet:
         return values, error, jacobian
 
 
+def _index(indices):
+    """A list of indices as the slice it is when consecutive (cheaper to index), else an array."""
+    if indices and indices == list(range(indices[0], indices[0] + len(indices))):
+        return slice(indices[0], indices[0] + len(indices))
+    return np.array(indices, dtype=int)
+
+
 class _FramePlan:
     """The rows of a task list grouped for one ``robot.frame_jacobians`` pass (fast path).
 
@@ -553,16 +560,19 @@ class _FramePlan:
                 (
                     k,
                     None if not any(vector) else np.array(vector, dtype=float),
-                    np.array([i for i, _ in rows]),
-                    np.array([a for _, a in rows]),
+                    _index([i for i, _ in rows]),
+                    _index([a for _, a in rows]),
                 )
                 for (k, vector), rows in groups.items()
             ]
 
         self.points = grouped(points)
         self.axes = grouped(axes)
-        self.joint_rows = np.array([i for i, _ in joints], dtype=int)
-        self.joint_columns = np.array([j for _, j in joints], dtype=int)
+        self.joint_rows = _index([i for i, _ in joints])
+        self.joint_columns = _index([j for _, j in joints])
+        self.joints = bool(joints)
+        self._joint_pairs = tuple(joints)
+        self._jacobian_templates: dict = {}  # n -> zeros with the joint rows' ones
         self.margin_rows = np.array([m[0] for m in margins], dtype=int)
         self.margin_columns = np.array([m[1] for m in margins], dtype=int)
         self.margin_lower = np.array([m[2] for m in margins], dtype=float)
@@ -582,10 +592,15 @@ class _FramePlan:
         goal = np.zeros(self.size) if goal is None else np.asarray(goal, dtype=float)
         q = q if type(q) is np.ndarray else np.asarray(q, dtype=float)
         values = np.empty(self.size)
-        jacobian = np.zeros((self.size, robot.n))
-        if self.joint_rows.size:
+        template = self._jacobian_templates.get(robot.n)
+        if template is None:
+            template = np.zeros((self.size, robot.n))
+            for row, column in self._joint_pairs:
+                template[row, column] = 1.0
+            self._jacobian_templates[robot.n] = template
+        jacobian = template.copy()
+        if self.joints:
             values[self.joint_rows] = q[self.joint_columns]
-            jacobian[self.joint_rows, self.joint_columns] = 1.0
         if self.margin_rows.size:
             x, lower, upper = q[self.margin_columns], self.margin_lower, self.margin_upper
             width = upper - lower
