@@ -5,7 +5,8 @@ for the model, a reference computation for the controller, the targets for the l
 script runs them one after the other (never two at once: they would share the 2 cores),
 collects what they print, and writes one report with the machine and the date.
 
-    python benchmarks/run_all.py [--quick] [--only model,controller,recorder,plant,loop,loop_panda]
+    python benchmarks/run_all.py [--quick]
+        [--only model,controller,offline_step,recorder,plant,loop,loop_panda]
 """
 
 from __future__ import annotations
@@ -35,6 +36,13 @@ BENCHMARKS = {
         [],
         ["--quick"],
         "Controller compute per step (us), each damping mode",
+    ),
+    "offline_step": (
+        "bench_offline_step.py",
+        ["--robot", "panda", "--duration", "10"],
+        ["--robot", "panda", "--rounds", "2"],
+        "Offline closed loop (no ROS), Panda: steps per CPU second with the controller's fast "
+        "path against its reference (compute_reference), same run",
     ),
     "recorder": (
         "bench_recorder.py",
