@@ -154,9 +154,9 @@ class Controller:
         variables: every |qd_i| at most the tolerance).
 
         The fast path of compute_reference: the tasks from one kinematics pass where the model
-        offers it (TaskSet.errors), the prioritized force and critical damping in fewer array
-        operations (prioritized_force_fast, critical_damping_fast); every output equal to
-        compute_reference's to rounding (test/control/test_fast_path.py).
+        offers it (TaskSet.errors), the prioritized force and the critical damping from one
+        Cholesky factor of A (prioritized_force_fast, critical_damping_fast); every output
+        equal to compute_reference's to rounding (test/control/test_fast_path.py).
         """
         return self._compute(q, qd, False)
 

@@ -93,7 +93,9 @@ def critical_damping_fast(
     floor_frequency: float,
 ) -> np.ndarray:
     """critical_damping from A's Cholesky factor (inertia_factor): the control step's path,
-    the same D to rounding (tested) in fewer and cheaper LAPACK calls.
+    the same D to rounding (tested).  It costs what dsygv does (which factors A itself; both
+    ~8 us for the Panda's 8 x 8 at load 9, docs/PERFORMANCE.md); the gain is the factor,
+    shared with the prioritized projection (prioritized_force_fast).
 
     With A = L L^T the generalised problem K phi = omega^2 A phi is the ordinary one of
     C = L^-1 K L^-T = V diag(omega^2) V^T (LAPACK dsyevd, divide and conquer), Phi = L^-T V,

@@ -197,10 +197,7 @@ class PinocchioRobot:
         self._kinematics_model, self._kinematics_identity = model, self._identity
         self._reduced = None
         if self._mimic is not None and self._mimic[3] and self._same_kinematics(self._mimic[0]):
-            reduced = self._mimic[0]
-            self._kinematics_model, self._kinematics_identity = reduced, True
-            self._frame_data = reduced.createData()
-            self._reduced = (reduced, reduced.createData(), self._mimic[4])
+            self._kinematics_model, self._kinematics_identity = self._mimic[0], True
         # every body and named frame as a Pinocchio frame of the kinematics model (the body's
         # placement on its joint: identity; a named frame's: ours), for frame_jacobians
         kinematics = self._kinematics_model
@@ -211,8 +208,14 @@ class PinocchioRobot:
             joint = 0 if i < 0 else self._joint_of_body[i]
             frame = pin.Frame(f"rhothetaphi:{name}", joint, 0, placement, pin.OP_FRAME)
             self._frame_ids[name] = kinematics.addFrame(frame)
-        self._frame_data = kinematics.createData()
         self._frame_plans = {}
+        # every pin.Data of the model that gained the frames made again (sized for them)
+        self._frame_data = kinematics.createData()
+        if kinematics is self.model:
+            self._data = self.model.createData()
+        else:  # the mimic model: its forward dynamics' data, and A and gravity's own
+            self._mimic = (kinematics, kinematics.createData(), *self._mimic[2:])
+            self._reduced = (kinematics, kinematics.createData(), self._mimic[4])
 
     def _mimic_dynamics(self, bodies, joint_ids, coupling, offset, lengths):
         """Pinocchio's own mimic joints for forward dynamics (crba and nle reduce the tree
@@ -473,6 +476,8 @@ class PinocchioRobot:
             blocks.append(pin.getFrameJacobian(model, data, frame_id, local))
         if len(blocks) == 1:
             stacked = blocks[0].reshape(6, -1)  # eigenpy hands one column over as a vector
+        elif not blocks:
+            return rotations, origins, np.zeros((0, self.n))
         else:
             stacked = np.concatenate(blocks).reshape(6 * len(blocks), -1)
         if not self._kinematics_identity:
