@@ -214,7 +214,7 @@ def test_the_shared_factor_gives_the_reference_damping_and_projection():
             m = min(rank, n - 1)
             force_y, force_z = rng.normal(size=n), rng.normal(size=n)
             expected = prioritized_force(force_y, force_z, jacobian[:m], inertia)
-            got = prioritized_force_fast(force_y, force_z, jacobian[:m], factor)
+            got = prioritized_force_fast(force_y + force_z, force_z, jacobian[:m], factor)
             assert_close(got, expected, f"Q_p n={n} m={m}", 1e-9)
 
 

@@ -185,7 +185,7 @@ class Controller:
                 )
             else:
                 effort_potential = prioritized_force_fast(
-                    terms.force_y, terms.force_z, terms.jacobian_y, factor
+                    terms.force, terms.force_z, terms.jacobian_y, factor
                 )
         else:
             effort_potential = terms.force
@@ -230,7 +230,7 @@ class Controller:
             y_goal=p.y_goal,
             z_goal=p.z_goal,
             potential=terms.potential,
-            kinetic_energy=float(0.5 * qd @ inertia @ qd),
+            kinetic_energy=0.5 * float(qd.dot(inertia.dot(qd))),
             converged=converged,
             saturated=saturated,
             damping_matrix=damping,

@@ -49,24 +49,25 @@ def prioritized_force(
 
 
 def prioritized_force_fast(
-    force_y: np.ndarray,
+    force: np.ndarray,
     force_z: np.ndarray,
     jacobian_y: np.ndarray,
     factor: tuple[np.ndarray, np.ndarray],
 ) -> np.ndarray:
-    """prioritized_force from A's Cholesky factor (damping.inertia_factor: A = L L^T), the
-    control step's path: the same Q_p to rounding (tested) without forming N^T, A^-1 or
-    Lambda:
+    """prioritized_force from the weighted sum's Q_p = Q_p,y + Q_p,z (``force``, which the
+    potential computes anyway), Q_p,z and A's Cholesky factor (damping.inertia_factor:
+    A = L L^T), the control step's path: the same Q_p to rounding (tested) without forming
+    N^T, A^-1 or Lambda:
 
         X = L^-1 J_y^T,  x = L^-1 Q_p,z            (so J_y A^-1 J_y^T = X^T X, symmetric)
         s = (X^T X + delta I)^-1 X^T x             (= Jbar^T Q_p,z; LAPACK dposv)
-        Q_p = Q_p,y + Q_p,z - J_y^T s              (= Q_p,y + N^T Q_p,z)
+        Q_p = (Q_p,y + Q_p,z) - J_y^T s            (= Q_p,y + N^T Q_p,z)
 
     delta = SINGULARITY_DAMPING max|J_y A^-1 J_y^T| as in null_space_projector.
     """
     m, n = jacobian_y.shape
     if m == 0:
-        return force_y + force_z
+        return force.copy()
     inverse = factor[1]
     reduced = inverse.dot(jacobian_y.T)  # X = L^-1 J_y^T, (n, m)
     operational = reduced.T.dot(reduced)  # J_y A^-1 J_y^T
@@ -75,4 +76,4 @@ def prioritized_force_fast(
     _, step, info = dposv(operational, reduced.T.dot(inverse.dot(force_z)), 0, 1, 1)
     if info != 0:  # not reached for a finite state: delta I makes it positive definite
         raise np.linalg.LinAlgError(f"prioritized: operational matrix singular (dposv {info})")
-    return force_y + force_z - jacobian_y.T.dot(step)
+    return force - jacobian_y.T.dot(step)
