@@ -182,6 +182,20 @@ def test_mimic_coupling_with_multiplier_and_offset_is_exact(tmp_path):
     np.testing.assert_array_equal(fast.coupling, native.coupling)
 
 
+def test_the_coupled_model_resolves_each_follower_once(tmp_path):
+    """CoupledRobot.followers, the one home of the mimic reduction (pinocchio_robot.py builds
+    Pinocchio's mimic joints from it): each follower's tree index, its independent leader's,
+    multiplier and offset, with q_full = G q + b."""
+    native = load_robot(coupled_panda(tmp_path, -0.7, 0.01))
+    assert native.independent_joints == tuple(range(8))
+    assert native.followers == ((8, 7, -0.7, 0.01),)
+    q = np.linspace(-0.5, 0.5, native.n)
+    full = native.full_state(q)
+    for i, leader, multiplier, offset in native.followers:
+        assert full[i] == pytest.approx(multiplier * full[leader] + offset, abs=1e-15)
+    np.testing.assert_array_equal(full[list(native.independent_joints)], q)
+
+
 @needs_pin
 def test_the_paper_arm_by_pinocchio_equals_the_closed_form():
     native = load_robot(default_robot_file())

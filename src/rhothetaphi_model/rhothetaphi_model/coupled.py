@@ -39,14 +39,17 @@ class CoupledRobot:
         independent = [i for i, b in enumerate(bodies) if b.mimic is None]
         m, n = full.n, len(independent)
         G, b = np.full((m, n), np.nan), np.full(m, np.nan)
+        column_of = {}  # tree joint -> the column of the independent joint it follows
         for column, i in enumerate(independent):
             G[i], b[i] = np.eye(n)[column], 0.0
+            column_of[i] = column
 
         def resolve(i):  # chains checked acyclic by parse_robot_description
             if np.isnan(b[i]):
                 leader, multiplier, offset = bodies[i].mimic
                 j = resolve(index[leader])
                 G[i], b[i] = multiplier * G[j], multiplier * b[j] + offset
+                column_of[i] = column_of[j]
             return i
 
         for i in range(m):
@@ -57,6 +60,17 @@ class CoupledRobot:
         self.n = n
         self.coupling = read_only(G)  # G, (m, n)
         self.coupling_offset = read_only(b)  # b, (m,)
+        #: tree index of each independent joint (q's order), and each follower's chain
+        #: resolved: (tree index, its independent leader's tree index, multiplier G[i, col],
+        #: offset b[i]), so q_i = multiplier q_leader + offset (the one home of the reduction:
+        #: pinocchio_robot.py builds Pinocchio's mimic joints from it)
+        self.independent_joints = tuple(independent)
+        leaders = set(independent)
+        self.followers = tuple(
+            (i, independent[column_of[i]], float(G[i, column_of[i]]), float(b[i]))
+            for i in range(m)
+            if i not in leaders
+        )
         self._G, self._Gt, self._b = np.array(G), np.ascontiguousarray(G.T), np.array(b)
         pick = np.array(independent)
         self.joint_names = tuple(full.joint_names[i] for i in independent)

@@ -190,7 +190,7 @@ class PinocchioRobot:
         self._mirror = np.triu(index) + np.triu(index, 1).T  # [j, k] -> upper (min, max)
         self._mimic = None
         if m > self.n:
-            self._mimic = self._mimic_dynamics(bodies, joint_ids, coupling, offset, lengths)
+            self._mimic = self._mimic_dynamics(joint_ids, lengths)
         # Kinematics, inertia and gravity: on Pinocchio's mimic model where its coordinates
         # are ours (K_m = I: the Panda's finger), which reduces the tree itself (no K products,
         # one joint fewer); else on the whole tree, mapped by (1).
@@ -217,33 +217,29 @@ class PinocchioRobot:
             self._mimic = (kinematics, kinematics.createData(), *self._mimic[2:])
             self._reduced = (kinematics, kinematics.createData(), self._mimic[4])
 
-    def _mimic_dynamics(self, bodies, joint_ids, coupling, offset, lengths):
+    def _mimic_dynamics(self, joint_ids, lengths):
         """Pinocchio's own mimic joints for forward dynamics (crba and nle reduce the tree
         themselves: A = G^T A_full G and G^T h without our K^T A K products, ~2x cheaper for
         the Panda's finger; aba does not take mimic joints).  (model, data, K_m, identity,
         mirror) with q_mimic = K_m q, or None where Pinocchio refuses the couplings (e.g. a
         follower before its leader in the depth-first order) or, checked at one state, does
         not give the reduced equations of (1)."""
-        independent = [i for i, b in enumerate(bodies) if b.mimic is None]
         try:
             model = self.model
-            for i, b in enumerate(bodies):
-                if b.mimic is None:
-                    continue
-                (column,) = np.flatnonzero(coupling[i])
-                leader = independent[column]
-                scaling = lengths[i] * coupling[i, column] / lengths[leader]
+            # the followers as CoupledRobot resolved them (q_i = multiplier q_leader + offset)
+            for i, leader, multiplier, follower_offset in self.native.followers:
+                scaling = lengths[i] * multiplier / lengths[leader]
                 model = pin.transformJointIntoMimic(
                     model,
                     joint_ids[leader],
                     joint_ids[i],
                     float(scaling),
-                    float(lengths[i] * offset[i]),
+                    float(lengths[i] * follower_offset),
                 )
             if not (model.nq == model.nv == self.n):
                 return None
             K = np.zeros((self.n, self.n))
-            for column, i in enumerate(independent):
+            for column, i in enumerate(self.native.independent_joints):
                 K[model.joints[joint_ids[i]].idx_q, column] = lengths[i]
             n = self.n
             index = np.arange(n * n).reshape(n, n)
