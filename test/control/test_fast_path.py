@@ -200,7 +200,8 @@ def test_the_shared_factor_gives_the_reference_damping_and_projection():
             root = rng.normal(size=(n, n))
             inertia = root @ root.T + 0.1 * np.eye(n)
             jacobian = rng.normal(size=(rank, n))
-            stiffness = jacobian.T @ np.diag(rng.uniform(1, 50, rank)) @ jacobian
+            weights2 = rng.uniform(1, 50, rank)
+            stiffness = jacobian.T @ np.diag(weights2) @ jacobian
             factor = inertia_factor(inertia)
             # floor_ratio 0 only with K of full rank: sqrt(lambda) of a null mode's rounding
             # (~1e-16 lambda_max) is ~1e-8 omega_max in any formulation
@@ -209,7 +210,7 @@ def test_the_shared_factor_gives_the_reference_damping_and_projection():
                 (z, r, f) for z, f in ((1.0, 0.1), (0.7, 2.0)) for r in ratios
             ):
                 expected = critical_damping(inertia, stiffness, zeta, ratio, frequency)
-                got = critical_damping_fast(factor, stiffness.copy(), zeta, ratio, frequency)
+                got = critical_damping_fast(factor, jacobian, weights2, zeta, ratio, frequency)
                 assert_close(got, expected, f"D n={n} rank={rank}")
             m = min(rank, n - 1)
             force_y, force_z = rng.normal(size=n), rng.normal(size=n)

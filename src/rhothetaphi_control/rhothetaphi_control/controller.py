@@ -191,13 +191,11 @@ class Controller:
             effort_potential = terms.force
 
         if critical:
-            damping = (critical_damping if factor is None else critical_damping_fast)(
-                inertia if factor is None else factor,
-                terms.gauss_newton_hessian(),
-                p.damping_zeta,
-                p.damping_floor_ratio,
-                p.damping_floor_frequency,
-            )
+            gains = (p.damping_zeta, p.damping_floor_ratio, p.damping_floor_frequency)
+            if factor is None:
+                damping = critical_damping(inertia, terms.gauss_newton_hessian(), *gains)
+            else:
+                damping = critical_damping_fast(factor, terms.jacobian, terms.weights2, *gains)
         else:
             damping = self._diagonal_damping
         effort_damping = -(damping @ qd)

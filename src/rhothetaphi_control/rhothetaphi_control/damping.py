@@ -87,28 +87,33 @@ def inertia_factor(inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
 
 def critical_damping_fast(
     factor: tuple[np.ndarray, np.ndarray],
-    stiffness: np.ndarray,
+    jacobian: np.ndarray,
+    weights2: np.ndarray,
     zeta: float,
     floor_ratio: float,
     floor_frequency: float,
 ) -> np.ndarray:
-    """critical_damping from A's Cholesky factor (inertia_factor): the control step's path,
-    the same D to rounding (tested).  It costs what dsygv does (which factors A itself; both
-    ~8 us for the Panda's 8 x 8 at load 9, docs/PERFORMANCE.md); the gain is the factor,
-    shared with the prioritized projection (prioritized_force_fast).
+    """critical_damping for K = J^T diag(w) J (the Gauss-Newton Hessian, potential.py) from
+    A's Cholesky factor (inertia_factor): the control step's path, the same D to rounding
+    (tested).
 
     With A = L L^T the generalised problem K phi = omega^2 A phi is the ordinary one of
-    C = L^-1 K L^-T = V diag(omega^2) V^T (LAPACK dsyevd, divide and conquer), Phi = L^-T V,
-    and A Phi = L V, so
+    C = L^-1 K L^-T = Y^T diag(w) Y, Y = J L^-T (exactly symmetric, K never formed),
+    C = V diag(omega^2) V^T (LAPACK dsyevd, divide and conquer), Phi = L^-T V, A Phi = L V:
 
         D = (L V) diag(2 zeta omega) (L V)^T
 
     the floor applied to the eigenvalues: omega_i = sqrt(max(lambda_i, omega_floor^2)), the
-    same as max(sqrt(max(lambda_i, 0)), omega_floor) for omega_floor >= 0.
+    same as max(sqrt(max(lambda_i, 0)), omega_floor) for omega_floor >= 0.  It costs about
+    what dsygv does (which factors A itself: ~8 us for the Panda's 8 x 8 at load 9,
+    docs/PERFORMANCE.md); the gain is the factor, shared with the prioritized projection
+    (prioritized_force_fast), and K's products saved.
     """
     lower, inverse = factor
-    reduced = inverse.dot(stiffness).dot(inverse.T)
-    eigenvalues, vectors, info = dsyevd(reduced.T, compute_v=1, lower=1, overwrite_a=1)
+    reduced = jacobian.dot(inverse.T)  # Y = J L^-T, (m, n)
+    eigenvalues, vectors, info = dsyevd(
+        (reduced.T * weights2).dot(reduced), compute_v=1, lower=1, overwrite_a=1
+    )
     if info != 0:
         raise np.linalg.LinAlgError(
             f"critical damping: symmetric eigenproblem failed (dsyevd info {info})"
