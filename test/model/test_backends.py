@@ -98,6 +98,17 @@ def check_equal(native, fast, seed, names=True):
         )
         assert_relative(fast.potential_energy(q), native.potential_energy(q), "U")
         assert_relative(fast.kinetic_energy(q, qd), native.kinetic_energy(q, qd), "T")
+        # every frame in one pass (the control law's path): placements and [J_v; J_w]
+        rotations, origins, stacked = fast.frame_jacobians(q, tuple(native.frame_names))
+        for k, frame in enumerate(native.frame_names):
+            what = f"frame_jacobians {frame} at q = {q.tolist()}"
+            transform = native.frame_transform(q, frame)
+            assert_relative(rotations[k], transform[:3, :3], what)
+            assert_relative(origins[k], transform[:3, 3], what)
+            linear = native.point_jacobian(q, frame, np.zeros(3))
+            assert_relative(stacked[6 * k : 6 * k + 3], linear, what)
+            angular = native.frame_angular_jacobian(q, frame)
+            assert_relative(stacked[6 * k + 3 : 6 * k + 6], angular, what)
         for frame in native.frame_names:  # the root, every body and every merged link
             what = f"{frame} at q = {q.tolist()}"
             assert_relative(fast.point(q, frame, OFFSET), native.point(q, frame, OFFSET), what)
@@ -169,6 +180,20 @@ def test_mimic_coupling_with_multiplier_and_offset_is_exact(tmp_path):
     fast = build_model(native, "pinocchio")[1]
     check_equal(native, fast, seed=5)
     np.testing.assert_array_equal(fast.coupling, native.coupling)
+
+
+def test_the_coupled_model_resolves_each_follower_once(tmp_path):
+    """CoupledRobot.followers, the one home of the mimic reduction (pinocchio_robot.py builds
+    Pinocchio's mimic joints from it): each follower's tree index, its independent leader's,
+    multiplier and offset, with q_full = G q + b."""
+    native = load_robot(coupled_panda(tmp_path, -0.7, 0.01))
+    assert native.independent_joints == tuple(range(8))
+    assert native.followers == ((8, 7, -0.7, 0.01),)
+    q = np.linspace(-0.5, 0.5, native.n)
+    full = native.full_state(q)
+    for i, leader, multiplier, offset in native.followers:
+        assert full[i] == pytest.approx(multiplier * full[leader] + offset, abs=1e-15)
+    np.testing.assert_array_equal(full[list(native.independent_joints)], q)
 
 
 @needs_pin

@@ -21,10 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 from rhothetaphi_model.validation import fast_vector
 
-from .damping import critical_damping, diagonal_damping
+from .damping import (
+    critical_damping,
+    critical_damping_fast,
+    diagonal_damping,
+    inertia_factor,
+)
 from .parameters import ControllerParameters
 from .potential import Potential
-from .prioritized import prioritized_force
+from .prioritized import prioritized_force, prioritized_force_fast
 
 
 def controller_model(description, backend: str = "auto") -> tuple[str, object]:
@@ -81,6 +86,7 @@ class Controller:
     def __init__(self, robot, parameters: ControllerParameters):
         self.robot = robot
         self._effort_limits = np.asarray(robot.effort_limits, dtype=float)
+        self._negative_limits = -self._effort_limits
         self.set_parameters(parameters)
 
     @property
@@ -146,29 +152,50 @@ class Controller:
         most convergence_tolerance (the goal has arrived and stays: z need not reach a
         conflicting Z^f, and its null-space settling does not hold the flag back; with no goal
         variables: every |qd_i| at most the tolerance).
+
+        The fast path of compute_reference: the tasks from one kinematics pass where the model
+        offers it (TaskSet.errors), the prioritized force and the critical damping from one
+        Cholesky factor of A (prioritized_force_fast, critical_damping_fast); every output
+        equal to compute_reference's to rounding (test/control/test_fast_path.py).
         """
+        return self._compute(q, qd, False)
+
+    def compute_reference(self, q, qd) -> ControlOutput:
+        """compute, step by step as the paper writes it: tasks one by one from the model's
+        point and frame calls (TaskSet.errors_reference), N^T formed (prioritized_force), D by
+        critical_damping.  The oracle compute is tested against."""
+        return self._compute(q, qd, True)
+
+    def _compute(self, q, qd, reference: bool) -> ControlOutput:
         q = fast_vector(q, self.robot.n, "q")
         qd = fast_vector(qd, self.robot.n, "qd")
         p = self._parameters
         robot = self.robot
 
-        terms = self._potential.evaluate(robot, q)
+        terms = self._potential.evaluate(robot, q, reference)
         inertia = robot.inertia(q)
-        if p.task_mode == "prioritized":
-            effort_potential = prioritized_force(
-                terms.force_y, terms.force_z, terms.jacobian_y, inertia
-            )
+        prioritized, critical = p.task_mode == "prioritized", p.damping_mode == "critical"
+        # the fast path's one factorisation A = L L^T (None: not positive definite, where the
+        # reference functions give their own answer or error)
+        factor = None if reference or not (prioritized or critical) else inertia_factor(inertia)
+        if prioritized:
+            if factor is None:
+                effort_potential = prioritized_force(
+                    terms.force_y, terms.force_z, terms.jacobian_y, inertia
+                )
+            else:
+                effort_potential = prioritized_force_fast(
+                    terms.force, terms.force_z, terms.jacobian_y, factor
+                )
         else:
             effort_potential = terms.force
 
-        if p.damping_mode == "critical":
-            damping = critical_damping(
-                inertia,
-                terms.gauss_newton_hessian(),
-                p.damping_zeta,
-                p.damping_floor_ratio,
-                p.damping_floor_frequency,
-            )
+        if critical:
+            gains = (p.damping_zeta, p.damping_floor_ratio, p.damping_floor_frequency)
+            if factor is None:
+                damping = critical_damping(inertia, terms.gauss_newton_hessian(), *gains)
+            else:
+                damping = critical_damping_fast(factor, terms.jacobian, terms.weights2, *gains)
         else:
             damping = self._diagonal_damping
         effort_damping = -(damping @ qd)
@@ -187,7 +214,7 @@ class Controller:
                 f"{effort_gravity.tolist()})"
             )
         limits = self._effort_limits
-        effort = np.minimum(np.maximum(total, -limits), limits)
+        effort = np.minimum(np.maximum(total, self._negative_limits), limits)
         saturated = np.abs(total) > limits
 
         converged = self._converged(terms, qd)
@@ -201,7 +228,7 @@ class Controller:
             y_goal=p.y_goal,
             z_goal=p.z_goal,
             potential=terms.potential,
-            kinetic_energy=float(0.5 * qd @ inertia @ qd),
+            kinetic_energy=0.5 * float(qd.dot(inertia.dot(qd))),
             converged=converged,
             saturated=saturated,
             damping_matrix=damping,
