@@ -1,13 +1,17 @@
 """The study on a real Dask cluster, and a killed study process resumed (issue 21 item 4).
 
-`dask scheduler` and two `dask worker` processes (no nanny: a killed worker stays dead) on
-RHOTHETAPHI_DASK_TEST_HOST (default 127.0.0.1; the lead may move them into network
-namespaces) with free ports; every process is started by this test, known by its PID and
-killed on every exit path; every wait is bounded.  The study is 40 reach runs of RHOTHETAPHI's
-plane goals, 0.5 s each (cheap); it must equal the serial run byte for byte, also when one
-worker is killed mid-way (its tasks rerun on the other).
+`dask scheduler` and two `dask worker` processes (no nanny: a killed worker stays dead), placed
+two ways: all on RHOTHETAPHI_DASK_TEST_HOST (default 127.0.0.1) with free ports, and on two
+hosts (network namespaces joined by a veth pair, test/integration/netns.py): the scheduler and
+one worker on host a, the other worker and the study itself on host b, every address one the
+test assigns on the pair (skipped, saying why, where namespaces cannot be made).  Every process
+is started by this test, known by its PID and killed on every exit path (the namespaces are
+deleted with what still runs in them); every wait is bounded.  The study is 40 reach runs of
+RHOTHETAPHI's plane goals, 0.5 s each (cheap); it must equal the serial run byte for byte, also
+when one worker is killed mid-way (its tasks rerun on the other).
 """
 
+import json
 import os
 import re
 import signal
@@ -17,10 +21,13 @@ import time
 from pathlib import Path
 
 import pytest
-from procutil import ManagedProcess, python_process
+from procutil import ManagedProcess
 from rhothetaphi_bringup.reach_core import REACH_COLUMNS, reach_row
 from rhothetaphi_bringup.study import reach_tasks, summary_table
 from rhothetaphi_bringup.study_runner import Backend, read_rows, run_study
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "integration"))
+import netns  # noqa: E402  (the two hosts of test_two_hosts.py: one home, test/integration)
 
 pytestmark = [pytest.mark.slow, pytest.mark.timeout(900)]
 
@@ -29,6 +36,8 @@ DASK = Path(sys.executable).parent / "dask"
 TARGETS, SEED, DURATION = 40, 11, 0.5
 STUDY = ["reach", "--robot", "rhothetaphi", "--targets", str(TARGETS), "--seed", str(SEED)]
 STUDY += ["--duration", str(DURATION)]
+#: The Dask scheduler's port on host a: the namespace is the test's own, so nothing holds it.
+NETNS_PORT = 8786
 
 
 def source_env() -> dict:
@@ -47,6 +56,32 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+class Placement:
+    """Where the scheduler, the workers w1 and w2 and the study client run: all on HOST of
+    this machine (hosts None), or on the two hosts of `hosts` (netns.TwoHosts) as ON says."""
+
+    ON = {"scheduler": "a", "w1": "a", "w2": "b", "study": "b"}
+
+    def __init__(self, hosts: netns.TwoHosts | None = None, port: int = 0):
+        self.hosts = hosts
+        self.port = port  # the scheduler's
+
+    def address(self, role: str) -> str:
+        return self.hosts.address[self.ON[role]] if self.hosts else HOST
+
+    @property
+    def scheduler(self) -> str:
+        return f"tcp://{self.address('scheduler')}:{self.port}"
+
+    def start(self, role: str, argv: list[str], name: str) -> ManagedProcess:
+        if self.hosts is None:
+            return ManagedProcess(argv, env=source_env(), name=name)
+        return self.hosts.process(self.ON[role], argv, name, env=source_env())
+
+
+LOOPBACK = Placement()
+
+
 @pytest.fixture(scope="module")
 def serial_reference(tmp_path_factory):
     out = tmp_path_factory.mktemp("serial") / "reach.csv"
@@ -55,29 +90,52 @@ def serial_reference(tmp_path_factory):
     return out.read_bytes(), summary_table(rows)
 
 
+@pytest.fixture(params=["loopback", pytest.param("two-hosts", marks=pytest.mark.twohost)])
+def placement(request):
+    """A Placement; the two hosts' namespaces removed, with what runs there, on every exit."""
+    if request.param == "loopback":
+        yield Placement(port=free_port())
+        return
+    reason = netns.available()
+    if reason:
+        pytest.skip(f"a cluster on two hosts needs network namespaces: {reason}")
+    hosts = netns.TwoHosts(tag=f"d{os.getpid()}")
+    try:
+        yield Placement(hosts, NETNS_PORT)
+    finally:
+        hosts.close()
+
+
 @pytest.fixture
-def cluster():
-    """(scheduler address, {name: worker ManagedProcess}); all stopped by PID afterwards."""
+def cluster(placement):
+    """(placement, {name: worker ManagedProcess}); all stopped by PID afterwards."""
     if not DASK.is_file():
         pytest.skip(f"no dask command at {DASK} (requirements.txt: distributed)")
     processes: list[ManagedProcess] = []
     try:
-        port = free_port()
-        address = f"tcp://{HOST}:{port}"
-        scheduler = ManagedProcess(
-            [str(DASK), "scheduler", "--host", HOST, "--port", str(port), "--no-dashboard"],
-            env=source_env(),
-            name="dask-scheduler",
+        scheduler = placement.start(
+            "scheduler",
+            [
+                str(DASK),
+                "scheduler",
+                "--host",
+                placement.address("scheduler"),
+                "--port",
+                str(placement.port),
+                "--no-dashboard",
+            ],
+            "dask-scheduler",
         )
         processes.append(scheduler)
         scheduler.wait_for_line(lambda line: "Scheduler at:" in line, timeout=60)
         workers = {}
         for name in ("w1", "w2"):
-            worker = ManagedProcess(
+            worker = placement.start(
+                name,
                 [
                     str(DASK),
                     "worker",
-                    address,
+                    placement.scheduler,
                     "--name",
                     name,
                     "--nthreads",
@@ -85,27 +143,44 @@ def cluster():
                     "--no-nanny",
                     "--no-dashboard",
                     "--host",
-                    HOST,
+                    placement.address(name),
                 ],
-                env=source_env(),
-                name=f"dask-worker-{name}",
+                f"dask-worker-{name}",
             )
             processes.append(worker)
             workers[name] = worker
         for worker in workers.values():
             worker.wait_for_line(lambda line: "Registered to:" in line, timeout=60)
-        yield address, workers
+        yield placement, workers
     finally:
         for process in reversed(processes):
             process.stop(signal.SIGKILL, timeout=10)
 
 
-def study_cli(out, *extra) -> ManagedProcess:
-    return python_process(
-        ["-m", "rhothetaphi_bringup.study", *STUDY, "--out", str(out), *extra],
-        env=source_env(),
-        name="study",
+def study_cli(out, *extra, placement: Placement = LOOPBACK) -> ManagedProcess:
+    argv = [sys.executable, "-m", "rhothetaphi_bringup.study", *STUDY, "--out", str(out)]
+    return placement.start("study", [*argv, *extra], "study")
+
+
+#: Run on a client of the cluster: {worker address: tasks it executed}.
+EXECUTED = (
+    "import json, sys\n"
+    "from distributed import Client\n"
+    "with Client(sys.argv[1], timeout='20s') as client:\n"
+    "    print(json.dumps(client.run(lambda dask_worker: dask_worker.state.executed_count)))\n"
+)
+
+
+def executed_per_worker(placement: Placement) -> dict[str, int]:
+    """{worker address: tasks executed}, asked of the scheduler from the study's host."""
+    process = placement.start(
+        "study", [sys.executable, "-c", EXECUTED, placement.scheduler], "executed"
     )
+    try:
+        wait_exit(process, timeout=60)
+        return json.loads(process.wait_for_line(lambda line: line.startswith("{"), timeout=5))
+    finally:
+        process.stop(signal.SIGKILL)
 
 
 def wait_exit(process: ManagedProcess, timeout: float) -> int:
@@ -140,20 +215,29 @@ def table_of(output: str) -> str:
 def test_cluster_study_equals_serial_and_survives_a_killed_worker(
     cluster, serial_reference, tmp_path
 ):
-    address, workers = cluster
+    placement, workers = cluster
     reference, table = serial_reference
 
     out = tmp_path / "cluster.csv"
-    study = reach_tasks("rhothetaphi", "plane", TARGETS, SEED, DURATION)
-    rows = run_study(reach_row, study, out, REACH_COLUMNS, Backend(scheduler=address), False)
+    process = study_cli(out, "--scheduler", placement.scheduler, placement=placement)
+    try:
+        assert wait_exit(process, timeout=400) == 0, process.output()
+    finally:
+        process.stop(signal.SIGKILL)
     assert out.read_bytes() == reference
-    assert summary_table(rows) == table
+    assert table_of(process.output()) == table
+    executed = executed_per_worker(placement)
+    print(f"tasks per worker: {executed}")
+    hosts = {address.rsplit(":", 1)[0] for address in executed}
+    assert hosts == {f"tcp://{placement.address(w)}" for w in workers}, executed
+    assert len(executed) == 2 and sum(executed.values()) == TARGETS, executed
+    assert min(executed.values()) > 0, f"a worker ran no task: {executed}"
 
     out = tmp_path / "killed.csv"
-    process = study_cli(out, "--scheduler", address)
+    process = study_cli(out, "--scheduler", placement.scheduler, placement=placement)
     try:
         at_kill = wait_rows(out, 3, process, timeout=240)
-        workers["w1"].stop(signal.SIGKILL, timeout=10)  # mid-study, its tasks in flight
+        workers["w2"].stop(signal.SIGKILL, timeout=10)  # mid-study, its tasks in flight
         assert wait_exit(process, timeout=400) == 0, process.output()
     finally:
         process.stop(signal.SIGKILL)
