@@ -7,6 +7,8 @@ task in a folder named by the task), so "nothing recomputed" is counted, not ass
 import csv
 import io
 import math
+import os
+import time
 from pathlib import Path
 
 import pytest
@@ -15,6 +17,7 @@ from rhothetaphi_bringup.study import reach_tasks
 from rhothetaphi_bringup.study_runner import (
     Backend,
     StudyError,
+    TaskTiming,
     read_rows,
     run_study,
     study_pool,
@@ -97,6 +100,34 @@ def test_another_studys_file_is_refused_naming_row_and_column(tmp_path):
     assert out.read_bytes() == before  # nothing lost
 
 
+def busy_or_idle(task: dict) -> dict:
+    """0.1 s of this thread's CPU (busy) or 0.2 s asleep (idle): a row of COLUMNS."""
+    if task["flag"]:
+        end = time.thread_time() + 0.1
+        while time.thread_time() < end:
+            pass
+    else:
+        time.sleep(0.2)
+    return {"index": task["index"], "seed": 0, "value": 0.0, "flag": task["flag"], "missing": None}
+
+
+def test_timings_are_each_computed_tasks_own_cpu_and_wall(tmp_path):
+    """The tasks' own CPU (a busy task >= its 0.1 s, a sleeping one near none) and wall (>= its
+    CPU, >= the 0.2 s sleep), one TaskTiming per computed task: none for the resumed rows."""
+    study = [{"index": i, "flag": i % 2 == 1} for i in range(6)]
+    out = tmp_path / "s.csv"
+    run_study(busy_or_idle, study[:2], out, COLUMNS, Backend(serial=True), False)
+    timings: list = []
+    run_study(busy_or_idle, study, out, COLUMNS, Backend(serial=True), False, timings)
+    assert [t.index for t in timings] == [2, 3, 4, 5]
+    assert all(isinstance(t, TaskTiming) and t.process.endswith(f":{os.getpid()}") for t in timings)
+    for t in timings:
+        if study[t.index]["flag"]:
+            assert t.cpu >= 0.1 and t.wall >= t.cpu
+        else:
+            assert t.cpu < 0.05 and t.wall >= 0.2
+
+
 @pytest.mark.parametrize(
     "backend, message",
     [
@@ -117,8 +148,11 @@ def test_local_cluster_equals_serial_byte_for_byte(tmp_path):
     study = reach_tasks("rhothetaphi", "plane", 6, 3, 0.5)
     serial, cluster = tmp_path / "serial.csv", tmp_path / "cluster.csv"
     run_study(reach_row, study, serial, REACH_COLUMNS, Backend(serial=True), False)
-    run_study(reach_row, study, cluster, REACH_COLUMNS, Backend(workers=2), False)
+    timings: list = []
+    run_study(reach_row, study, cluster, REACH_COLUMNS, Backend(workers=2), False, timings)
     assert cluster.read_bytes() == serial.read_bytes()
+    assert [t.index for t in timings] == list(range(6))  # measured on the workers:
+    assert all(t.cpu > 0 and not t.process.endswith(f":{os.getpid()}") for t in timings)
     records = list(csv.DictReader(io.StringIO(serial.read_text())))
     assert [r["index"] for r in records] == [str(i) for i in range(6)]
     with study_pool(Backend(serial=True)) as pool:

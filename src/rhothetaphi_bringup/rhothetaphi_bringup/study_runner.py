@@ -21,7 +21,10 @@ Guarantees, whatever the backend:
   ``distributed.scheduler.allowed-failures``, 3 by default); a task that raises is retried once,
   then the study stops with the task's error, the rows before it kept;
 - progress: one terminal line (stderr), rewritten in place on a terminal, else printed at
-  every tenth of the study.
+  every tenth of the study;
+- measured: given a list ``timings``, run_study appends a TaskTiming per task it computes (the
+  task's own CPU and wall seconds, taken where it ran), so a study's wall time splits into the
+  tasks' compute and the runner's overhead (benchmarks/bench_study_scale.py).
 
 Values are written as text: floats with repr (round-trip exact), None as "", bools as
 "true"/"false".  ``read_rows`` reads such a file back (every value a string).
@@ -38,6 +41,35 @@ import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+
+
+@dataclass(frozen=True)
+class TaskTiming:
+    """One computed task (``index``: its place in the study, 0-based), measured where it ran,
+    from the call of the task function to its return: ``cpu`` s of the calling thread's CPU
+    time (time.thread_time: the task's own, not the Dask worker's other threads), ``wall`` s
+    (time.perf_counter); ``process`` the worker's "host:pid"."""
+
+    index: int
+    cpu: float
+    wall: float
+    process: str
+
+
+@dataclass(frozen=True)
+class _Timed:
+    """``function`` measured: task -> (row, cpu s, wall s, "host:pid"); picklable (a worker
+    imports this module)."""
+
+    function: Callable[[dict], dict]
+
+    def __call__(self, task: dict):
+        import socket
+
+        cpu, wall = time.thread_time(), time.perf_counter()
+        row = self.function(task)
+        cpu, wall = time.thread_time() - cpu, time.perf_counter() - wall
+        return row, cpu, wall, f"{socket.gethostname()}:{os.getpid()}"
 
 
 class StudyError(ValueError):
@@ -220,8 +252,10 @@ def run_study(
     columns: Sequence[str],
     backend: Backend = Backend(),
     progress: bool = True,
+    timings: list | None = None,
 ) -> list[dict]:
-    """Run every task not yet in `out`, append the rows in task order; return all rows (text)."""
+    """Run every task not yet in `out`, append the rows in task order; return all rows (text).
+    `timings` (a list) gets a TaskTiming per computed task, in task order."""
     path = Path(out)
     if path.is_dir():
         raise StudyError(f"--out {out}: is a directory, expected a CSV file path")
@@ -232,8 +266,11 @@ def run_study(
         bar.update(done)
     with open(path, "a") as handle:
 
-        def write(row: dict) -> None:
+        def write(result) -> None:
             nonlocal done
+            row, cpu, wall, process = result
+            if timings is not None:
+                timings.append(TaskTiming(done, cpu, wall, process))
             handle.write(_line([format_value(row[c]) for c in columns]))
             handle.flush()
             os.fsync(handle.fileno())
@@ -242,11 +279,12 @@ def run_study(
                 bar.update(done)
 
         remaining = tasks[done:]
+        timed = _Timed(function)
         if backend.serial:
             for task in remaining:
-                write(function(task))
+                write(timed(task))
         elif remaining:
-            _run_dask(function, remaining, backend, write)
+            _run_dask(timed, remaining, backend, write)
     if bar:
         bar.update(done, final=True)
     return read_rows(path)[1]
