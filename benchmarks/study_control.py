@@ -30,19 +30,16 @@ import time
 from pathlib import Path
 
 import numpy as np
+from study_setup import REPO, source_packages
 
-REPO = Path(__file__).resolve().parent.parent
-for package in (
-    "rhothetaphi_model",
-    "rhothetaphi_ros",
-    "rhothetaphi_control",
-    "rhothetaphi_sim",
-    "rhothetaphi_bringup",
-):
-    sys.path.insert(0, str(REPO / "src" / package))
+source_packages()
 
 from rhothetaphi_bringup.offline import run_closed_loop, summarize  # noqa: E402
-from rhothetaphi_bringup.study_runner import Backend, study_pool  # noqa: E402
+from rhothetaphi_bringup.study_runner import (  # noqa: E402
+    add_backend_options,
+    backend_from_options,
+    study_pool,
+)
 from rhothetaphi_model.integration import integrate_step  # noqa: E402
 from rhothetaphi_ros.parameter_files import (  # noqa: E402
     packaged_config_file,
@@ -143,9 +140,7 @@ def basin_run(args) -> dict:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--workers", type=int, default=None, help="LocalCluster (default 2)")
-    parser.add_argument("--scheduler", default="", help="a Dask cluster, tcp://HOST:PORT")
-    parser.add_argument("--serial", action="store_true", help="no Dask: in this process")
+    add_backend_options(parser, default_workers=2)
     parser.add_argument("--starts", type=int, default=200)
     parser.add_argument("--quick", action="store_true", help="small grid, 20 starts")
     parser.add_argument(
@@ -160,9 +155,7 @@ def main(argv=None) -> int:
     starts_count = 20 if args.quick else args.starts
     wall = time.perf_counter()
     results = {}
-    if args.workers is None and not (args.scheduler or args.serial):
-        args.workers = 2
-    backend = Backend(scheduler=args.scheduler, workers=args.workers, serial=args.serial)
+    backend = backend_from_options(args)
     with study_pool(backend) as pool:
         best_gains, scores = grid_search(pool, args.quick)
         results["grid"] = [{"gains": list(g), "settling_time": s} for s, g in scores]

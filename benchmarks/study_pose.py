@@ -17,23 +17,18 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
-import sys
-from pathlib import Path
 
 import numpy as np
+from study_setup import source_packages
 
-REPO = Path(__file__).resolve().parent.parent
-for package in (
-    "rhothetaphi_model",
-    "rhothetaphi_ros",
-    "rhothetaphi_control",
-    "rhothetaphi_sim",
-    "rhothetaphi_bringup",
-):
-    sys.path.insert(0, str(REPO / "src" / package))
+source_packages()
 
 from rhothetaphi_bringup.offline import run_closed_loop  # noqa: E402
-from rhothetaphi_bringup.study_runner import Backend, study_pool  # noqa: E402
+from rhothetaphi_bringup.study_runner import (  # noqa: E402
+    add_backend_options,
+    backend_from_options,
+    study_pool,
+)
 from rhothetaphi_control.tasks import pose_goal, pose_task_definitions  # noqa: E402
 
 from rhothetaphi_control import ControllerParameters  # noqa: E402
@@ -95,9 +90,7 @@ def main() -> None:
     parser.add_argument("--starts", type=int, default=5)
     parser.add_argument("--duration", type=float, default=15.0)
     parser.add_argument("--seed", type=int, default=7)
-    parser.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
-    parser.add_argument("--scheduler", default="", help="a Dask cluster, tcp://HOST:PORT")
-    parser.add_argument("--serial", action="store_true", help="no Dask: in this process")
+    add_backend_options(parser)
     args = parser.parse_args()
     robot = load_robot(PANDA)
     lower, upper = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
@@ -109,7 +102,7 @@ def main() -> None:
             goal_q = middle + 0.35 * (upper - lower) * (rng.random(robot.n) - 0.5)
             start = middle + 0.35 * (upper - lower) * (rng.random(robot.n) - 0.5)
             tasks.append((mode, kind, weight, goal_q.tolist(), start.tolist(), args.duration))
-    backend = Backend(scheduler=args.scheduler, workers=args.workers, serial=args.serial)
+    backend = backend_from_options(args)
     with study_pool(backend) as pool:
         results = pool.map(pose_run, tasks)
     for case, (mode, kind, weight) in enumerate(CASES):

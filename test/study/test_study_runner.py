@@ -18,6 +18,8 @@ from rhothetaphi_bringup.study_runner import (
     Backend,
     StudyError,
     TaskTiming,
+    add_backend_options,
+    backend_from_options,
     read_rows,
     run_study,
     study_pool,
@@ -140,6 +142,36 @@ def test_timings_are_each_computed_tasks_own_cpu_and_wall(tmp_path):
 def test_contradictory_backends_are_refused(backend, message):
     with pytest.raises(StudyError, match=message):
         Backend(**backend)
+
+
+@pytest.mark.parametrize(
+    "argv, default, backend",
+    [
+        ([], None, Backend()),
+        ([], 2, Backend(workers=2)),
+        (["--workers", "3"], 2, Backend(workers=3)),
+        (["--serial"], 2, Backend(serial=True)),
+        (["--scheduler", "tcp://10.0.0.1:8786"], 2, Backend(scheduler="tcp://10.0.0.1:8786")),
+    ],
+)
+def test_the_backend_options_of_every_study_make_its_backend(argv, default, backend):
+    """`study reach`, benchmarks/study_pose.py, study_control.py, bench_study_scale.py: one
+    set of options (study_runner.add_backend_options), a study's default worker count."""
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    add_backend_options(parser, default_workers=default)
+    assert backend_from_options(parser.parse_args(argv)) == backend
+
+
+def test_serial_and_a_scheduler_are_refused_together_by_the_options(capsys):
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="study")
+    add_backend_options(parser)
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--serial", "--scheduler", "tcp://h:1"])
+    assert "not allowed with argument --serial" in capsys.readouterr().err
 
 
 def test_local_cluster_equals_serial_byte_for_byte(tmp_path):

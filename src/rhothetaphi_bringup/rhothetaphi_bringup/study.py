@@ -40,7 +40,7 @@ from rhothetaphi_ros.parameter_files import (
 from rhothetaphi_ros.robot_description import load_robot_description, resolve_robot_file
 
 from .reach_core import REACH_COLUMNS, reach_row
-from .study_runner import Backend, StudyError, run_study
+from .study_runner import StudyError, add_backend_options, backend_from_options, run_study
 
 ERD = "package://example-robot-data/robots/"
 
@@ -296,17 +296,13 @@ def summary_table(rows) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _backend(args) -> Backend:
-    return Backend(scheduler=args.scheduler, workers=args.workers, serial=args.serial)
-
-
 def reach_main(args) -> int:
     goal = args.goal or ROBOTS.get(args.robot, RobotEntry("", "")).goals[0]
     if args.targets < 1:
         raise StudyError(f"--targets must be >= 1, got {args.targets}")
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise StudyError(f"--duration must be a finite number > 0, got {args.duration}")
-    backend = _backend(args)
+    backend = backend_from_options(args)
     robot_setup(args.robot, goal, args.params)  # bad input fails here, before any task
     tasks = reach_tasks(args.robot, goal, args.targets, args.seed, args.duration, args.params)
     rows = run_study(reach_row, tasks, args.out, REACH_COLUMNS, backend, not args.quiet)
@@ -335,10 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
     reach.add_argument("--duration", type=float, default=10.0, help="simulated seconds")
     reach.add_argument("--out", required=True, help="CSV, one row per target (resumed)")
     reach.add_argument("--summary", default="", help="also write the Markdown summary here")
-    where = reach.add_mutually_exclusive_group()
-    where.add_argument("--serial", action="store_true", help="no Dask: run in this process")
-    where.add_argument("--scheduler", default="", help="a Dask cluster, tcp://HOST:PORT")
-    reach.add_argument("--workers", type=int, default=None, help="LocalCluster workers")
+    add_backend_options(reach)
     reach.add_argument("--quiet", action="store_true", help="no progress line")
     return parser
 

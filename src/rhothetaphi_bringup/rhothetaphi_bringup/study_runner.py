@@ -106,6 +106,26 @@ class Backend:
         return f"Dask LocalCluster, {self.workers or 'default'} workers"
 
 
+def add_backend_options(parser, default_workers: int | None = None) -> None:
+    """The options that choose the Backend, on an argparse parser: --serial | --scheduler
+    tcp://HOST:PORT, and --workers N (the LocalCluster's; `default_workers` when none of the
+    three is given).  ``backend_from_options(args)`` makes the Backend."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--serial", action="store_true", help="no Dask: run in this process")
+    where.add_argument("--scheduler", default="", help="a Dask cluster, tcp://HOST:PORT")
+    default = f" (default {default_workers})" if default_workers else ""
+    parser.add_argument("--workers", type=int, default=None, help="LocalCluster workers" + default)
+    parser.set_defaults(default_workers=default_workers)
+
+
+def backend_from_options(args) -> Backend:
+    """The Backend of the options add_backend_options put on the parser."""
+    workers = args.workers
+    if workers is None and not (args.scheduler or args.serial):
+        workers = getattr(args, "default_workers", None)
+    return Backend(scheduler=args.scheduler, workers=workers, serial=args.serial)
+
+
 @contextlib.contextmanager
 def dask_client(backend: Backend):
     """A distributed.Client for the backend (closed, with its LocalCluster, on exit)."""
