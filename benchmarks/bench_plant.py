@@ -28,7 +28,7 @@ sys.path.insert(0, str(HERE))
 from bench_model import PANDA, UrdfTwin, panda_arm_urdf, per_call_us  # noqa: E402
 from rhothetaphi_sim.parameters import SimulatorSettings  # noqa: E402
 from rhothetaphi_sim.plant import Plant  # noqa: E402
-from rhothetaphi_sim.plant_model import load_plant_model  # noqa: E402
+from rhothetaphi_sim.plant_model import load_plant_backend  # noqa: E402
 
 from rhothetaphi_model import load_robot  # noqa: E402
 
@@ -38,7 +38,7 @@ PANDA_READY = [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398]
 
 
 def plant_step(file, plant_model, start, dt):
-    robot = load_plant_model(file, plant_model)
+    robot = load_plant_backend(file, plant_model).model
     settings = SimulatorSettings.from_dict(
         robot,
         {

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 from rhothetaphi_bringup.offline import load_setup, run_closed_loop
 from rhothetaphi_sim.parameters import SimulatorSettings
-from rhothetaphi_sim.plant_model import load_plant_model
+from rhothetaphi_sim.plant_model import load_plant_backend
 
 CONFIG = Path(__file__).resolve().parents[1] / "src" / "rhothetaphi_bringup" / "config" / "panda"
 PANDA = "package://example-robot-data/robots/panda_description/urdf/panda.urdf"
@@ -138,7 +138,7 @@ def main(argv=None) -> int:
     robot, parameters, base, _ = load_setup(
         "", str(CONFIG / "controller.yaml"), str(CONFIG / "simulator.yaml"), "mujoco"
     )
-    mjcf = load_plant_model(PANDA, "mujoco").mjcf
+    mjcf = load_plant_backend(PANDA, "mujoco").model.mjcf
     words = [w.strip() for w in args.only.split(",") if w.strip()]
     rows = []
     with tempfile.TemporaryDirectory() as folder:
@@ -153,7 +153,7 @@ def main(argv=None) -> int:
                 "plant_model": "mujoco",
                 "mujoco_scene": str(scene),
             }
-            settings_robot = load_plant_model(PANDA, "mujoco", mujoco_scene=str(scene))
+            settings_robot = load_plant_backend(PANDA, "mujoco", mujoco_scene=str(scene)).model
             settings = SimulatorSettings.from_dict(settings_robot, values)
             case_parameters = parameters
             goal = np.array(parameters.y_goal, dtype=float)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from rhothetaphi_sim.parameters import SimulatorParameterError, SimulatorSettings
 from rhothetaphi_sim.plant import Plant
-from rhothetaphi_sim.plant_model import load_plant_model
+from rhothetaphi_sim.plant_model import load_plant_backend
 
 pytest.importorskip("mujoco")
 
@@ -29,7 +29,9 @@ def plants(file, start, dt, integrator="rk4", joint_dynamics=False, **extra):
     """(our Plant, MuJoCo's Plant) of the same description and settings."""
     out = []
     for plant_model in ("description", "mujoco"):
-        robot = load_plant_model(file, plant_model, **(extra if plant_model == "mujoco" else {}))
+        robot = load_plant_backend(
+            file, plant_model, **(extra if plant_model == "mujoco" else {})
+        ).model
         settings = SimulatorSettings.from_dict(
             robot,
             {
@@ -194,7 +196,7 @@ def test_mujoco_joint_limits_are_soft_and_ours_hard():
 def test_without_mujoco_the_choice_is_refused_with_the_fix(monkeypatch):
     monkeypatch.setitem(sys.modules, "mujoco", None)
     with pytest.raises(SimulatorParameterError, match="pip install mujoco") as error:
-        load_plant_model("", "mujoco")
+        load_plant_backend("", "mujoco")
     assert error.value.parameter == "plant_model"
 
 
@@ -210,7 +212,7 @@ TABLE_SCENE = """<mujoco model="table">
 
 def robot_bodies(file=""):
     """The worldbody content of the MJCF model our description writes."""
-    robot = load_plant_model(file, "mujoco")
+    robot = load_plant_backend(file, "mujoco").model
     text = robot.mjcf
     return text[text.index("<worldbody>") + len("<worldbody>") : text.index("</worldbody>")]
 
@@ -218,7 +220,7 @@ def robot_bodies(file=""):
 def test_a_scene_file_holds_the_robot_and_a_table(tmp_path):
     scene = tmp_path / "scene.xml"
     scene.write_text(TABLE_SCENE.format(robot=robot_bodies()))
-    robot = load_plant_model("", "mujoco", mujoco_scene=str(scene))
+    robot = load_plant_backend("", "mujoco", mujoco_scene=str(scene)).model
     assert robot.model.ngeom == 1 and robot.source == str(scene)
     ours, theirs = plants("", PAPER_START, 0.001, mujoco_scene=str(scene))
     efforts = reference_efforts(ours.robot, PAPER_START, np.array([0.6, 0.4, 0.2]), 0.5, 0.001)
@@ -240,16 +242,16 @@ def test_a_scene_that_does_not_hold_the_robot_is_refused_naming_file_and_joint(
     scene = tmp_path / "scene.xml"
     scene.write_text(edit(TABLE_SCENE.format(robot=robot_bodies())))
     with pytest.raises(SimulatorParameterError, match=words) as error:
-        load_plant_model("", "mujoco", mujoco_scene=str(scene))
+        load_plant_backend("", "mujoco", mujoco_scene=str(scene))
     assert error.value.parameter == "mujoco_scene"
     assert "scene.xml" in str(error.value)
 
 
 def test_mujoco_scene_is_for_the_mujoco_plant_only(tmp_path):
     with pytest.raises(SimulatorParameterError, match="plant_model 'mujoco' only"):
-        load_plant_model("", "description", mujoco_scene="scene.xml")
+        load_plant_backend("", "description", mujoco_scene="scene.xml")
     with pytest.raises(SimulatorParameterError, match="no such file") as error:
-        load_plant_model("", "mujoco", mujoco_scene=str(tmp_path / "missing.xml"))
+        load_plant_backend("", "mujoco", mujoco_scene=str(tmp_path / "missing.xml"))
     assert error.value.parameter == "mujoco_scene"
 
 
@@ -258,7 +260,7 @@ def test_the_mjcf_writer_gives_a_scene_to_start_from(tmp_path, capsys):
 
     scene = tmp_path / "panda.xml"
     assert main(["--robot", PANDA, "-o", str(scene)]) == 0
-    robot = load_plant_model(PANDA, "mujoco", mujoco_scene=str(scene))
+    robot = load_plant_backend(PANDA, "mujoco", mujoco_scene=str(scene)).model
     assert robot.model.njnt == 9  # the fingers' mimic joint too, coupled by an equality
     assert main(["--robot", "no_such.urdf"]) == 2
     assert "no_such.urdf" in capsys.readouterr().err

@@ -4,13 +4,13 @@ from pathlib import Path
 
 import pytest
 from rhothetaphi_sim.parameters import SimulatorParameterError
-from rhothetaphi_sim.plant_model import load_plant_model
+from rhothetaphi_sim.plant_model import load_plant_backend
 
 from rhothetaphi_model import RhothetaphiClosedForm, default_robot_file
 
 
 def test_the_packaged_description_gets_the_closed_form():
-    assert isinstance(load_plant_model("", "closed_form"), RhothetaphiClosedForm)
+    assert isinstance(load_plant_backend("", "closed_form").model, RhothetaphiClosedForm)
 
 
 @pytest.mark.parametrize(
@@ -27,9 +27,9 @@ def test_a_different_robot_with_the_same_joints_is_refused(tmp_path, old, new, w
     changed = tmp_path / "changed.yaml"
     changed.write_text(text.replace(old, new, 1))
     with pytest.raises(SimulatorParameterError, match=words) as error:
-        load_plant_model(str(changed), "closed_form")
+        load_plant_backend(str(changed), "closed_form")
     assert error.value.parameter == "plant_model"
-    generic = load_plant_model(str(changed), "description")  # the generic model still works
+    generic = load_plant_backend(str(changed), "description").model  # the generic model still works
     assert not isinstance(generic, RhothetaphiClosedForm)
 
 

@@ -17,7 +17,7 @@ from rhothetaphi_ros.parameter_files import packaged_config_file
 from rhothetaphi_ros.parameter_schema import ParameterError
 from rhothetaphi_ros.robot_description import load_robot_description, robot_description_source
 from rhothetaphi_sim.parameters import SIMULATOR_PARAMETERS
-from rhothetaphi_sim.plant_model import load_plant_model
+from rhothetaphi_sim.plant_model import load_plant_backend
 
 from rhothetaphi_description import urdf_file
 from rhothetaphi_model import RhothetaphiClosedForm, RobotDescriptionError, default_robot_file
@@ -95,11 +95,11 @@ def test_the_controller_waits_on_the_topic_only_when_told():
 
 def test_the_simulator_declares_robot_description_and_builds_its_plant_from_it():
     assert "robot_description" in {p.name for p in SIMULATOR_PARAMETERS}
-    assert isinstance(load_plant_model("", "closed_form", URDF), RhothetaphiClosedForm)
-    heavy = load_plant_model("", "description", HEAVY)
+    assert isinstance(load_plant_backend("", "closed_form", URDF).model, RhothetaphiClosedForm)
+    heavy = load_plant_backend("", "description", HEAVY).model
     assert heavy.description.bodies[-1].mass == 1.0
     with pytest.raises(ParameterError, match=r"robot_description \(URDF text\) is another robot"):
-        load_plant_model("", "closed_form", HEAVY)
+        load_plant_backend("", "closed_form", HEAVY)
 
 
 def test_the_offline_loop_reads_robot_description_from_the_parameter_files(tmp_path):

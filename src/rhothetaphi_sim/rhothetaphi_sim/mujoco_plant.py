@@ -331,10 +331,10 @@ def main(argv=None) -> int:
     )
     parser.add_argument("-o", "--output", default="", help="write here (default: stdout)")
     args = parser.parse_args(argv)
-    from .plant_model import load_plant_model
+    from .plant_model import load_plant_backend
 
     try:
-        text = load_plant_model(args.robot, "mujoco").mjcf
+        text = load_plant_backend(args.robot, "mujoco").model.mjcf
     except ValueError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -13,20 +13,17 @@ installed.  The offline loop chooses here too, so a lockstep run and it integrat
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 from .parameters import PLANT_MODELS, SimulatorParameterError
 
 
-def load_plant_model(
-    robot_description_file: str,
-    plant_model: str,
-    robot_description: str = "",
-    mujoco_scene: str = "",
-    model_backend: str = "auto",
-):
-    """The model of ``load_plant_backend`` alone."""
-    return load_plant_backend(
-        robot_description_file, plant_model, robot_description, mujoco_scene, model_backend
-    )[1]
+class PlantBackend(NamedTuple):
+    """What the simulator integrates: ``name``, the engine (model_backend's choice,
+    'closed_form' or 'mujoco'), and ``model``, the robot model the Plant steps."""
+
+    name: str
+    model: object
 
 
 def load_plant_backend(
@@ -36,10 +33,11 @@ def load_plant_backend(
     mujoco_scene: str = "",
     model_backend: str = "auto",
 ):
-    """(backend name, model) the simulator integrates (plant_model, model_backend) for the
-    robot of robot_description (URDF text) or robot_description_file
+    """The PlantBackend (name, model) the simulator integrates (plant_model, model_backend)
+    for the robot of robot_description (URDF text) or robot_description_file
     (rhothetaphi_ros.robot_description) (plant_model 'mujoco': in the MJCF scene mujoco_scene
-    when given)."""
+    when given): ``plant_backend`` on the loaded description.  The model alone:
+    ``load_plant_backend(...).model``."""
     from rhothetaphi_ros.robot_description import load_robot_description
 
     from rhothetaphi_model import default_robot_file
@@ -67,17 +65,10 @@ def resolve_scene_file(scene: str) -> str:
     return path
 
 
-def select_plant_model(
-    robot, plant_model: str, source="the description", mujoco_scene="", model_backend="auto"
-):
-    """The model of ``plant_backend`` alone."""
-    return plant_backend(robot, plant_model, model_backend, source, mujoco_scene)[1]
-
-
 def plant_backend(
     robot, plant_model: str, model_backend="auto", source="the description", mujoco_scene=""
 ):
-    """(backend name, model) for `robot` (its native model): plant_model 'description' by
+    """The PlantBackend (name, model) for `robot` (its native model): plant_model 'description' by
     model_backend (auto: never the closed form, which plant_model 'closed_form' asks for),
     the closed form standing in for it ('closed_form'), which it must then be
     (SimulatorParameterError naming plant_model and `source` if not, or model_backend when
@@ -99,10 +90,12 @@ def plant_backend(
     if plant_model == "mujoco":
         from .mujoco_plant import MujocoRobot
 
-        return "mujoco", MujocoRobot(robot, resolve_scene_file(scene) if scene else "")
+        return PlantBackend(
+            "mujoco", MujocoRobot(robot, resolve_scene_file(scene) if scene else "")
+        )
     if plant_model == "description":
         try:
-            return build_model(robot, model_backend, closed_form=False)
+            return PlantBackend(*build_model(robot, model_backend, closed_form=False))
         except ModelBackendError as error:
             raise SimulatorParameterError("model_backend", str(error)) from None
     if model_backend not in ("auto", "closed_form"):
@@ -112,7 +105,7 @@ def plant_backend(
             f"engine); use model_backend 'auto', or plant_model 'description'",
         )
     if isinstance(robot, RhothetaphiClosedForm):
-        return "closed_form", robot
+        return PlantBackend("closed_form", robot)
     closed_form = RhothetaphiClosedForm()
     if tuple(robot.joint_names) != tuple(closed_form.joint_names):
         raise SimulatorParameterError(
@@ -129,4 +122,4 @@ def plant_backend(
             f"{source} is another robot with the same joints ({difference}); use "
             f"plant_model 'description'",
         )
-    return "closed_form", closed_form
+    return PlantBackend("closed_form", closed_form)
