@@ -61,17 +61,84 @@ def node_argv(module: str, params_file: str, **overrides) -> list[str]:
     ]
 
 
-def stop(process, timeout=20.0) -> int:
-    code = process.stop(timeout=timeout)
-    print(f"--- {process.name} (exit {code}) ---\n{process.output()}")
-    assert "Traceback" not in "\n".join(process.lines), process.output()
-    return code
+class Nodes:
+    """One run across the hosts, as a with block: the recorder (given a bag), the simulator
+    (with `simulator` overrides) and the probe (netns_probe.py, if asked) on host a, the
+    controller on host b, all with the ROS environment `env`; ``ready()`` waits for both
+    nodes.  On leaving the block every process is stopped (SIGINT, bounded) in STOP_ORDER and
+    its output printed; ``codes`` {name: exit code} and ``statistics`` (the simulator's
+    "stopped" record) are then read, and, when the block ended normally, no process may have
+    printed a traceback."""
+
+    STOP_ORDER = ("probe", "controller", "recorder", "simulator")
+
+    def __init__(self, hosts, env: dict, bag: Path | None = None, probe=False, **simulator):
+        self.processes = {}
+        if bag is not None:
+            recorder = [sys.executable, "-m", "rhothetaphi_recording.recorder", "--all"]
+            self.processes["recorder"] = hosts.process(
+                "a", [*recorder, "-o", str(bag)], "recorder", env
+            )
+        self.processes["simulator"] = hosts.process(
+            "a",
+            node_argv("rhothetaphi_sim.simulator_node", SIMULATOR_YAML, **simulator),
+            "simulator",
+            env,
+        )
+        if probe:
+            self.processes["probe"] = hosts.process("a", [sys.executable, PROBE], "probe", env)
+        self.processes["controller"] = hosts.process(
+            "b",
+            node_argv("rhothetaphi_control.controller_node", CONTROLLER_YAML),
+            "controller",
+            env,
+        )
+        self.codes: dict[str, int] = {}
+
+    def __getitem__(self, name: str):
+        return self.processes[name]
+
+    def __enter__(self) -> Nodes:
+        return self
+
+    def ready(self) -> None:
+        for name in ("simulator", "controller"):
+            self[name].wait_for_json(lambda r: r.get("event") == "ready", timeout=60)
+        if "recorder" in self.processes:
+            self["recorder"].wait_for_line(
+                lambda line: "recording /controller/state" in line, timeout=60
+            )
+
+    def __exit__(self, kind, error, trace) -> None:
+        for name in self.STOP_ORDER:
+            if name in self.processes:
+                process = self.processes[name]
+                self.codes[name] = process.stop(timeout=20.0)
+                print(f"--- {name} (exit {self.codes[name]}) ---\n{process.output()}")
+        if kind is None:
+            for process in self.processes.values():
+                assert "Traceback" not in "\n".join(process.lines), process.output()
+
+    @property
+    def statistics(self) -> dict:
+        lines = self["simulator"].lines
+        return json.loads(next(line for line in reversed(lines) if '"stopped"' in line))
+
+    def all_exited_cleanly(self) -> bool:
+        return set(self.codes) == set(self.processes) and not any(self.codes.values())
 
 
 def tool(hosts, host: str, module: str, *args: str, env=None):
     """A command-line tool (param_set, reset) run to its end on `host`."""
     result = hosts.run(host, [sys.executable, "-m", module, *args], env=env, check=False)
     return result.returncode, (result.stdout + result.stderr).strip()
+
+
+def param_set(hosts, host: str, node: str, name: str, value: str, env: dict) -> None:
+    """`param_set node name value` on `host`, which must say it succeeded."""
+    arguments = ("--timeout", "10", node, name, value)
+    code, said = tool(hosts, host, "rhothetaphi_bringup.param_set", *arguments, env=env)
+    assert (code, said) == (0, "Set parameter successful"), (host, node, name, value)
 
 
 def recorded(bag: Path):
@@ -86,50 +153,16 @@ def test_lockstep_across_two_hosts_is_the_offline_loop_bit_for_bit(hosts, tmp_pa
     duration = 2.0
     env = hosts.env(discovery="LOCALHOST", static_peers=True)
     bag = tmp_path / "bag"
-    recorder = hosts.process(
-        "a",
-        [sys.executable, "-m", "rhothetaphi_recording.recorder", "--all", "-o", str(bag)],
-        "recorder",
-        env,
-    )
-    simulator = hosts.process(
-        "a",
-        node_argv(
-            "rhothetaphi_sim.simulator_node",
-            SIMULATOR_YAML,
-            mode="lockstep",
-            hold_at=0.0,
-            duration=duration,
-            lockstep_resend_period=0.05,
-        ),
-        "simulator",
-        env,
-    )
-    controller = hosts.process(
-        "b", node_argv("rhothetaphi_control.controller_node", CONTROLLER_YAML), "controller", env
-    )
-    try:
-        for process in (simulator, controller):
-            process.wait_for_json(lambda r: r.get("event") == "ready", timeout=60)
-        recorder.wait_for_line(lambda line: "recording /controller/state" in line, timeout=60)
+    lockstep = dict(mode="lockstep", hold_at=0.0, duration=duration, lockstep_resend_period=0.05)
+    with Nodes(hosts, env, bag=bag, **lockstep) as nodes:
+        nodes.ready()
         # The release goes over the link: param_set on host b, the simulator on host a.
-        code, said = tool(
-            hosts,
-            "b",
-            "rhothetaphi_bringup.param_set",
-            "--timeout",
-            "10",
-            "/simulator",
-            "hold_at",
-            "-1.0",
-            env=env,
+        param_set(hosts, "b", "/simulator", "hold_at", "-1.0", env)
+        statistics = nodes["simulator"].wait_for_json(
+            lambda r: r.get("event") == "stopped", timeout=120
         )
-        assert (code, said) == (0, "Set parameter successful")
-        statistics = simulator.wait_for_json(lambda r: r.get("event") == "stopped", timeout=120)
         time.sleep(1.0)  # the last state and its controller state reach the recorder
-    finally:
-        codes = [stop(p) for p in (controller, recorder, simulator)]
-    assert codes == [0, 0, 0]
+    assert nodes.all_exited_cleanly(), nodes.codes
     assert statistics["sim_time"] == duration
 
     run = recorded(bag)
@@ -157,35 +190,11 @@ def test_realtime_across_two_hosts_converges_retargets_and_brakes_on_a_pulled_ca
 ):
     env = hosts.env()  # SUBNET
     bag = tmp_path / "bag"
-    recorder = hosts.process(
-        "a",
-        [sys.executable, "-m", "rhothetaphi_recording.recorder", "--all", "-o", str(bag)],
-        "recorder",
-        env,
-    )
-    simulator = hosts.process(
-        "a", node_argv("rhothetaphi_sim.simulator_node", SIMULATOR_YAML), "simulator", env
-    )
-    probe = hosts.process("a", [sys.executable, PROBE], "probe", env)
-    controller = hosts.process(
-        "b", node_argv("rhothetaphi_control.controller_node", CONTROLLER_YAML), "controller", env
-    )
-    try:
-        for process in (simulator, controller):
-            process.wait_for_json(lambda r: r.get("event") == "ready", timeout=60)
+    with Nodes(hosts, env, bag=bag, probe=True) as nodes:
+        nodes.ready()
+        probe = nodes["probe"]
         first = probe.wait_for_json(lambda r: settled(r, 0.5), timeout=90)
-        code, said = tool(
-            hosts,
-            "a",
-            "rhothetaphi_bringup.param_set",
-            "--timeout",
-            "10",
-            "/controller",
-            "y_goal",
-            "[0.6]",
-            env=env,
-        )
-        assert (code, said) == (0, "Set parameter successful")
+        param_set(hosts, "a", "/controller", "y_goal", "[0.6]", env)
         second = probe.wait_for_json(lambda r: settled(r, 0.6), timeout=90)
         assert second["t"] > first["t"]
 
@@ -206,16 +215,14 @@ def test_realtime_across_two_hosts_converges_retargets_and_brakes_on_a_pulled_ca
         for host in ("b", "a"):  # the plant's reset service, from the other host and its own
             code, said = tool(hosts, host, "rhothetaphi_bringup.reset", "--timeout", "10", env=env)
             assert code == 0 and "success=True" in said, (host, said)
-    finally:
-        codes = [stop(p) for p in (probe, controller, recorder, simulator)]
-    assert codes == [0, 0, 0, 0]
-    statistics = json.loads(next(line for line in reversed(simulator.lines) if '"stopped"' in line))
+    assert nodes.all_exited_cleanly(), nodes.codes
+    statistics = nodes.statistics
     print(
         f"round trip over the link (realtime): {statistics['latency']}, "
         f"command age {statistics['command_age']}, brakes {statistics['brakes']}"
     )
     assert statistics["brakes"] >= 1
-    assert any("no joint state on /joint_states" in line for line in controller.lines)
+    assert any("no joint state on /joint_states" in line for line in nodes["controller"].lines)
 
     run = recorded(bag)
     # The brake held the arm across the pulled cable: the bag has that interval (its times
@@ -252,22 +259,11 @@ def test_a_delayed_lossy_link_adds_its_delay_to_the_round_trip_and_never_brakes(
                 "2%",
             ],
         )
-    env = hosts.env()
-    simulator = hosts.process(
-        "a", node_argv("rhothetaphi_sim.simulator_node", SIMULATOR_YAML), "simulator", env
-    )
-    probe = hosts.process("a", [sys.executable, PROBE], "probe", env)
-    controller = hosts.process(
-        "b", node_argv("rhothetaphi_control.controller_node", CONTROLLER_YAML), "controller", env
-    )
-    try:
-        for process in (simulator, controller):
-            process.wait_for_json(lambda r: r.get("event") == "ready", timeout=60)
-        probe.wait_for_json(lambda r: settled(r, 0.5, tolerance=1e-3), timeout=120)
-    finally:
-        codes = [stop(p) for p in (probe, controller, simulator)]
-    assert codes == [0, 0, 0]
-    statistics = json.loads(next(line for line in reversed(simulator.lines) if '"stopped"' in line))
+    with Nodes(hosts, hosts.env(), probe=True) as nodes:
+        nodes.ready()
+        nodes["probe"].wait_for_json(lambda r: settled(r, 0.5, tolerance=1e-3), timeout=120)
+    assert nodes.all_exited_cleanly(), nodes.codes
+    statistics = nodes.statistics
     print(
         f"round trip with 2 x 5 ms delay, 2 % loss: {statistics['latency']}, "
         f"brakes {statistics['brakes']}"
