@@ -26,7 +26,7 @@ WITH_BUILD_ENV := RHOTHETAPHI_SKIP_INSTALL=1 source ./env.sh &&
 PYTEST_ARGS ?=
 
 .PHONY: help setup build test test-all test-load lint demo plot bench bench-model bench-controller \
-        bench-loop bench-soak study-control study-reach docs clean
+        bench-loop bench-soak bench-study-scale study-control study-reach docs clean
 
 help:
 	@echo "make demo   - the paper's experiment over ROS 2: bag, transient.png, summary.json"
@@ -44,6 +44,7 @@ help:
 	@echo "make study-reach STUDY_ARGS='--robot panda --targets 20 --seed 1 --out FILE.csv'"
 	@echo "             - the reach study (Dask LocalCluster; --workers N, --scheduler, --serial)"
 	@echo "make bench-soak - the realtime loop for 10 minutes: RSS growth, missed ticks"
+	@echo "make bench-study-scale BENCH_ARGS='--targets 2000' - the reach study on 1 vs 2 workers"
 	@echo "make docs   - write the parameter tables of docs/NODES.md from the schemas"
 	@echo "make clean  - remove build/, install/, log/"
 
@@ -142,6 +143,10 @@ bench-loop: build
 
 bench-soak: build
 	@$(WITH_ENV) python benchmarks/bench_soak.py $(BENCH_ARGS)
+
+# The reach study on 1 and 2 Dask workers (issue 21 item 5), niced: wall, speed-up, overhead.
+bench-study-scale: build
+	@$(WITH_ENV) nice -n 10 python benchmarks/bench_study_scale.py $(BENCH_ARGS)
 
 study-control: build
 	@$(WITH_ENV) python benchmarks/study_control.py $(BENCH_ARGS)

@@ -42,6 +42,7 @@ def test_target_exists(target):
         ("bench-controller", "benchmarks/bench_controller.py"),
         ("bench-loop", "benchmarks/bench_loop.py"),
         ("study-control", "benchmarks/study_control.py"),
+        ("bench-study-scale", "benchmarks/bench_study_scale.py"),
         ("lint", "ruff check"),
     ],
 )
