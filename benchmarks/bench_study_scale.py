@@ -11,16 +11,18 @@ of its own) through study_runner.run_study, which measures every task where it r
 
 - wall: from the call of run_study (the LocalCluster's start included) to its return;
 - speed-up: the 1-worker wall over this wall (measured in the same run, one after the other);
-- task CPU per task: the tasks' own CPU / N (the compute; the first task of a process also
-  builds its model: "set-up per process" is its CPU beyond the median task's);
-- start + stop: a LocalCluster of W workers started and closed with no task, measured just
-  before the study (what every study pays once; 0 for serial);
+- task CPU per task: the tasks' own CPU / N, the compute (with its median and maximum: a
+  target's cost varies; the first task of each worker process also builds its model);
+- start: from the call of run_study to the start of its first task (TaskTiming.started): the
+  cluster's start, what every study pays once;
 - overhead per task: (W x wall - the tasks' own CPU) / N, the worker-seconds not spent
-  computing, = the start-up's share (W x start + stop / N) + the runner's (scheduling, moving
-  tasks and rows, idle workers at the end: W x (wall - start + stop) - the tasks' wall, / N)
+  computing, = the start-up's share (W x start / N) + the runner's (scheduling, moving tasks
+  and rows, idle workers at the end, the cluster's stop: W x (wall - start) - the tasks' wall,
+  / N)
   + the tasks' wait for a core (their wall - their CPU, / N: the machine's load);
 - CPU of all processes: this process and its reaped children (the LocalCluster's workers), by
-  getrusage, so the scheduler's and workers' own CPU shows beside the tasks';
+  getrusage; "other CPU per task" is what of it is not the tasks' own (the workers' start and
+  imports, the scheduler, the heartbeats, this process), / N;
 - the files of every backend must be byte-identical (printed: a benchmark that found them
   different exits 1).
 
@@ -52,7 +54,7 @@ source_packages()
 
 from rhothetaphi_bringup.reach_core import REACH_COLUMNS, reach_row  # noqa: E402
 from rhothetaphi_bringup.study import ROBOTS, reach_tasks  # noqa: E402
-from rhothetaphi_bringup.study_runner import Backend, dask_client, run_study  # noqa: E402
+from rhothetaphi_bringup.study_runner import Backend, run_study  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -63,10 +65,11 @@ class Measured:
     workers: int
     targets: int
     wall: float
-    startup: float  # a cluster's start + stop without tasks
+    startup: float  # from run_study's call to its first task's start
     task_cpu: float  # sum over the tasks
     task_wall: float  # sum over the tasks
-    setup_per_process: float  # mean first-task CPU beyond the median task's
+    task_cpu_median: float
+    task_cpu_max: float
     processes: int
     cpu_all: float  # this process + reaped children, user + system
     load_before: float
@@ -86,6 +89,10 @@ class Measured:
         return (self.workers * (self.wall - self.startup) - self.task_wall) / self.targets
 
     @property
+    def other_cpu(self) -> float:
+        return (self.cpu_all - self.task_cpu) / self.targets
+
+    @property
     def waited(self) -> float:
         return (self.task_wall - self.task_cpu) / self.targets
 
@@ -97,40 +104,34 @@ def cpu_seconds() -> float:
     return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
-def start_and_stop(backend: Backend) -> float:
-    """s to start the backend's cluster and close it, no task run (0 for serial)."""
-    if backend.serial:
-        return 0.0
-    wall = time.perf_counter()
-    with dask_client(backend):
-        pass
-    return time.perf_counter() - wall
-
-
-def measure(label, backend, workers, tasks, out: Path, reference: bytes | None) -> Measured:
+def measure(
+    label, backend, workers, tasks, out: Path, reference: bytes | None, keep_timings=False
+) -> Measured:
     timings: list = []
     load_before = os.getloadavg()[0]
-    startup = start_and_stop(backend)
     cpu = cpu_seconds()
-    wall = time.perf_counter()
+    wall, called = time.perf_counter(), time.time()
     run_study(reach_row, tasks, out, REACH_COLUMNS, backend, False, timings)
     wall = time.perf_counter() - wall
     cpu = cpu_seconds() - cpu
-    median = statistics.median(t.cpu for t in timings)
-    first: dict[str, float] = {}
-    for t in timings:  # in task order; a process's first task is not always its first row
-        first.setdefault(t.process, t.cpu)
+    if keep_timings:
+        with open(out.with_suffix(".timings.csv"), "w") as handle:
+            handle.write("index,cpu_s,wall_s,started_epoch_s,process\n")
+            for t in timings:
+                handle.write(f"{t.index},{t.cpu!r},{t.wall!r},{t.started!r},{t.process}\n")
+    cpus = [t.cpu for t in timings]
     data = out.read_bytes()
     return Measured(
         label=label,
         workers=workers,
         targets=len(tasks),
         wall=wall,
-        startup=startup,
+        startup=min(t.started for t in timings) - called,
         task_cpu=sum(t.cpu for t in timings),
         task_wall=sum(t.wall for t in timings),
-        setup_per_process=statistics.mean(c - median for c in first.values()),
-        processes=len(first),
+        task_cpu_median=statistics.median(cpus),
+        task_cpu_max=max(cpus),
+        processes=len({t.process for t in timings}),
         cpu_all=cpu,
         load_before=load_before,
         load_after=os.getloadavg()[0],
@@ -140,18 +141,20 @@ def measure(label, backend, workers, tasks, out: Path, reference: bytes | None) 
 
 def table(rows: list[Measured], one_worker: Measured | None) -> list[str]:
     lines = [
-        "| backend | wall (s) | speed-up over 1 worker | task CPU per task (s) | "
-        "start + stop (s) | overhead per task (s) = start-up + runner + waiting for a core | "
-        "set-up per process (s) | CPU of all processes (s) | load before / after | file |",
+        "| backend | wall (s) | speed-up over 1 worker | task CPU per task (s): mean (median, "
+        "max) | start (s) | overhead per task (s) = start-up + runner + waiting for a "
+        "core | other CPU per task (s) | CPU of all processes (s) | load before / after | file |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     for r in rows:
         speedup = f"{one_worker.wall / r.wall:.2f}" if one_worker else "-"
         lines.append(
-            f"| {r.label} | {r.wall:.1f} | {speedup} | {r.task_cpu / r.targets:.2f} | "
+            f"| {r.label} (tasks ran in {r.processes} process{'es' if r.processes > 1 else ''}) | "
+            f"{r.wall:.1f} | {speedup} | {r.task_cpu / r.targets:.2f} "
+            f"({r.task_cpu_median:.2f}, {r.task_cpu_max:.2f}) | "
             f"{r.startup:.1f} | {r.overhead:.3f} = {r.startup_share:.3f} + {r.runner:.3f} + "
             f"{r.waited:.3f} | "
-            f"{r.setup_per_process:.2f} ({r.processes} process{'es' if r.processes > 1 else ''}) | "
+            f"{r.other_cpu:.2f} | "
             f"{r.cpu_all:.1f} | "
             f"{r.load_before:.1f} / {r.load_after:.1f} | "
             f"{'identical' if r.identical else 'DIFFERENT'} |"
@@ -177,7 +180,9 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--duration", type=float, default=10.0, help="simulated s per target")
     parser.add_argument("--serial", action="store_true", help="also run it with no Dask")
-    parser.add_argument("--keep", default="", help="write the study files here (else a tmp dir)")
+    parser.add_argument(
+        "--keep", default="", help="keep the study files and per-task timings in this folder"
+    )
     args = parser.parse_args(argv)
     if args.targets < 1:
         parser.error("--targets must be >= 1")
@@ -201,7 +206,7 @@ def main(argv=None) -> int:
             out.unlink(missing_ok=True)  # a benchmark computes everything: never resumed
             print(f"# {label}: {args.targets} targets ...", file=sys.stderr, flush=True)
             reference = first_file.read_bytes() if first_file else None
-            rows.append(measure(label, backend, workers, tasks, out, reference))
+            rows.append(measure(label, backend, workers, tasks, out, reference, bool(args.keep)))
             first_file = first_file or out
     one = next((r for r in rows if r.workers == 1 and "LocalCluster" in r.label), None)
     print(f"# study scale: {args.robot}, {args.targets} targets, {args.duration:g} s simulated")

@@ -33,15 +33,17 @@ def test_the_overhead_per_task_is_start_up_plus_runner_plus_waiting(bench):
         startup=2.0,
         task_cpu=12.0,
         task_wall=14.0,
-        setup_per_process=0.0,
+        task_cpu_median=3.0,
+        task_cpu_max=3.0,
         processes=2,
-        cpu_all=0.0,
+        cpu_all=16.0,
         load_before=0.0,
         load_after=0.0,
         identical=True,
     )
     assert (measured.overhead, measured.startup_share) == (2.0, 1.0)
     assert (measured.runner, measured.waited) == (0.5, 0.5)
+    assert measured.other_cpu == 1.0  # 16 s of CPU in all, 12 of it the tasks'
 
 
 def test_a_tiny_run_prints_the_table_with_identical_files(bench, capsys, tmp_path):
@@ -52,8 +54,10 @@ def test_a_tiny_run_prints_the_table_with_identical_files(bench, capsys, tmp_pat
     assert len(rows) == 2 and all(row.endswith("| identical |") for row in rows), out
     assert "rhothetaphi, 3 targets" in out and "load average" in out and "# CPU: " in out
     assert "Extrapolation (arithmetic on this run, not measured)" in out
-    files = sorted(tmp_path.glob("reach-*.csv"))
+    files = sorted(f for f in tmp_path.glob("reach-*.csv") if "timings" not in f.name)
     assert len(files) == 2 and files[0].read_bytes() == files[1].read_bytes()
+    timings = sorted(tmp_path.glob("reach-*.timings.csv"))
+    assert [len(t.read_text().splitlines()) for t in timings] == [4, 4]  # header + 3 tasks
 
 
 def test_bad_worker_counts_are_refused_in_one_line(bench, capsys):

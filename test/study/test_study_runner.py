@@ -122,6 +122,10 @@ def test_timings_are_each_computed_tasks_own_cpu_and_wall(tmp_path):
     timings: list = []
     run_study(busy_or_idle, study, out, COLUMNS, Backend(serial=True), False, timings)
     assert [t.index for t in timings] == [2, 3, 4, 5]
+    starts = [t.started for t in timings]
+    assert starts == sorted(starts) and all(
+        b - a >= 0.1 for a, b in zip(starts, starts[1:], strict=False)
+    )
     assert all(isinstance(t, TaskTiming) and t.process.endswith(f":{os.getpid()}") for t in timings)
     for t in timings:
         if study[t.index]["flag"]:

@@ -48,28 +48,31 @@ class TaskTiming:
     """One computed task (``index``: its place in the study, 0-based), measured where it ran,
     from the call of the task function to its return: ``cpu`` s of the calling thread's CPU
     time (time.thread_time: the task's own, not the Dask worker's other threads), ``wall`` s
-    (time.perf_counter); ``process`` the worker's "host:pid"."""
+    (time.perf_counter); ``started`` its start (time.time(), s since the epoch: comparable
+    across the processes of one machine); ``process`` the worker's "host:pid"."""
 
     index: int
     cpu: float
     wall: float
+    started: float
     process: str
 
 
 @dataclass(frozen=True)
 class _Timed:
-    """``function`` measured: task -> (row, cpu s, wall s, "host:pid"); picklable (a worker
-    imports this module)."""
+    """``function`` measured: task -> (row, cpu s, wall s, start, "host:pid"); picklable (a
+    worker imports this module)."""
 
     function: Callable[[dict], dict]
 
     def __call__(self, task: dict):
         import socket
 
+        started = time.time()
         cpu, wall = time.thread_time(), time.perf_counter()
         row = self.function(task)
         cpu, wall = time.thread_time() - cpu, time.perf_counter() - wall
-        return row, cpu, wall, f"{socket.gethostname()}:{os.getpid()}"
+        return row, cpu, wall, started, f"{socket.gethostname()}:{os.getpid()}"
 
 
 class StudyError(ValueError):
@@ -288,9 +291,9 @@ def run_study(
 
         def write(result) -> None:
             nonlocal done
-            row, cpu, wall, process = result
+            row, *measured = result
             if timings is not None:
-                timings.append(TaskTiming(done, cpu, wall, process))
+                timings.append(TaskTiming(done, *measured))
             handle.write(_line([format_value(row[c]) for c in columns]))
             handle.flush()
             os.fsync(handle.fileno())
