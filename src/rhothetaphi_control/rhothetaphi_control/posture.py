@@ -17,7 +17,8 @@ reflective, the residual e (m, rad) and its Jacobian J_y from the tasks), first 
 current q (a solution from there is kept: its branch), else from seeded restarts drawn in the
 joint box until ENOUGH of them meet the goal, keeping the one nearest the current q (Euclidean
 in q).  mu = MARGIN_RATIO of each range keeps q* off the stops; a goal reachable only closer to
-a stop is solved again with mu = 0 from the ENOUGH best configurations of the first pass.
+a stop is solved again with mu = 0 from the ENOUGH best configurations of the first pass and
+EXTRA_RESTARTS new seeded starts.
 
 Z^f = q* then makes U's minimum 0 at q*, where y and z both meet their goals: the weighted sum
 is a joint-space PD towards q* (the straight line from q to q* stays in the convex joint box)
@@ -46,6 +47,10 @@ from scipy.optimize import least_squares
 
 MARGIN_RATIO = 0.02  # of each joint range: q* stays this far from the stops when it can
 RESTARTS = 12  # seeded random starts after the current q
+#: further seeded starts of the pass without the margin (a goal the margin's box does not
+#: reach: issue 16's seed 2026 target 82 needs joint 7 0.054 rad from its stop, and the 3 best
+#: misses of the first pass led to none of its branches)
+EXTRA_RESTARTS = 24
 SEED = 16  # the restarts' numpy Generator seed (issue 16)
 GOAL_TOLERANCE = 1e-7  # |e|_inf (m, rad) below which the goal is met by q*
 MAX_EVALUATIONS = 200  # per start
@@ -145,9 +150,11 @@ def solve_goal_configuration(
     for margin in (MARGIN_RATIO, 0.0):
         lo = np.where(np.isfinite(lower), lower + margin * span, -np.inf)[active]
         hi = np.where(np.isfinite(upper), upper - margin * span, np.inf)[active]
-        if margin == 0.0:  # again without the margin, from the ENOUGH best misses only
+        if margin == 0.0:  # again without the margin: the ENOUGH best misses, then new starts
             misses.sort(key=lambda item: item[0])
-            starts = [item[1] for item in misses[:ENOUGH]]
+            starts = [item[1] for item in misses[:ENOUGH]] + [
+                rng.uniform(sample_lower, sample_upper) for _ in range(EXTRA_RESTARTS)
+            ]
         found = []
         for k, start in enumerate(starts):
             with np.errstate(invalid="ignore"):  # inf - inf of an unlimited joint
