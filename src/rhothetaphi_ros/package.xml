@@ -10,6 +10,7 @@
   <exec_depend>rhothetaphi_model</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>builtin_interfaces</exec_depend>
   <!-- the bringup package's installed config/*.yaml, when there is no source tree -->
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

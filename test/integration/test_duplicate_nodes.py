@@ -86,3 +86,54 @@ def test_a_killed_nodes_lingering_entry_does_not_block_its_replacement():
         assert not any("already running" in line for line in replacement.lines)
     finally:
         stop_cleanly(replacement)
+
+
+@pytest.mark.parametrize(
+    "start_first, module, params_file, name, extra",
+    [
+        (start_simulator, "rhothetaphi_sim.simulator_node", SIMULATOR_YAML, "/simulator", ()),
+        (
+            start_simulator,
+            "rhothetaphi_sim.simulator_node",
+            SIMULATOR_YAML,
+            "/simulator",
+            ("-p", "mode:=lockstep"),
+        ),
+        (
+            start_controller,
+            "rhothetaphi_control.controller_node",
+            CONTROLLER_YAML,
+            "/controller",
+            (),
+        ),
+    ],
+    ids=["simulator", "lockstep-simulator", "controller"],
+)
+def test_a_namesake_found_only_once_running_stops_the_later_one(
+    start_first, module, params_file, name, extra
+):
+    """Discovery under load found the running node after the newcomer's start-up check (2.8
+    and 3.2 s against its 1 s, benchmarks/study_duplicate_start.py): here the check is off
+    (RHOTHETAPHI_DISCOVERY_WAIT=0), so only the running newcomer can find the older node, and
+    it must stop by itself (exit 2, one line) while the older one runs on (main: both ran)."""
+    first = start_first()
+    try:
+        newcomer = python_process(
+            ["-m", module, "--ros-args", "--params-file", params_file, *extra],
+            name="newcomer",
+            env={"RHOTHETAPHI_DISCOVERY_WAIT": "0"},
+        )
+        try:
+            newcomer.wait_for_json(lambda r: r.get("event") == "ready", timeout=30)
+            newcomer.proc.wait(timeout=60)
+        finally:
+            code = newcomer.stop()
+            print(f"--- newcomer (exit {code}) ---\n{newcomer.output()}")
+        output = newcomer.output()
+        assert code == 2, output
+        assert f"a node {name} started" in output and "this one stops (exit 2)" in output
+        assert "Traceback" not in output, output
+        assert first.proc.poll() is None
+        assert not any("this one stops" in line for line in first.lines), first.output()
+    finally:
+        stop_cleanly(first)

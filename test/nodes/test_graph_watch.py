@@ -96,3 +96,98 @@ def test_nothing_to_say_on_a_clean_graph():
     for step in range(40):
         watch.check(step * GRAPH_CHECK)
     assert node.logger.lines == [] and not node.stop_requested
+
+
+# ---- the later of two namesakes stops (NamesakeGuard) -------------------------------------
+
+
+class Publisher:
+    topic_name = "/simulator/_started"
+
+    def __init__(self):
+        self.sent = []
+
+    def publish(self, msg):
+        self.sent.append(msg)
+
+
+class GuardedNode(FakeNode):
+    """A FakeNode that NamesakeGuard can create its publisher and subscription on."""
+
+    def __init__(self, names, started_publishers=1):
+        super().__init__(names)
+        self.started_publishers = started_publishers
+        self.stops = []
+        self.logger.error = self.logger.lines.append
+
+    def create_publisher(self, *args):
+        self.publisher = Publisher()
+        return self.publisher
+
+    def create_subscription(self, *args):
+        return object()
+
+    def count_publishers(self, topic):
+        return self.started_publishers if topic.endswith("/_started") else self.publishers
+
+    def stop_process(self, code):
+        self.stops.append(code)
+
+
+def guarded(started_ns, names=TWO, started_publishers=2):
+    from rhothetaphi_ros.ros_parameters import NamesakeGuard
+
+    node = GuardedNode(names, started_publishers)
+    node.namesake_guard = NamesakeGuard(node, now_ns=started_ns)
+    return node
+
+
+def stamp(ns):
+    from builtin_interfaces.msg import Time
+
+    return Time(sec=ns // 1_000_000_000, nanosec=ns % 1_000_000_000)
+
+
+def test_the_guard_publishes_its_start_and_the_later_namesake_stops_with_exit_2():
+    newcomer = guarded(20_000_000_000)
+    (own,) = newcomer.publisher.sent
+    assert (own.sec, own.nanosec) == (20, 0)
+    newcomer.namesake_guard.heard(own)  # its own stamp, heard back: not a namesake
+    GraphWatch(newcomer).check(0.0)
+    assert newcomer.stops == []
+    newcomer.namesake_guard.heard(stamp(7_500_000_000))  # one started 12.5 s before
+    GraphWatch(newcomer).check(0.0)
+    assert newcomer.stops == [2]
+    (text,) = newcomer.logger.lines
+    assert "a node /simulator started 12.50 s before this one is running on ROS_DOMAIN_ID" in text
+    assert "this one stops (exit 2)" in text
+
+
+def test_the_earlier_namesake_keeps_running():
+    older = guarded(7_500_000_000)
+    older.namesake_guard.heard(stamp(20_000_000_000))
+    watch = GraphWatch(older)
+    for step in range(10):
+        watch.check(step * GRAPH_CHECK)
+    assert older.stops == [] and not older.stop_requested
+
+
+def test_an_older_start_heard_from_a_namesake_that_left_is_forgotten():
+    node = guarded(20_000_000_000)
+    node.namesake_guard.heard(stamp(7_500_000_000), now=100.0)
+    node.started_publishers = 1  # the older one left before the graph check
+    node.namesake_guard.older_start(now=100.0 + NAMESAKE_PERSISTS)
+    node.started_publishers = 2  # a later one arrives
+    GraphWatch(node).check(0.0)
+    assert node.stops == []
+
+
+def test_without_run_nodes_the_later_namesake_sets_stop_requested():
+    node = guarded(20_000_000_000)
+    del GuardedNode.stop_process
+    try:
+        node.namesake_guard.heard(stamp(1))
+        GraphWatch(node).check(0.0)
+    finally:
+        GuardedNode.stop_process = lambda self, code: self.stops.append(code)
+    assert node.stop_requested

@@ -207,7 +207,7 @@ def start_nodes(makers, label: str, args=None, node_names=None):
         from rclpy.signals import SignalHandlerOptions
 
         from .parameter_files import check_ros_arguments
-        from .ros_parameters import refuse_duplicate_node
+        from .ros_parameters import NamesakeGuard, refuse_duplicate_node
 
         warnings = check_ros_arguments(args, node_names or [label])
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -225,6 +225,7 @@ def start_nodes(makers, label: str, args=None, node_names=None):
     try:
         for make_node in makers:
             nodes.append(make_node())
+            nodes[-1].namesake_guard = NamesakeGuard(nodes[-1])  # GraphWatch consults it
         for index, node in enumerate(nodes):
             # DuplicateNodeError is a ValueError: exit 2
             refuse_duplicate_node(node, wait=None if index == 0 else 0.0)
@@ -274,7 +275,8 @@ def stop_before_loop(nodes, code: int) -> int:
 def run_node(
     node, realtime_priority: int, ready: dict, memory_lock: bool = True, fair: bool = False
 ) -> int:
-    """Run `node` until SIGINT/SIGTERM (or until it stops by itself); return the exit code 0.
+    """Run `node` until SIGINT/SIGTERM (or until it stops by itself); return the exit code:
+    0, or 2 when it stopped for an older node of its name (ros_parameters.GraphWatch).
 
     `node` provides stop_requested, run(executor), flush_publishers() and statistics().
     Locks the memory (`memory_lock`) and requests SCHED_FIFO `realtime_priority` (0 = normal
@@ -305,6 +307,16 @@ def run_nodes(
 
     signal.signal(signal.SIGINT, request_stop)
     signal.signal(signal.SIGTERM, request_stop)
+    exit_code = 0
+
+    def stop_process(code: int) -> None:
+        """A node's reason to end the whole process with `code` (an older namesake)."""
+        nonlocal exit_code
+        exit_code = max(exit_code, code)
+        request_stop(None, None)
+
+    for node, _ in nodes:
+        node.stop_process = stop_process
     executor = make_executor(fair)
     for node, _ in nodes:
         executor.add_node(node)
@@ -343,4 +355,4 @@ def run_nodes(
         for node, _ in nodes:
             node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return exit_code

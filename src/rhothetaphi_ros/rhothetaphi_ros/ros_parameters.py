@@ -407,9 +407,68 @@ def publisher_names(node, topic: str) -> list[str]:
     )
 
 
+#: The hidden topic (`_`: `ros2 topic list` leaves it out) under each node's name on which it
+#: publishes, transient local, the wall time it started (NamesakeGuard).
+STARTED_TOPIC = "~/_started"
+#: Exit code of a node that finds an older namesake once running (as the start-up check's).
+NAMESAKE_EXIT = 2
+
+
+class NamesakeGuard:
+    """Of two of our nodes carrying one name, the later-started stops: each publishes the
+    wall time it started (builtin_interfaces/Time, ns) on STARTED_TOPIC, transient local, and
+    listens on it, so a node hears every namesake's start whenever discovery gets there, however
+    late (measured here: up to 3.2 s under load; the start-up check looks for 1 s only).
+
+    Both sides compare the same two numbers, so exactly one of them stops, also across hosts
+    with skewed clocks (then "later" is by the stamps).  Equal stamps (the same nanosecond)
+    stop neither; a namesake that is not one of ours (no STARTED_TOPIC) is only warned
+    about (GraphWatch).  `older_start()` is the earliest older start heard while at least
+    two nodes publish on the topic, else None; one heard while the graph shows one publisher
+    is forgotten when the count falls from two, or after NAMESAKE_PERSISTS s (it left).
+    """
+
+    def __init__(self, node, now_ns: int | None = None):
+        from builtin_interfaces.msg import Time
+        from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+        qos = QoSProfile(
+            depth=10,
+            reliability=ReliabilityPolicy.RELIABLE,
+            durability=DurabilityPolicy.TRANSIENT_LOCAL,
+        )
+        self.node = node
+        self.started_ns = time.time_ns() if now_ns is None else now_ns
+        self.older: list[int] = []  # start stamps (ns) of namesakes started before this one
+        self.publishers_seen = 1
+        self.heard_at = 0.0
+        self.publisher = node.create_publisher(Time, STARTED_TOPIC, qos)
+        self.subscription = node.create_subscription(Time, STARTED_TOPIC, self.heard, qos)
+        sec, nanosec = divmod(self.started_ns, 1_000_000_000)
+        self.publisher.publish(Time(sec=sec, nanosec=nanosec))
+
+    def heard(self, msg, now: float | None = None) -> None:
+        stamp = msg.sec * 1_000_000_000 + msg.nanosec
+        if stamp < self.started_ns:
+            self.older.append(stamp)
+            self.heard_at = time.monotonic() if now is None else now
+
+    def older_start(self, now: float | None = None) -> int | None:
+        now = time.monotonic() if now is None else now
+        count = self.node.count_publishers(self.publisher.topic_name)
+        left = self.publishers_seen >= 2 or now - self.heard_at >= NAMESAKE_PERSISTS
+        if count < 2 and left:
+            self.older.clear()  # the namesake left (or the graph never showed it): stale
+        self.publishers_seen = count
+        return min(self.older) if self.older and count >= 2 else None
+
+
 class GraphWatch:
     """The running node's look at the graph, every GRAPH_CHECK s (``check(now)``):
 
+    - an older namesake of ours (its NamesakeGuard's start stamp, ``node.namesake_guard``):
+      this node stops with NAMESAKE_EXIT (one error line; ``node.stop_process(code)`` when
+      run_nodes provides it, else its stop_requested), whenever discovery finds it;
     - a second node of its name, on the graph for NAMESAKE_PERSISTS s: a warning every
       GRAPH_WARNING_PERIOD s that parameter calls may reach either (param_set refuses them);
     - `topic` (optional) with more than one publisher: a warning naming them (e.g. the
@@ -436,6 +495,22 @@ class GraphWatch:
         self.next_check = now + GRAPH_CHECK
         node = self.node
         name = node.get_fully_qualified_name()
+        guard = getattr(node, "namesake_guard", None)
+        older = None if guard is None else guard.older_start()
+        if older is not None:
+            node.get_logger().error(
+                f"a node {name} started {(guard.started_ns - older) * 1e-9:.2f} s before this "
+                f"one is running on ROS_DOMAIN_ID {node.context.get_domain_id()} (found "
+                f"{(time.time_ns() - guard.started_ns) * 1e-9:.2f} s after this one started): "
+                f"this one stops (exit {NAMESAKE_EXIT}); stop the other, use another "
+                f"ROS_DOMAIN_ID, or rename this one (--ros-args -r __node:=NAME)"
+            )
+            stop = getattr(node, "stop_process", None)
+            if stop is not None:
+                stop(NAMESAKE_EXIT)
+            else:
+                node.stop_requested = True
+            return
         if namesakes(node) < 2:
             self.first_seen = None
         else:

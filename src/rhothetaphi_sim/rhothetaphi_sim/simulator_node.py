@@ -484,6 +484,7 @@ class SimulatorNode(Node):
         while not self.stop_requested:
             self.publish_unless_held()
             executor.spin_once(timeout_sec=MAX_WAIT)
+            self.check_commanders(time.monotonic())
             if (
                 not self.stop_requested
                 and not self.pending
