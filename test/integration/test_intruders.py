@@ -155,3 +155,55 @@ def test_param_set_refuses_a_name_two_nodes_carry():
     finally:
         impostor.stop()
         stop_cleanly(controller)
+
+
+def test_a_second_commander_stops_the_lockstep_simulator_stepping_until_one_remains():
+    """Lockstep cannot brake a step it has not taken: with two nodes publishing commands it
+    integrates none and takes no step (status event 'multiple_commanders'), and steps on once
+    one remains.  Main: a warning, and the first answer to each state was taken, the intruder's
+    zero efforts among them (the arm driven by both)."""
+    import threading
+
+    from rosutil import Observer
+
+    simulator = start_simulator(mode="lockstep")
+    controller = start_controller()
+    observer = Observer()
+    intruder = Intruder("second_controller")
+    stop = threading.Event()
+    try:
+        observer.wait_for_joint_state(lambda r: r[0] > 0, 30, "lockstep running")
+        publisher, message = intruder.commands()
+
+        def run():
+            while not stop.is_set():
+                publisher.publish(message)
+                time.sleep(1.0 / 200.0)
+
+        thread = threading.Thread(target=run, daemon=True)
+        thread.start()
+        simulator.wait_for_line(lambda line: "nodes publish on /effort_controller" in line, 60)
+        time.sleep(1.0)  # commands in flight when the check saw two publishers
+        with observer.lock:
+            first = len(observer.joint_states)
+        time.sleep(2.0)
+        with observer.lock:
+            during = {r[0] for r in observer.joint_states[first:]}
+        stop.set()
+        thread.join(timeout=5.0)
+        intruder.node.destroy_publisher(publisher)
+        latest = max(r[0] for r in observer.joint_states)
+        observer.wait_for_joint_state(lambda r: r[0] > latest, 30, "stepping resumed")
+    finally:
+        stop.set()
+        intruder.close()
+        observer.close()
+        stop_cleanly(controller)
+        stop_cleanly(simulator)
+    output = "\n".join(simulator.lines)
+    assert "2 nodes publish on /effort_controller/commands" in output, output[-3000:]
+    assert len(during) <= 1, sorted(during)[:5]  # resends of one state at most: no step
+    assert "stepping stopped until one remains" in output
+    assert any(event == "multiple_commanders" for _, _, event in observer.statuses)
+    statistics = simulator.last_json(lambda r: r.get("event") == "stopped")
+    assert statistics["multiple_commanders"] > 0, statistics

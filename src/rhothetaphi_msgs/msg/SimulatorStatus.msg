@@ -13,5 +13,7 @@ bool braked
 # finite, or a singular A(q), was refused: braked too), "release" (a valid command arrived),
 # "zero_effort" or "hold_last" (the timeout action when it is not the brake), "resume"
 # (commands came back after one of those), "reset", "awaiting_command" (braked from the start
-# or a reset until the first valid command: brake_until_commanded; the next "release" ends it).
+# or a reset until the first valid command: brake_until_commanded; the next "release" ends it),
+# "multiple_commanders" (more than one node publishes commands: every command refused; realtime
+# brakes on command_timeout, lockstep takes no step and says "resume" once one remains).
 string event

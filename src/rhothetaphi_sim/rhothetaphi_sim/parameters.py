@@ -206,10 +206,10 @@ SIMULATOR_PARAMETERS: tuple[ParameterDescription, ...] = (
         "brake",
         "string",
         "When more than one node publishes on /effort_controller/commands (graph checked "
-        "every 0.5 s): 'brake' (realtime: every command is refused while it lasts, so the "
-        "command_timeout brake holds the arm) or 'warn' (log only); either way a warning names "
-        "the publishers. Lockstep is not checked: it takes only the first answer to each state "
-        "it published.",
+        "every 0.5 s): 'brake' (every command is refused while it lasts, status event "
+        "'multiple_commanders': realtime, the command_timeout brake holds the arm; lockstep "
+        "takes no step until one remains) or 'warn' (log only: the first answer to each state "
+        "is taken); either way a warning names the publishers.",
         read_only=True,
     ),
     realtime_priority_parameter(

@@ -76,6 +76,9 @@ MAX_WAIT = 0.05
 LOG_THROTTLE = 1.0  # s
 NO_DATA_HINT = 5.0  # s between "nothing received yet" warnings
 COMMANDERS_CHECK = 0.5  # s between counts of the command topic's publishers
+#: Lockstep: valid commands per COMMANDERS_CHECK that answer no state (besides one per resend)
+#: before several publishers count as several commanders (a late answer, a reset in flight).
+LOCKSTEP_SPARE_ANSWERS = 2
 PUBLISHER_DEPTH = 1000  # messages (2 s at 500 Hz)
 #: A command answering a state older than this many publish periods: the loop falls behind.
 LATE_ANSWER_PERIODS = 2.0
@@ -148,6 +151,7 @@ class SimulatorNode(Node):
         self.next_hint = time.monotonic() + NO_DATA_HINT
         self.next_commanders_check = 0.0
         self.commanders = 0  # publishers of the command topic at the last check
+        self.seen_stale = self.seen_resends = 0  # the lockstep gate's counts at the last check
         self.refusing = False  # more than one commander seen: commands refused (brake)
         self.graph_watch = None  # namesakes and a second /joint_states publisher (in the loop)
         self.throttles = {
@@ -400,8 +404,15 @@ class SimulatorNode(Node):
 
     def check_commanders(self, now: float) -> None:
         """Every COMMANDERS_CHECK s: how many publishers the command topic has.  More than
-        one: warn (throttled, naming them) and, with multiple_commanders 'brake' in realtime,
-        refuse every command until one remains (the command_timeout brake holds the arm)."""
+        one: warn (throttled, naming them) and, with multiple_commanders 'brake', refuse every
+        command until one remains (status event 'multiple_commanders'): in realtime the
+        command_timeout brake then holds the arm; lockstep takes no step (it cannot brake a
+        step it has not taken) and, once one remains, publishes the awaited state again.
+
+        Lockstep refuses only on evidence of a second commander: more than
+        LOCKSTEP_SPARE_ANSWERS valid commands since the last check that were not the answer
+        to a state (stale), besides one per resend; a publisher of rejected commands only (a
+        flood) answers nothing, so the run stays bit for bit the same."""
         if self.graph_watch is None:  # from the first check: the loop has started
             self.graph_watch = GraphWatch(self, STATE_TOPIC)
         self.graph_watch.check(now)
@@ -410,15 +421,20 @@ class SimulatorNode(Node):
         self.next_commanders_check = now + COMMANDERS_CHECK
         count = self.count_publishers(COMMAND_TOPIC)
         several = count > 1
-        brake = several and not self.lockstep and self.settings.multiple_commanders == "brake"
+        extra = (self.gate.stale - self.seen_stale) - (self.gate.resends - self.seen_resends)
+        self.seen_stale, self.seen_resends = self.gate.stale, self.gate.resends
+        answering = not self.lockstep or self.refusing or extra > LOCKSTEP_SPARE_ANSWERS
+        brake = several and answering and self.settings.multiple_commanders == "brake"
         if several and (self.throttles["commanders"]() or brake != self.refusing):
             names = publisher_names(self, COMMAND_TOPIC)
-            action = (
-                "every command refused until one remains (the brake holds the arm)"
-                if brake
-                else "warning only (multiple_commanders 'warn', or lockstep: the first answer "
-                "to each state is taken)"
-            )
+            if not answering:
+                action = "watching: none of the others' commands was valid beside the answers"
+            elif not brake:
+                action = "warning only (multiple_commanders 'warn': the first answer is taken)"
+            elif self.lockstep:
+                action = "stepping stopped until one remains (no command integrated)"
+            else:
+                action = "every command refused until one remains (the brake holds the arm)"
             self.get_logger().warning(
                 f"{count} nodes publish on {COMMAND_TOPIC} ({', '.join(names)}): one commander "
                 f"expected; {action}"
@@ -426,6 +442,13 @@ class SimulatorNode(Node):
         elif not several and self.commanders > 1:
             self.get_logger().info(f"one publisher on {COMMAND_TOPIC} again: commands obeyed")
         self.commanders = count
+        if brake and not self.refusing:
+            self.publish_status("multiple_commanders")
+        elif self.refusing and not brake and self.lockstep:
+            self.publish_status("resume")
+            if not self.pending and self.gate.awaiting is not None:  # its answer was refused
+                self.counts["published"] -= 1  # a repeat, not a new state
+                self.publish_state()
         self.refusing = brake
 
     def check_watchdog(self, now: float) -> None:
@@ -488,6 +511,7 @@ class SimulatorNode(Node):
             if (
                 not self.stop_requested
                 and not self.pending
+                and not self.refusing  # check_commanders publishes it again once one remains
                 and self.gate.resend_due(time.monotonic())
             ):
                 self.get_logger().warning(
