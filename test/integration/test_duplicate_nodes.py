@@ -48,7 +48,12 @@ def test_second_node_of_the_same_name_exits_2_naming_the_first(
     try:
         code, output = second_instance(module, params_file)
         assert code == 2, output
-        assert f"a node {name} is already running on ROS_DOMAIN_ID" in output, output
+        # at its start-up check, or (discovery later than its 5 s, seen under load) once running
+        assert (
+            f"a node {name} is already running on ROS_DOMAIN_ID" in output
+            or f"a node {name} started" in output
+            and "this one stops (exit 2)" in output
+        ), output
         assert "Traceback" not in output, output
         # The first one is untouched, and a second one under another name starts.
         assert first.proc.poll() is None

@@ -128,7 +128,16 @@ class GuardedNode(FakeNode):
         return object()
 
     def count_publishers(self, topic):
-        return self.started_publishers if topic.endswith("/_started") else self.publishers
+        if topic.endswith("/_started"):
+            return self.started_publishers + len(self.others)
+        return self.publishers
+
+    def get_publishers_info_by_topic(self, topic):
+        if topic.endswith("/_started"):
+            return [Info(name) for name in (["simulator"] * self.started_publishers + self.others)]
+        return super().get_publishers_info_by_topic(topic)
+
+    others: list = []  # names of other nodes publishing on ~/_started
 
     def stop_process(self, code):
         self.stops.append(code)
@@ -191,3 +200,14 @@ def test_without_run_nodes_the_later_namesake_sets_stop_requested():
     finally:
         GuardedNode.stop_process = lambda self, code: self.stops.append(code)
     assert node.stop_requested
+
+
+def test_an_old_stamp_from_a_node_of_another_name_stops_nothing():
+    # an intruder named otherwise publishing a forged start on /simulator/_started
+    node = guarded(20_000_000_000, names=ONE, started_publishers=1)
+    node.others = ["intruder"]
+    node.namesake_guard.heard(stamp(1))
+    watch = GraphWatch(node)
+    for step in range(10):
+        watch.check(step * GRAPH_CHECK)
+    assert node.stops == [] and not node.stop_requested

@@ -424,8 +424,9 @@ class NamesakeGuard:
     with skewed clocks (then "later" is by the stamps).  Equal stamps (the same nanosecond)
     stop neither; a namesake that is not one of ours (no STARTED_TOPIC) is only warned
     about (GraphWatch).  `older_start()` is the earliest older start heard while at least
-    two nodes publish on the topic, else None; one heard while the graph shows one publisher
-    is forgotten when the count falls from two, or after NAMESAKE_PERSISTS s (it left).
+    two nodes of this name publish on the topic, else None; one heard while the graph shows
+    one such publisher is forgotten when the count falls from two, or after
+    NAMESAKE_PERSISTS s (it left).
     """
 
     def __init__(self, node, now_ns: int | None = None):
@@ -455,7 +456,11 @@ class NamesakeGuard:
 
     def older_start(self, now: float | None = None) -> int | None:
         now = time.monotonic() if now is None else now
-        count = self.node.count_publishers(self.publisher.topic_name)
+        # publishers of the topic that carry this node's name: another node cannot stop it by
+        # publishing an old stamp there (only a namesake can; without DDS-Security any
+        # process can take a name, docs/NODES.md)
+        name = self.node.get_fully_qualified_name()
+        count = publisher_names(self.node, self.publisher.topic_name).count(name)
         left = self.publishers_seen >= 2 or now - self.heard_at >= NAMESAKE_PERSISTS
         if count < 2 and left:
             self.older.clear()  # the namesake left (or the graph never showed it): stale
