@@ -157,3 +157,45 @@ def test_the_simulator_warns_of_a_misspelled_section_and_runs(tmp_path):
         "simulator: warning: p.yaml: section 'simulatr' matches no node of this process "
         "(simulator)" in done.stderr
     ), done.stderr
+
+
+def test_a_later_file_giving_another_type_is_refused_naming_both(tmp_path):
+    # main: `publish_rate: 1e999` (strtod overflows: a string to rcl) after the shipped
+    # `publish_rate: 500.0` was merged by rcl into one value of two types, and the simulator
+    # ran at 500 Hz without a word
+    first, second = tmp_path / "shipped.yaml", tmp_path / "mine.yaml"
+    first.write_text("simulator:\n  ros__parameters:\n    publish_rate: 500.0\n")
+    second.write_text("simulator:\n  ros__parameters:\n    publish_rate: 1e999\n")
+    args = ["simulator", "--ros-args", "--params-file", str(first), "--params-file", str(second)]
+    with pytest.raises(ParameterFileError) as raised:
+        check_ros_arguments(args, ["simulator"])
+    text = str(raised.value)
+    assert str(second) in text and str(first) in text and "\n" not in text
+    assert "publish_rate: a string ('1e999' at line 3) where" in text and "gives a double" in text
+    # the same type again, another section, or another parameter: fine
+    second.write_text(
+        "/simulator:\n  ros__parameters:\n    publish_rate: 1000.0\n"
+        "controller:\n  ros__parameters:\n    publish_rate: 1e999\n"
+    )
+    assert check_ros_arguments(args, ["simulator", "controller"]) == []
+
+
+@pytest.mark.parametrize(
+    "text, kind",
+    [
+        ("1e3", "double"),
+        ("1e999", "string"),
+        ("-1e999", "string"),
+        ("1e-999", "string"),
+        ("0.0e-999", "double"),
+        (".inf", "double"),
+        ("9223372036854775807", "integer"),
+        ("9223372036854775808", "double"),
+    ],
+)
+def test_scalar_types_are_rcls(text, kind):
+    # rcl's parser: strtol, then strtod, each refused on ERANGE (the text is then a string)
+    import yaml
+    from rhothetaphi_ros.parameter_files import _rcl_scalar_type
+
+    assert _rcl_scalar_type(yaml.compose(text)) == kind

@@ -6,6 +6,8 @@ flattened to dotted names, as rclpy does (`damping: {mode: critical}` -> "dampin
 
 from __future__ import annotations
 
+import math
+import sys
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -124,17 +126,19 @@ def _rcl_scalar_type(node) -> str:
     if text in _BOOLEANS:
         return "bool"
     try:
-        int(text, 10)
-        return "integer"
+        if -(2**63) <= int(text, 10) < 2**63:  # beyond: strtol's ERANGE, then strtod
+            return "integer"
     except ValueError:
         pass
     if text.lower() in (".inf", "-.inf", "+.inf", ".nan"):
         return "double"
     try:
-        float(text)
-        return "double"
+        value = abs(float(text))
     except ValueError:
         return "string"
+    # strtod's ERANGE (overflow, or underflow to a subnormal or zero): rcl takes the text
+    underflow = value < sys.float_info.min and any(c in "123456789" for c in text.split("e")[0])
+    return "string" if math.isinf(value) or underflow else "double"
 
 
 def _one_line(error) -> str:
@@ -199,7 +203,16 @@ def _article(kind: str) -> str:
     return ("an " if kind[0] in "aeiou" else "a ") + kind
 
 
-def _parameters(node, prefix: str, where) -> None:
+def _value_type(node) -> str:
+    """rcl's type of a checked parameter value: 'double', 'array of string', ..."""
+    import yaml
+
+    if isinstance(node, yaml.ScalarNode):
+        return _rcl_scalar_type(node)
+    return f"array of {_rcl_scalar_type(node.value[0])}" if node.value else "empty array"
+
+
+def _parameters(node, prefix: str, where, types: dict | None = None) -> None:
     import yaml
 
     if not isinstance(node, yaml.MappingNode):
@@ -209,12 +222,14 @@ def _parameters(node, prefix: str, where) -> None:
     for key, value in node.value:
         name = f"{prefix}.{key.value}" if prefix else str(key.value)
         if isinstance(value, yaml.MappingNode):
-            _parameters(value, name, where)
+            _parameters(value, name, where, types)
         else:
             _check_value(value, name, where)
+            if types is not None:
+                types[name] = (_value_type(value), value)
 
 
-def _sections(node, path: tuple, where, found: list) -> None:
+def _sections(node, path: tuple, where, found: list, types: dict | None = None) -> None:
     """Walk '<namespace>: <node>: ros__parameters:' levels; append each node path found."""
     import yaml
 
@@ -229,19 +244,21 @@ def _sections(node, path: tuple, where, found: list) -> None:
                     where, "'ros__parameters' at the top level: put it under a node name"
                 )
             found.append("/".join(path))
-            _parameters(value, "", where)
+            section_types = None if types is None else types.setdefault("/".join(path), {})
+            _parameters(value, "", where, section_types)
         else:
-            _sections(value, (*path, str(key.value)), where, found)
+            _sections(value, (*path, str(key.value)), where, found, types)
 
 
-def check_parameter_file(path, cwd=None) -> list[str]:
+def check_parameter_file(path, cwd=None, types: dict | None = None) -> list[str]:
     """Refuse, as ParameterFileError naming the file and the problem, what rcl's parameter
     parser would refuse with a traceback: a missing file (a relative path is resolved against
     the working directory, as rcl does), a directory or other non-regular file (a FIFO would
     hang), a file over MAX_PARAMETER_FILE_BYTES, text that is not UTF-8 or not YAML, YAML
     anchors or aliases, a top level that is not a mapping of node sections, a section without
     'ros__parameters', arrays of mixed types or of arrays.  Returns the node paths of the
-    sections (e.g. 'simulator', '/**', 'ns/controller')."""
+    sections (e.g. 'simulator', '/**', 'ns/controller'); `types`, when given, gets
+    {section: {parameter: (rcl's type, YAML node)}}."""
     import os
 
     import yaml
@@ -286,8 +303,34 @@ def check_parameter_file(path, cwd=None) -> list[str]:
             where, f"the top level is {kind}: expected '<node>: ros__parameters: {{...}}'"
         )
     found: list[str] = []
-    _sections(document, (), where, found)
+    _sections(document, (), where, found, types)
     return found
+
+
+def _refuse_type_changes(files: list, cwd) -> None:
+    """A parameter one file gives as one type and a later file (same section) as another:
+    rcl merges both into one value of several types and the node takes one of them without
+    a word (`publish_rate: 1e999` after the shipped `publish_rate: 500.0`: strtod overflows,
+    so rcl reads a string, and the node ran at 500 Hz).  ParameterFileError naming both."""
+    seen: dict = {}  # (section, parameter) -> (type, file)
+    for path in files:
+        types: dict = {}
+        check_parameter_file(path, cwd, types)
+        for section, parameters in types.items():
+            key = "/" + section.strip("/")
+            for name, (kind, node) in parameters.items():
+                earlier = seen.get((key, name))
+                if earlier is not None and earlier[0] != kind:
+                    raise ParameterFileError(
+                        path,
+                        f"{section}: {name}: {_article(kind)} ({node.value!r} at line "
+                        f"{node.start_mark.line + 1}) where {earlier[1]} gives "
+                        f"{_article(earlier[0])}: rcl would keep one of the two without a "
+                        f"word; write the same type (a number beyond a double's range, e.g. "
+                        f"1e999, is a string to rcl)",
+                        name,
+                    )
+                seen[(key, name)] = (kind, path)
 
 
 def section_matches(section: str, node_name: str) -> bool:
@@ -354,6 +397,7 @@ def check_ros_arguments(args, node_names, cwd=None) -> list[str]:
             ) from error
         if node is not None:
             _check_value(node, name.split(":")[-1], where)
+    _refuse_type_changes(files, cwd)
     warnings = []
     for path in files:
         for section in check_parameter_file(path, cwd):
