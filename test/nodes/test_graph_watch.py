@@ -211,3 +211,12 @@ def test_an_old_stamp_from_a_node_of_another_name_stops_nothing():
     for step in range(10):
         watch.check(step * GRAPH_CHECK)
     assert node.stops == [] and not node.stop_requested
+
+
+def test_a_flood_of_stamps_costs_one_number():
+    node = guarded(20_000_000_000, names=ONE, started_publishers=1)
+    node.others = ["intruder"]
+    for ns in range(100_000, 0, -1):
+        node.namesake_guard.heard(stamp(ns))
+    assert node.namesake_guard.oldest == 1
+    assert not hasattr(node.namesake_guard, "older")

@@ -440,7 +440,9 @@ class NamesakeGuard:
         )
         self.node = node
         self.started_ns = time.time_ns() if now_ns is None else now_ns
-        self.older: list[int] = []  # start stamps (ns) of namesakes started before this one
+        #: the earliest start stamp (ns) heard before this one's (one number: a flood of
+        #: stamps on the topic costs no memory)
+        self.oldest: int | None = None
         self.publishers_seen = 1
         self.heard_at = 0.0
         self.publisher = node.create_publisher(Time, STARTED_TOPIC, qos)
@@ -451,7 +453,7 @@ class NamesakeGuard:
     def heard(self, msg, now: float | None = None) -> None:
         stamp = msg.sec * 1_000_000_000 + msg.nanosec
         if stamp < self.started_ns:
-            self.older.append(stamp)
+            self.oldest = stamp if self.oldest is None else min(self.oldest, stamp)
             self.heard_at = time.monotonic() if now is None else now
 
     def older_start(self, now: float | None = None) -> int | None:
@@ -463,9 +465,9 @@ class NamesakeGuard:
         count = publisher_names(self.node, self.publisher.topic_name).count(name)
         left = self.publishers_seen >= 2 or now - self.heard_at >= NAMESAKE_PERSISTS
         if count < 2 and left:
-            self.older.clear()  # the namesake left (or the graph never showed it): stale
+            self.oldest = None  # the namesake left (or the graph never showed it): stale
         self.publishers_seen = count
-        return min(self.older) if self.older and count >= 2 else None
+        return self.oldest if count >= 2 else None
 
 
 class GraphWatch:
