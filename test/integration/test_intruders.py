@@ -59,6 +59,14 @@ def publish_for(publisher, message, seconds, rate=200.0):
         time.sleep(1.0 / rate)
 
 
+def wait_matched(publisher, timeout=30.0):
+    """Until `publisher` has a subscriber (discovery took seconds under load)."""
+    deadline = time.monotonic() + timeout
+    while publisher.get_subscription_count() < 1:
+        assert time.monotonic() < deadline, f"no subscriber of {publisher.topic_name}"
+        time.sleep(0.05)
+
+
 def publish_until(publisher, message, process, words, timeout=60.0, then=1.0, rate=200.0):
     """Publish at `rate` until `process` prints a line with `words`, then `then` s more."""
     import threading
@@ -87,6 +95,7 @@ def test_commands_answering_states_never_published_name_another_simulator():
     intruder = Intruder()
     try:
         publisher, message = intruder.commands(tag_seconds=1000)  # a state at t = 1000 s
+        wait_matched(publisher)  # 2 s of commands sent before discovery under load: none heard
         publish_for(publisher, message, 2.0)
     finally:
         intruder.close()
