@@ -195,6 +195,15 @@ def test_unreadable_and_malformed_files(tmp_path):
     broken.write_text("bodies: [\n")
     with pytest.raises(RobotDescriptionError, match="invalid YAML"):
         load_robot(broken)
+    misindented = tmp_path / "misindented.yaml"
+    misindented.write_text("name: x\nbodies:\n  - name: a\n     mass: 1.0\n")
+    with pytest.raises(RobotDescriptionError) as raised:
+        load_robot(misindented)
+    # one bounded line with the file, the problem, its line and column (PyYAML's own text
+    # quotes the source line under a caret and names "<unicode string>")
+    assert str(raised.value) == (
+        f"{misindented}: invalid YAML: mapping values are not allowed here (line 4, column 10)"
+    )
     scalar = tmp_path / "scalar.yaml"
     scalar.write_text("3\n")
     with pytest.raises(RobotDescriptionError, match="top level must be a mapping"):

@@ -157,3 +157,38 @@ def test_the_simulator_warns_of_a_misspelled_section_and_runs(tmp_path):
         "simulator: warning: p.yaml: section 'simulatr' matches no node of this process "
         "(simulator)" in done.stderr
     ), done.stderr
+
+
+#: YAML syntax errors: (text, the problem, its line and column as an editor counts them).
+YAML_SYNTAX_ERRORS = {
+    "unclosed_flow": (
+        "controller:\n  ros__parameters:\n    y_goal: [0.5\n    z_goal: 1\n",
+        "expected ',' or ']', but got ':' (line 4, column 11)",
+    ),
+    "bad_indent": (
+        "controller:\n  ros__parameters:\n    y_goal: [0.5]\n   z_goal: 1\n",
+        "(line 4, column 4)",
+    ),
+    "tab": ("controller:\n\tros__parameters: {}\n", "(line 2, column 1)"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(YAML_SYNTAX_ERRORS))
+def test_a_yaml_syntax_error_is_one_bounded_line_with_file_line_and_column(tmp_path, case):
+    """PyYAML's own message spans 5-7 lines (context, quoted source, caret) and names
+    "<unicode string>": read_ros_parameters (offline, the demo, the study) printed it as is."""
+    from rhothetaphi_ros.parameter_files import read_ros_parameters
+
+    text, words = YAML_SYNTAX_ERRORS[case]
+    path = tmp_path / f"{case}.yaml"
+    path.write_text(text)
+    for read in (
+        lambda: read_ros_parameters(path, "controller"),
+        lambda: check_parameter_file(path),
+    ):
+        with pytest.raises(ParameterFileError) as raised:
+            read()
+        message = str(raised.value)
+        assert message.startswith(f"{path}: not valid YAML: ") and words in message, message
+        assert "\n" not in message and "unicode string" not in message, message
+        assert len(message) < len(str(path)) + 250, message

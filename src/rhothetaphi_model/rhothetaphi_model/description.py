@@ -573,7 +573,9 @@ def read_robot_description(path) -> RobotDescription:
     try:
         data = yaml_loading.safe_load(text)
     except yaml_loading.YAMLError as error:
-        raise RobotDescriptionError(f"{path}: invalid YAML: {error}") from None
+        raise RobotDescriptionError(
+            f"{path}: invalid YAML: {yaml_loading.error_line(error)}"
+        ) from None
     except RecursionError:
         raise RobotDescriptionError(f"{path}: invalid YAML: nested too deeply") from None
     except ValueError as error:  # e.g. an integer of more than 4300 digits

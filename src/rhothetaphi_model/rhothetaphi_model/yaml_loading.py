@@ -30,3 +30,19 @@ SafeLoader.add_implicit_resolver("tag:yaml.org,2002:float", _EXPONENT_FLOAT, lis
 def safe_load(stream):
     """``yaml.safe_load`` with YAML 1.2 exponent floats (raises yaml.YAMLError)."""
     return yaml.load(stream, Loader=SafeLoader)
+
+
+#: Longest problem text error_line keeps (PyYAML quotes the offending token in it).
+MAX_PROBLEM_CHARS = 200
+
+
+def error_line(error: Exception) -> str:
+    """A YAML error as one bounded line: the problem and where, ``expected ',' or ']', but got
+    ':' (line 4, column 11)`` (1-based, as an editor counts).  PyYAML's own text spans several
+    lines (context, a quoted source line, a caret) and names the stream, not the file: the
+    caller prefixes the file."""
+    if isinstance(error, yaml.MarkedYAMLError) and error.problem_mark is not None:
+        mark = error.problem_mark
+        problem = " ".join(str(error.problem or "").split())[:MAX_PROBLEM_CHARS]
+        return f"{problem or 'invalid YAML'} (line {mark.line + 1}, column {mark.column + 1})"
+    return " ".join(str(error).split())[:MAX_PROBLEM_CHARS] or type(error).__name__

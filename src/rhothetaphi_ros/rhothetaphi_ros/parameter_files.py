@@ -64,7 +64,9 @@ def read_ros_parameters(path, node_name: str) -> dict:
     except UnicodeDecodeError as error:
         raise ParameterFileError(path, f"not UTF-8 text: {error}") from error
     except yaml_loading.YAMLError as error:
-        raise ParameterFileError(path, f"not valid YAML: {error}") from error
+        raise ParameterFileError(
+            path, f"not valid YAML: {yaml_loading.error_line(error)}"
+        ) from error
     if not isinstance(document, Mapping) or not document:
         raise ParameterFileError(path, "expected '<node>: ros__parameters: {...}'")
     applies = {node_name, f"/{node_name}", "/**"}
@@ -137,16 +139,6 @@ def _rcl_scalar_type(node) -> str:
         return "string"
 
 
-def _one_line(error) -> str:
-    """A YAML error as one line: the problem and where (line, column)."""
-    import yaml
-
-    if isinstance(error, yaml.MarkedYAMLError) and error.problem_mark is not None:
-        mark = error.problem_mark
-        return f"{error.problem} (line {mark.line + 1}, column {mark.column + 1})"
-    return " ".join(str(error).split())
-
-
 def _check_yaml_features(text: str, where) -> None:
     """Refuse anchors and aliases (rcl's parser has none) with the line, as ParameterFileError."""
     import yaml
@@ -162,7 +154,9 @@ def _check_yaml_features(text: str, where) -> None:
                     f"parser does not support anchors or aliases; write the values out",
                 )
     except yaml.YAMLError as error:
-        raise ParameterFileError(where, f"not valid YAML: {_one_line(error)}") from error
+        raise ParameterFileError(
+            where, f"not valid YAML: {yaml_loading.error_line(error)}"
+        ) from error
 
 
 def _check_value(node, name: str, where) -> None:
@@ -277,7 +271,9 @@ def check_parameter_file(path, cwd=None) -> list[str]:
     try:
         document = yaml.compose(text)
     except yaml.YAMLError as error:
-        raise ParameterFileError(where, f"not valid YAML: {_one_line(error)}") from error
+        raise ParameterFileError(
+            where, f"not valid YAML: {yaml_loading.error_line(error)}"
+        ) from error
     if document is None:
         raise ParameterFileError(where, "empty: expected '<node>: ros__parameters: {...}'")
     if not isinstance(document, yaml.MappingNode):
@@ -350,7 +346,7 @@ def check_ros_arguments(args, node_names, cwd=None) -> list[str]:
             node = yaml.compose(value)
         except yaml.YAMLError as error:
             raise ParameterFileError(
-                where, f"the value is not valid YAML: {_one_line(error)}"
+                where, f"the value is not valid YAML: {yaml_loading.error_line(error)}"
             ) from error
         if node is not None:
             _check_value(node, name.split(":")[-1], where)
