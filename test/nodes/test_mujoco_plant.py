@@ -5,6 +5,7 @@ effort sequence, MuJoCo's RK4 at the same dt, limits out of reach.  Invariants: 
 runs bit-identical, reset and brake as on our plant, effort clamp, joint damping on/off.
 """
 
+import contextlib
 import importlib.metadata
 import math
 import sys
@@ -281,3 +282,27 @@ def test_a_brake_keeps_the_scenes_other_bodies_and_a_reset_returns_them(tmp_path
     plant.reset()
     plant.advance(1)
     assert float(data.qpos[-5]) > 0.999  # the whole world back to its start
+
+
+def test_an_unstable_mujoco_step_leaves_no_file_in_the_cwd_and_warns_on_our_logger(
+    tmp_path, monkeypatch, caplog
+):
+    """MuJoCo appends each warning to MUJOCO_LOG.TXT in the current directory when no warning
+    handler is set: on main one unstable step of a MuJoCo plant left that file in the user's
+    folder (and one was committed at the repository root).  Now the plant forwards it to the
+    'rhothetaphi_sim.mujoco' logger."""
+    from rhothetaphi_model.paths import default_robot_file
+
+    monkeypatch.chdir(tmp_path)
+    _, theirs = plants(str(default_robot_file()), PAPER_START, 0.002)
+    stepper = theirs._integrate_step.__self__
+    with (
+        caplog.at_level("WARNING", logger="rhothetaphi_sim.mujoco"),
+        contextlib.suppress(Exception),
+    ):  # whether the step is refused is the plant's own check, tested above
+        stepper.integrate_step(
+            None, np.array(PAPER_START), np.array([1e300, 0.0, 0.0]), np.zeros(3), 0.002, "rk4"
+        )
+    assert list(tmp_path.iterdir()) == []
+    warned = [r.getMessage() for r in caplog.records if r.name == "rhothetaphi_sim.mujoco"]
+    assert warned and "unstable" in warned[0] and "\n" not in warned[0], warned

@@ -30,6 +30,7 @@ Differences from our plant, measured in docs/NODES.md:
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 from xml.sax.saxutils import quoteattr
@@ -53,8 +54,23 @@ MIMIC_SOLIMP = (0.9999, 0.9999, 0.001, 0.5, 2.0)
 INTEGRATOR_NAMES = {"rk4": "RK4", "semi_implicit_euler": "Euler"}
 
 
+#: Where MuJoCo's warnings go (forward_mujoco_warning).
+LOGGER = logging.getLogger("rhothetaphi_sim.mujoco")
+
+
+def forward_mujoco_warning(text: str) -> None:
+    """MuJoCo's user warning handler: its warning as one line on LOGGER.
+
+    Without a handler, MuJoCo prints each warning to stdout and appends it to MUJOCO_LOG.TXT
+    in the current directory: a file in the user's folder after every unstable step.  The
+    step's own check (MujocoStepper.integrate_step) still makes a divergence a plant fault."""
+    LOGGER.warning("MuJoCo: %s", " ".join(str(text).split()))
+
+
 def import_mujoco():
-    """The mujoco module, or SimulatorParameterError naming plant_model and the fix."""
+    """The mujoco module, or SimulatorParameterError naming plant_model and the fix; MuJoCo's
+    warnings go to LOGGER, never to MUJOCO_LOG.TXT in the current directory (unless the
+    process set a warning handler of its own first)."""
     try:
         import mujoco
     except ImportError as error:
@@ -64,6 +80,8 @@ def import_mujoco():
             "(pip install mujoco==4.2.0, as requirements.txt pins it), or choose plant_model "
             "'description'",
         ) from None
+    if mujoco.get_mju_user_warning() is None:
+        mujoco.set_mju_user_warning(forward_mujoco_warning)
     return mujoco
 
 
