@@ -299,3 +299,30 @@ def test_task_panels_one_per_vector_group_and_one_for_the_scalar_rows():
     assert panels[2]["labels"] == ["$y_{7}$ joint j1 [rad]"]
     assert [p["columns"] for p in task_panels("z", 3)] == [[0, 1, 2]]  # no groups: one panel
     assert task_panels("z", 0) == []
+
+
+def test_a_goal_posture_set_after_the_goal_change_starts_no_step_of_its_own(tmp_path):
+    """goal_posture 'ik' (the Panda demo): Z^f, solved in a worker thread, changes ~50 ms
+    after each Y^f change.  Measured on y only (the demo's groups), the steps are cut on Y^f
+    alone: on main the posture change cut the real step after 50 ms, and the summary printed
+    "settling n/a" for it and measured the rest as a second step."""
+    import dataclasses
+
+    bag = tmp_path / "bag"
+    response = Response(w=4.0, zeta=0.5)
+    write_synthetic_bag(bag, duration=12.0, rate=RATE, goal_change_at=6.0, response=response)
+    transient = load_transient(bag)
+    z_goal = transient.z_goal.copy()
+    z_goal[transient.state_time >= 6.05] += 0.1  # the solved posture, 50 ms later
+    transient = dataclasses.replace(transient, z_goal=z_goal)
+
+    summary = summarise(transient, groups=[[0]])  # y1 only, as the demo measures with 'ik'
+    first, second = summary["segments"]
+    assert second["start_time"] == pytest.approx(6.0)
+    assert second["end_time"] == pytest.approx(12.0, abs=2.0 / RATE)
+    assert 0 < second["settling_time"] < 6.0
+    assert second["per_variable"]["y1"]["overshoot_percent"] == pytest.approx(
+        response.overshoot_percent(), abs=0.2
+    )
+    # every goal measured: the posture change is a step of z, as before
+    assert len(summarise(transient)["segments"]) == 3

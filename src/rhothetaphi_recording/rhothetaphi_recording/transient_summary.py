@@ -49,7 +49,10 @@ def summarise(transient: Transient, groups=None) -> dict:
     ``groups``: lists of columns of (y, z) stacked that measure one vector (the x, y, z rows
     of a point or an orientation: rhothetaphi_control.tasks.task_groups), measured as a
     vector (metrics.py); default: every variable alone.  A later segment measures a group
-    when any of its goals moved.
+    when any of its goals moved.  Segments are cut where a goal of a measured column changes,
+    only there: a goal the summary does not measure (Z^f with goal_posture 'ik', solved in a
+    worker thread and set ~50 ms after each Y^f change; z in prioritized mode) starts no step
+    of its own, which would end the real step after 50 ms with its settling "n/a".
     """
     tr = transient
     names = [f"y{j + 1}" for j in range(tr.y.shape[1])]
@@ -59,8 +62,9 @@ def summarise(transient: Transient, groups=None) -> dict:
     period = float(np.median(np.diff(tr.state_time))) if len(tr.state_time) > 1 else 0.0
 
     groups = [[i] for i in range(len(names))] if groups is None else [list(g) for g in groups]
+    measured_columns = sorted({column for group in groups for column in group})
     segments = []
-    for index, (start, stop) in enumerate(goal_segments(goals)):
+    for index, (start, stop) in enumerate(goal_segments(goals[:, measured_columns])):
         # The first segment measures every variable; a later one only those whose goal moved
         # (the others start on their goal, where a relative overshoot is noise over noise).
         if index == 0:
