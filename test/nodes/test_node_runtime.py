@@ -88,3 +88,63 @@ def test_throttle_lets_one_line_through_per_period(monkeypatch):
     assert not throttle()
     now[0] = 101.0
     assert throttle() and not throttle()
+
+
+def _flooded_subscription_and_a_service_request(context):
+    """A node whose subscription holds 100 messages and whose service holds one request, all
+    delivered before the first wait (in-process DDS): returns (node, the order of callbacks)."""
+    import time
+
+    import rclpy
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from std_msgs.msg import Float64MultiArray
+    from std_srvs.srv import Trigger
+
+    qos = QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=100, reliability=ReliabilityPolicy.RELIABLE
+    )
+    node = rclpy.create_node("fairness_probe", context=context, start_parameter_services=False)
+    order = []
+    node.create_subscription(Float64MultiArray, "flood", lambda msg: order.append("msg"), qos)
+
+    def answer(request, response):
+        order.append("service")
+        response.success = True
+        return response
+
+    node.create_service(Trigger, "probe_service", answer)
+    peer = rclpy.create_node("fairness_peer", context=context, start_parameter_services=False)
+    publisher = peer.create_publisher(Float64MultiArray, "flood", qos)
+    client = peer.create_client(Trigger, "probe_service")
+    deadline = time.monotonic() + 10.0
+    while publisher.get_subscription_count() < 1 or not client.service_is_ready():
+        assert time.monotonic() < deadline, "the in-process endpoints did not match"
+        time.sleep(0.01)
+    for _ in range(100):
+        publisher.publish(Float64MultiArray(data=[1.0, 2.0]))
+    client.call_async(Trigger.Request())
+    time.sleep(0.5)  # in-process delivery: everything is queued long before
+    return node, order
+
+
+def test_the_fair_executor_serves_a_service_beside_a_flood_whatever_the_timeouts():
+    """The composed process spins with the controller's watchdog deadline as the timeout, a
+    new value on every call: rclpy's SingleThreadedExecutor then starts a new wait on every
+    call and hands out the first ready entity, the flooded subscription, 100 times before the
+    service (on main: the request served 101st; under a lasting flood, never)."""
+    rclpy = pytest.importorskip("rclpy")
+
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node, order = _flooded_subscription_and_a_service_request(context)
+        executor = node_runtime.make_executor(fair=True, context=context)
+        executor.add_node(node)
+        for call in range(150):  # a timeout that differs on every call, as the loop's
+            executor.spin_once(timeout_sec=0.05 - call * 1e-4)
+            if "service" in order:
+                break
+        assert "service" in order and order.index("service") <= 1, order[:5]
+        executor.shutdown()
+    finally:
+        rclpy.try_shutdown(context=context)

@@ -53,29 +53,55 @@ def flush_publishers(publishers, timeout: float = FLUSH_TIMEOUT) -> None:
         publisher.wait_for_all_acked(Duration(seconds=remaining))
 
 
-def make_executor(fair: bool = False):
+def make_executor(fair: bool = False, context=None):
     """The executor of a node's loop.
 
     `fair` False: rclpy.experimental.EventsExecutor where present (the cheapest per message).
     It queues one event per arriving message, unbounded and first come first served, so a
     flood on a subscription delays a service request queued behind it for as long as the flood
     lasts (measured: the simulator's parameter service did not answer within 5 s).  `fair`
-    True: the wait-set SingleThreadedExecutor, which serves every ready entity once per wait,
-    so a service is answered within one round whatever a subscription receives, and the
-    backlog is bounded by the subscription's keep-last depth.
+    True: a FairExecutor, the wait-set executor that serves every entity ready at one wait
+    before it waits again, so a service is answered within one round whatever a subscription
+    receives, and the backlog is bounded by the subscription's keep-last depth.
 
     Drive either with spin_once(timeout_sec=...) only: EventsExecutor.spin() without a timeout
-    spins at 100 % CPU and runs no callback.
+    spins at 100 % CPU and runs no callback.  `context`: rclpy's default if None.
     """
-    from rclpy.executors import SingleThreadedExecutor
-
     if fair:
-        return SingleThreadedExecutor()
+        return make_fair_executor(context)
     try:
         from rclpy.experimental import EventsExecutor
     except ImportError:
-        return SingleThreadedExecutor()
-    return EventsExecutor()
+        return make_fair_executor(context)
+    return EventsExecutor(context=context)
+
+
+def make_fair_executor(context=None):
+    """A SingleThreadedExecutor whose spin_once(timeout_sec=t) serves, one per call, every
+    entity one wait found ready before it waits again, whatever `t` each call passes.
+
+    rclpy's own (Jazzy) keeps the ready list of a wait only while every spin_once passes the
+    same arguments: a new timeout starts a new wait, which hands out the first ready entity
+    in its fixed order (timers, subscriptions, guards, clients, services).  A loop whose
+    timeout varies (the composed process's: the controller's watchdog deadline, whenever no
+    state came for 50 ms) then serves a flooded subscription on every call and a service
+    only once the subscription's queue is empty (test/nodes/test_node_runtime.py: a request
+    behind 100 queued messages was served 101st).  Here a call with other arguments finishes
+    the last wait's list first; the new timeout applies to the next wait.
+    """
+    from rclpy.executors import SingleThreadedExecutor
+
+    class FairExecutor(SingleThreadedExecutor):
+        def wait_for_ready_callbacks(self, *args, **kwargs):
+            if getattr(self, "_cb_iter", None) is not None:  # the last wait's list goes on
+                self._last_args, self._last_kwargs = args, kwargs
+            return super().wait_for_ready_callbacks(*args, **kwargs)
+
+        def remove_node(self, node) -> None:
+            super().remove_node(node)
+            self._cb_iter = None  # no callback of a removed node from the last wait's list
+
+    return FairExecutor(context=context)
 
 
 #: Default SCHED_FIFO priority of the loop nodes (ros2_control's controller manager uses 50).
