@@ -296,17 +296,23 @@ class Observer(TestNode):
         last = self.joint_states[-1] if self.joint_states else None
         raise TimeoutError(f"{what}: not within {timeout} s; last joint state {last}")
 
-    def call(self, service_type, service: str, request, timeout=10.0):
+    def call(self, service_type, service: str, request, timeout=10.0, resend_after=None):
         """Call `service` from this node (already discovered: no start-up cost); the response,
-        or None when none came within `timeout` after the service was found."""
-        client = self.node.create_client(service_type, service)
-        if not client.wait_for_service(timeout_sec=timeout):
-            raise TimeoutError(f"no service {service}")
-        future = client.call_async(request)
+        or None when none came within `timeout` after the service was found.  `resend_after`:
+        an unanswered request is sent again from a new client after so many s (idempotent
+        requests only: param_set's RESEND_AFTER says why)."""
         deadline = time.monotonic() + timeout
-        while not future.done() and time.monotonic() < deadline:
-            time.sleep(0.01)
-        return future.result()
+        while True:
+            client = self.node.create_client(service_type, service)
+            if not client.wait_for_service(timeout_sec=max(deadline - time.monotonic(), 0.0)):
+                raise TimeoutError(f"no service {service}")
+            future = client.call_async(request)
+            resend = deadline if resend_after is None else time.monotonic() + resend_after
+            while not future.done() and time.monotonic() < min(deadline, resend):
+                time.sleep(0.01)
+            if future.done() or time.monotonic() >= deadline:
+                return future.result()
+            self.node.destroy_client(client)
 
     def call_trigger(self, service: str, timeout=10.0):
         from std_srvs.srv import Trigger
@@ -317,13 +323,16 @@ class Observer(TestNode):
         """SetParameters on `node_name` from this node: (result or None, seconds it took)."""
         from rcl_interfaces.srv import SetParameters
         from rclpy.parameter import Parameter
+        from rhothetaphi_bringup.param_set import RESEND_AFTER
 
         request = SetParameters.Request(
             parameters=[Parameter(name, value=value).to_parameter_msg()]
         )
         client_ready = self.call  # the service is looked up first, then timed
         started = time.monotonic()
-        response = client_ready(SetParameters, f"{node_name}/set_parameters", request, timeout)
+        response = client_ready(
+            SetParameters, f"{node_name}/set_parameters", request, timeout, RESEND_AFTER
+        )
         return (response.results[0] if response else None), time.monotonic() - started
 
 

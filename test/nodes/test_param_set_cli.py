@@ -279,3 +279,25 @@ def test_several_pairs_are_set_atomically(target):
     assert outcome == param_set.Outcome(True, "Set parameter successful")
     record = target.wait_for_json(lambda r: "set" in r, timeout=10)
     assert record["set"] == {"label": "after"}  # nothing of the refused pair came through
+
+
+def test_a_lost_request_is_sent_again_and_answered(target, monkeypatch):
+    """Discovery is independent on the two sides (ros2/rmw_fastrtps#392): a request sent once
+    the client saw the node, before the node saw the client, can be lost (measured beside a
+    flood: 4 of 270 fresh clients' requests never reached the composed process).  The first
+    request is dropped here on purpose: on main param_set then waited its 5 s and failed
+    ("no answer"); now it sends the request again from a new client after RESEND_AFTER s."""
+    from rclpy.client import Client
+    from rclpy.task import Future
+
+    sent = []
+    call_async = Client.call_async
+
+    def lose_the_first(self, request):
+        sent.append(request)
+        return Future() if len(sent) == 1 else call_async(self, request)
+
+    monkeypatch.setattr(Client, "call_async", lose_the_first)
+    outcome = param_set.set_parameters("/param_target", [("ratio", "0.25")], timeout=10)
+    assert outcome == (True, "Set parameter successful") and len(sent) == 2
+    target.wait_for_json(lambda r: r.get("set") == {"ratio": 0.25}, timeout=10)

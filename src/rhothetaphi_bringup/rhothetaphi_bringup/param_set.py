@@ -25,7 +25,10 @@ Our additions and differences, each marked as such:
   or `Setting parameters failed: <reason>`, with the same exit codes.  One pair uses
   `SetParameters`, exactly as `ros2 param set`.
 - The node's answer is awaited for at most 5 s (`ros2 param set` waits indefinitely); no
-  answer: `Exception while calling service of node <node>: no answer ...`, exit 1.
+  answer: `Exception while calling service of node <node>: no answer ...`, exit 1.  A request
+  not answered within RESEND_AFTER s is sent again from a new client (the same values: a
+  parameter set is idempotent): a request sent before the node's side of discovery saw the
+  client can be lost, and `ros2 param set` then waits forever (service_call.ClientSession.call).
 - A value rclpy cannot turn into a parameter (`{a: 1}`, `2024-01-01`, an integer beyond 64
   bits, unbalanced quotes) ends `ros2 param set` with a Python traceback and exit 1; here with
   one line, `Cannot set parameter <name> to <value>: <why>`, and exit 1.
@@ -55,6 +58,9 @@ EXIT_OK = 0  # the node answered: the value is set, or the node refused it (with
 EXIT_FAILURE = 1  # node not found, no parameter service, no answer, a value rclpy cannot send
 
 SERVICE_TIMEOUT = 5.0  # s, ros2param's wait for the parameter services
+#: s, when an unanswered request is sent again (answers came after 3-250 ms beside a flood of
+#: rejected commands on a loaded 2-core VM; a lost request never, or after 3.0 s)
+RESEND_AFTER = 1.0
 #: s, the default --timeout, the wait for the node once this process's own node is up.  On
 #: the 2-core VM of 2026-12-21 (localhost discovery, 20 fresh processes against a running
 #: node): at load ~8 (other work) the node was found 0.0-1.83 s after that point (rclpy's
@@ -262,6 +268,7 @@ def set_parameters(
                 full_name + suffix,
                 service_type.Request(parameters=parameters),
                 service_timeout,
+                resend_after=RESEND_AFTER,
             )
         except ServiceNotFoundError:
             raise ParamSetError(

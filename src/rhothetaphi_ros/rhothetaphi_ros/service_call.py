@@ -66,12 +66,30 @@ class ClientSession:
             time.sleep(0.1)
         return True
 
-    def call(self, service_type, service_name: str, request, timeout: float, say=None):
+    def call(
+        self,
+        service_type,
+        service_name: str,
+        request,
+        timeout: float,
+        say=None,
+        resend_after: float | None = None,
+    ):
         """Call `service_name`; return the response or raise ServiceUnavailableError.
 
         say(line), if given, is told what `ros2 service call` prints before the response:
         "waiting for service to become available..." (only when it is not there yet) and
-        "requester: making request: <request>" followed by an empty line."""
+        "requester: making request: <request>" followed by an empty line.
+
+        `resend_after` (s; None: never, as `ros2 service call`): a request not answered by
+        then is sent again from a new client, the old one and its request destroyed first,
+        until `timeout` after the first request.  For idempotent requests only (a parameter
+        set): discovery is independent on the two sides (ros2/rmw_fastrtps#392), so a
+        request sent once the client saw the server, before the server saw the client, can be
+        lost, then recovered by the client writer's next heartbeat (3 s) or never; on the
+        2-core VM beside a flood of rejected commands, 4 of 270 fresh clients' requests never
+        reached the composed process's parameter service and one was answered after 3.0 s,
+        the others after 3-250 ms."""
         client = self.node.create_client(service_type, service_name)
         try:
             if say is not None and not client.service_is_ready():
@@ -80,11 +98,19 @@ class ClientSession:
                 raise ServiceNotFoundError(f"no service {service_name} within {timeout} s")
             if say is not None:
                 say(f"requester: making request: {request!r}\n")
-            future = client.call_async(request)
-            self.executor.spin_until_future_complete(future, timeout_sec=timeout)
-            if not future.done() or future.result() is None:
-                raise NoAnswerError(f"no answer from {service_name} within {timeout} s")
-            return future.result()
+            deadline = time.monotonic() + timeout
+            while True:
+                remaining = deadline - time.monotonic()
+                wait = remaining if resend_after is None else min(resend_after, remaining)
+                future = client.call_async(request)
+                self.executor.spin_until_future_complete(future, timeout_sec=max(wait, 0.0))
+                if future.done() and future.result() is not None:
+                    return future.result()
+                if time.monotonic() >= deadline - 1e-3:
+                    raise NoAnswerError(f"no answer from {service_name} within {timeout} s")
+                self.node.destroy_client(client)  # its unanswered request goes with it
+                client = self.node.create_client(service_type, service_name)
+                client.wait_for_service(timeout_sec=max(deadline - time.monotonic(), 0.0))
         finally:
             self.node.destroy_client(client)
 
