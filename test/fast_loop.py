@@ -23,9 +23,24 @@ TEST_DISCOVERY_WAIT = "0"
 #: 0.5-2 kHz.  Two such tests on two xdist workers could take both cores from everything of
 #: normal priority (the test processes reading the nodes' output among them), so they form one
 #: xdist group (`--dist loadgroup`): one worker runs them one at a time, as before, while the
-#: other runs the rest.
+#: other runs the rest.  Beside the folders, the files elsewhere that start such processes:
+#: test_watch.py (a realtime composed run at SCHED_FIFO 50 for its whole module: on the other
+#: worker it made test_intruders.py's realtime pair miss 165 ticks, and the group's loops in
+#: turn delayed watch's discovery past its reading), test_sigint_in_scripts.py (a realtime
+#: simulator and a composed run through rtp_run), the recorder tests (the recorder at
+#: SCHED_FIFO 40 under a publisher's burst).  A file is grouped when it starts a process that
+#: may run at SCHED_FIFO; a test that only starts a node that refuses its start (exit 2) or a
+#: node of normal scheduling stays out (test/workspace/test_fast_loop.py checks the paths).
 SCHED_FIFO_GROUP = "sched_fifo_loops"
-SCHED_FIFO_PATHS = ("test/integration/", "test/demo/", "test/load/")
+SCHED_FIFO_PATHS = (
+    "test/integration/",
+    "test/demo/",
+    "test/load/",
+    "test/nodes/test_watch.py",
+    "test/nodes/test_sigint_in_scripts.py",
+    "test/bag/test_recorder.py",
+    "test/bag/test_recorder_sigkill.py",
+)
 
 
 def xdist_group(nodeid: str) -> str | None:

@@ -138,8 +138,35 @@ def test_the_tests_of_sched_fifo_loops_share_one_worker_and_the_rest_do_not():
     assert fast_loop.xdist_group("test/demo/test_demo.py::test_x[a]") == fast_loop.SCHED_FIFO_GROUP
     assert fast_loop.xdist_group("test/model/test_urdf.py::test_x") is None
     assert fast_loop.xdist_group("test/nodes/test_param_set_cli.py::test_x") is None
-    for path in fast_loop.SCHED_FIFO_PATHS:
-        assert (REPO / path).is_dir(), path
+    assert fast_loop.xdist_group("test/nodes/test_watch.py::test_x") == fast_loop.SCHED_FIFO_GROUP
+    for path in fast_loop.SCHED_FIFO_PATHS:  # a folder, or a file: renamed, it would fall out
+        assert (REPO / path).is_dir() if path.endswith("/") else (REPO / path).is_file(), path
+
+
+def test_every_test_file_that_starts_a_sched_fifo_process_is_in_the_group():
+    """A test file outside the group that starts the simulator, the controller, the composed
+    process or the recorder as a process (each at SCHED_FIFO by default) is a busy neighbour
+    for the group's realtime loops (issue 19: 165 ticks missed beside test_watch.py)."""
+    starts = re.compile(  # a module run as a process (quoted), an rtp_run line, a helper call
+        r"[\"'](?:rhothetaphi_sim\.simulator_node|rhothetaphi_control\.controller_node|"
+        r"rhothetaphi_bringup\.composed|rhothetaphi_recording\.recorder)[\"']|"
+        r"rtp_run rhothetaphi_(?:sim simulator|control controller|bringup composed)|"
+        r"start_(?:simulator|controller|composed)\("
+    )
+    #: start only nodes that refuse their start or run at normal scheduling (the reason)
+    exempt = {
+        "test/nodes/test_parameter_file_checks.py": "bad files: exit 2; realtime_priority:=0",
+        "test/bag/test_recorder_cli.py": "a recorder that refuses its output folder: exit 1",
+        "test/workspace/test_env_sh.py": "a simulator held at t = 0 (hold_at:=0.0): no loop runs",
+        "test/description/test_description_package.py": "imports the node modules only",
+    }
+    outside = []
+    for path in sorted((REPO / "test").rglob("test_*.py")):
+        nodeid = str(path.relative_to(REPO))
+        grouped = fast_loop.xdist_group(nodeid + "::x") is not None
+        if not grouped and nodeid not in exempt and starts.search(path.read_text()):
+            outside.append(nodeid)
+    assert outside == [], outside
 
 
 def test_a_node_that_never_gets_ready_is_stopped_not_left_running(monkeypatch):
