@@ -284,9 +284,9 @@ def test_several_pairs_are_set_atomically(target):
 def test_a_lost_request_is_sent_again_and_answered(target, monkeypatch):
     """Discovery is independent on the two sides (ros2/rmw_fastrtps#392): a request sent once
     the client saw the node, before the node saw the client, can be lost (measured beside a
-    flood: 4 of 270 fresh clients' requests never reached the composed process).  The first
-    request is dropped here on purpose: on main param_set then waited its 5 s and failed
-    ("no answer"); now it sends the request again from a new client after RESEND_AFTER s."""
+    flood: 5 of 315 fresh clients' requests got no answer from the composed process in 5 s).
+    The first request is dropped here on purpose: on main param_set then waited its 5 s and
+    failed ("no answer"); now it sends it again from a new client after RESEND_AFTER s."""
     from rclpy.client import Client
     from rclpy.task import Future
 

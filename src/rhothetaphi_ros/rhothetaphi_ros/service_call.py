@@ -87,9 +87,10 @@ class ClientSession:
         set): discovery is independent on the two sides (ros2/rmw_fastrtps#392), so a
         request sent once the client saw the server, before the server saw the client, can be
         lost, then recovered by the client writer's next heartbeat (3 s) or never; on the
-        2-core VM beside a flood of rejected commands, 4 of 270 fresh clients' requests never
-        reached the composed process's parameter service and one was answered after 3.0 s,
-        the others after 3-250 ms."""
+        2-core VM (load 5-18) beside a flood of rejected commands, 5 of 315 fresh clients'
+        requests to the composed process's parameter service got no answer in 5 s (the one
+        traced never reached the service's callback) and one was answered after 3.0 s, the
+        others after 3-250 ms."""
         client = self.node.create_client(service_type, service_name)
         try:
             if say is not None and not client.service_is_ready():
