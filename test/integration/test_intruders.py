@@ -52,13 +52,6 @@ class Intruder(RosNode):
         return publisher, message
 
 
-def publish_for(publisher, message, seconds, rate=200.0):
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        publisher.publish(message)
-        time.sleep(1.0 / rate)
-
-
 def publish_until(publisher, message, process, words, timeout=60.0, then=1.0, rate=200.0):
     """Publish at `rate` until `process` prints a line with `words`, then `then` s more."""
     import threading
@@ -87,7 +80,10 @@ def test_commands_answering_states_never_published_name_another_simulator():
     intruder = Intruder()
     try:
         publisher, message = intruder.commands(tag_seconds=1000)  # a state at t = 1000 s
-        publish_for(publisher, message, 2.0)
+        # until the simulator says it, not for a fixed 2 s: in a make test run at load 9-14
+        # no command of the 2 s reached it ("accepted": 0, "foreign_answers": 0), discovery
+        # of the intruder's publisher took longer
+        publish_until(publisher, message, simulator, "answers a state this simulator never")
     finally:
         intruder.close()
         stop_cleanly(simulator)
@@ -105,7 +101,10 @@ def test_a_second_commander_is_named_and_the_arm_braked():
     intruder = Intruder("second_controller")
     try:
         publisher, message = intruder.commands()
-        publish_until(publisher, message, simulator, "nodes publish on /effort_controller")
+        # until the warning names it: the first one may come before the publishers' node
+        # names are discovered (rmw gives _NODE_NAME_UNKNOWN_ meanwhile: seen in a make test
+        # run at load 9-14); the warning repeats every 5 s while both publish
+        publish_until(publisher, message, simulator, "/second_controller")
     finally:
         intruder.close()
         stop_cleanly(controller)
@@ -125,7 +124,9 @@ def test_the_controller_names_a_second_publisher_of_joint_states():
     intruder = Intruder("fake_plant")
     try:
         publisher, message = intruder.joint_states()
-        publish_until(publisher, message, controller, "nodes publish on /joint_states", rate=20.0)
+        # until the warning names it (the first may name _NODE_NAME_UNKNOWN_; it repeats
+        # every 10 s)
+        publish_until(publisher, message, controller, "/fake_plant", rate=20.0)
     finally:
         intruder.close()
         stop_cleanly(controller)
