@@ -131,7 +131,13 @@ def test_composed_realtime_converges_retargets_resets_and_stops_on_sigterm():
             settled_at(0.5), timeout=90, what="convergence on the paper's experiment"
         )
         assert stamp <= 20e9, f"converged only at t = {stamp * 1e-9} s"
-        alpha1 = observer.joint_states[-1][1][0]
+        # the joint state of the settled instant, not the last one received: the 500 Hz
+        # /joint_states stream reaches a starved test process later than the 100 Hz state
+        # stream (a make test run at load 9-14 read alpha1 = -0.7127 there, still on its way)
+        settled_state = observer.wait_for_joint_state(
+            lambda r: r[0] >= stamp, timeout=60, what="the settled joint state", from_start=True
+        )
+        alpha1 = settled_state[1][0]
         assert alpha1 == pytest.approx(-0.699, abs=5e-3)
 
         assert set_parameters("/controller", y_goal="[0.6]") == (True, "Set parameter successful")

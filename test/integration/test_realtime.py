@@ -79,9 +79,9 @@ def test_killed_controller_brakes_the_arm_and_a_new_one_takes_over():
         since = len(observer.joint_states)
         response = observer.call_trigger("/simulator/reset")
         assert response.success and "reset to the initial state" in response.message
-        observer.wait_for_joint_state(
-            lambda r: np.allclose(r[1], START, atol=1e-3),
-            timeout=2,
+        observer.wait_for_joint_state(  # 30 s: the observer of a 500 Hz stream may lag (a
+            lambda r: np.allclose(r[1], START, atol=1e-3),  # make test run at load 10: > 2 s)
+            timeout=30,
             since=since,
             what="the initial state again after the reset",
         )
