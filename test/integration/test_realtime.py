@@ -38,7 +38,11 @@ def test_killed_controller_brakes_the_arm_and_a_new_one_takes_over():
     second = None
     try:
         observer.wait_for_joint_state(
-            lambda r: not effort_is_zero(r), timeout=20, what="effort from the first controller"
+            # 60 s: in a make test run at load 9-14 the controller's first command came at
+            # t = 10.4 s (discovery) and the observer had read only 3.5 s of states by 20 s
+            lambda r: not effort_is_zero(r),
+            timeout=60,
+            what="effort from the first controller",
         )
         time.sleep(1.0)
         first.proc.kill()  # a crash: no goodbye
@@ -108,7 +112,7 @@ def test_zero_effort_action_on_request():
         simulator.wait_for_line(lambda line: "applying zero effort" in line, timeout=5)
         observer.wait_for_joint_state(
             lambda r: effort_is_zero(r) and max(map(abs, r[2])) > 0.0,
-            timeout=5,
+            timeout=30,  # the observer of the 500 Hz stream may lag (load 9-14: > 5 s)
             what="the arm moving under zero effort",
         )
     finally:
