@@ -53,6 +53,7 @@ _COMPOSED = "test/integration/test_composed.py::"
 _SIGKILL = "test/bag/test_recorder_sigkill.py::"
 _PANDA = "test/demo/test_demo_panda.py::"
 _DEMO_ARGUMENTS = "test/demo/test_demo_arguments.py::"
+_ISOLATION = "test/workspace/test_package_isolation.py::"
 
 #: pytest node id (without parameters: every case) -> why `make test` can do without it.
 HEAVY: dict[str, str] = {
@@ -76,5 +77,39 @@ HEAVY: dict[str, str] = {
     ),
     _DEMO_ARGUMENTS + "test_lockstep_demo_at_250_hz_retargets_and_ends": (
         "a second lockstep demo at another rate; the 500 Hz one stays: test/demo/test_demo.py"
+    ),
+    "test/control/test_reach.py::test_ten_random_full_poses_are_reached_in_10_s": (
+        "86-113 s on a loaded machine (20 closed-loop runs); reaching random poses: "
+        "test/study/test_reach_core.py's generated-arm poses and test_reach.py's near-stop, "
+        "near-singular and unreachable targets; the 10 + 10 seeded poses of issue 16 in test-all"
+    ),
+    _ISOLATION + "test_a_package_built_alone_installs_its_files": (
+        "colcon builds each package alone (89 s of set-up each, loaded); every make build "
+        "installs them together, test_shipped_files_are_in_the_source_packages checks the files"
+    ),
+    _ISOLATION + "test_the_installed_model_finds_its_robot_description": (
+        "the same isolated builds; the installed model's files: every test of the built workspace"
+    ),
+    _ISOLATION + "test_the_installed_description_finds_its_files": (
+        "the same isolated builds; the installed description's files: test/description"
+    ),
+    _COMPOSED
+    + "test_composed_lockstep_is_bit_identical_to_two_processes_and_to_the_offline_loop": (
+        "53 s loaded; lockstep == offline: test_lockstep.py's identity test; the composed "
+        "process: test_composed.py's realtime test"
+    ),
+    "test/integration/test_two_hosts.py::"
+    "test_realtime_across_two_hosts_converges_retargets_and_brakes_on_a_pulled_cable": (
+        "49 s loaded; two hosts: the lockstep two-host test stays; the brake on lost commands: "
+        "test_realtime.py"
+    ),
+    "test/study/test_study_dask_cluster.py::"
+    "test_cluster_study_equals_serial_and_survives_a_killed_worker[two-hosts]": (
+        "the same cluster test on one host stays ([loopback])"
+    ),
+    "test/study/test_study_dask_cluster.py::"
+    "test_killed_study_process_resumes_without_recomputing": (
+        "43 s loaded; resuming: test_study_runner.py's "
+        "test_a_failed_study_resumes_without_recomputing"
     ),
 }
