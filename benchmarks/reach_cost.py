@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 from rhothetaphi_bringup.reach import _robot, goal_parameters, reach_targets, tool_frame
+from rhothetaphi_control.controller import controller_model
 from rhothetaphi_control.posture import with_goal_posture
 from rhothetaphi_ros.parameter_files import packaged_config_file, read_ros_parameters
 
@@ -26,7 +27,9 @@ def main() -> None:
     args = parser.parse_args()
     controller = read_ros_parameters(packaged_config_file("panda/controller.yaml"), "controller")
     simulator = read_ros_parameters(packaged_config_file("panda/simulator.yaml"), "simulator")
-    robot = _robot("", controller["robot_description_file"])
+    # the model the controller evaluates (model_backend auto: Pinocchio where installed)
+    backend, robot = controller_model(_robot("", controller["robot_description_file"]))
+    print(f"controller model: {backend}")
     start = np.asarray(simulator["initial_positions"], dtype=float)
     targets = reach_targets(robot, args.targets, args.seed, "pose", tool_frame(controller))
 

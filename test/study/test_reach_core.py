@@ -184,6 +184,27 @@ def test_a_run_that_ends_once_converged_is_the_full_runs_prefix():
     ],
 )
 def test_the_generated_arms_reach_the_poses_they_missed(robot, index):
-    (row,) = [reach_row(task) for task in reach_tasks(robot, "pose", index + 1, 1, 10.0)][index:]
+    row = reach_row(reach_tasks(robot, "pose", index + 1, 1, 10.0)[index])
     assert row["success"] and row["failure"] == "", row
     assert row["position_error"] < 1e-3 and row["orientation_error"] < 1e-3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "index, joint, gap",
+    [
+        # joint 7 0.054 rad from its stop at the target: with the 2 % margin no start, and the
+        # 3 best misses without it, reached any branch (before EXTRA_RESTARTS: 5.2 cm away)
+        (82, 6, 0.054),
+        # joint 6 0.0082 rad from its stop: the bound 0 put q* on the stop and the arm rested
+        # pressed on it, the pose reached (before the 0.1 % margin: failure "stop")
+        (79, 5, 0.0082),
+    ],
+)
+def test_a_panda_target_near_a_stop_is_reached_off_the_stop(index, joint, gap):
+    row = reach_row(reach_tasks("panda", "pose", index + 1, 2026, 10.0)[index])
+    setup = robot_setup("panda", "pose")
+    q_target = np.array([float(v) for v in row["q_target"].split()])
+    lower, upper = setup.robot.lower_limits, setup.robot.upper_limits
+    assert min(q_target[joint] - lower[joint], upper[joint] - q_target[joint]) < gap + 1e-3
+    assert row["success"] and row["failure"] == "", row

@@ -17,8 +17,8 @@ reflective, the residual e (m, rad) and its Jacobian J_y from the tasks), first 
 current q (a solution from there is kept: its branch), else from seeded restarts drawn in the
 joint box until ENOUGH of them meet the goal, keeping the one nearest the current q (Euclidean
 in q).  mu = MARGIN_RATIO of each range keeps q* off the stops; a goal reachable only closer to
-a stop is solved again with mu = 0 from the ENOUGH best configurations of the first pass and
-EXTRA_RESTARTS new seeded starts.
+a stop is solved again with mu = 0.1 % of each range, then mu = 0 (MARGINS), each time from
+the ENOUGH best configurations missed so far and EXTRA_RESTARTS new seeded starts.
 
 Z^f = q* then makes U's minimum 0 at q*, where y and z both meet their goals: the weighted sum
 is a joint-space PD towards q* (the straight line from q to q* stays in the convex joint box)
@@ -46,6 +46,11 @@ import numpy as np
 from scipy.optimize import least_squares
 
 MARGIN_RATIO = 0.02  # of each joint range: q* stays this far from the stops when it can
+#: the margins tried in turn: a goal reachable only nearer a stop is solved again with 0.1 %
+#: of the range (seed 2026 Panda target 82: joint 7 0.054 rad from its stop; target 79:
+#: joint 6 0.0082 rad from it, where the bound 0 put q* on the stop and the arm rested
+#: pressed on it), and only then on the stop itself
+MARGINS = (MARGIN_RATIO, MARGIN_RATIO / 20.0, 0.0)
 RESTARTS = 12  # seeded random starts after the current q
 #: further seeded starts of the pass without the margin (a goal the margin's box does not
 #: reach: issue 16's seed 2026 target 82 needs joint 7 0.054 rad from its stop, and the 3 best
@@ -65,7 +70,7 @@ class GoalConfiguration:
     error: np.ndarray  # e(q*) = y(q*) - Y^f, (m,)
     reached: bool  # |e|_inf <= GOAL_TOLERANCE
     starts: int  # starts tried
-    margin: float  # the margin ratio the solution satisfies (MARGIN_RATIO or 0)
+    margin: float  # the margin ratio the solution satisfies (one of MARGINS)
 
     @property
     def message(self) -> str:
@@ -147,10 +152,10 @@ def solve_goal_configuration(
     misses = []  # (cost, q, error, margin) of the starts that did not meet the goal
     tried = 0
     span = np.where(np.isfinite(upper - lower), upper - lower, 0.0)
-    for margin in (MARGIN_RATIO, 0.0):
+    for margin in MARGINS:
         lo = np.where(np.isfinite(lower), lower + margin * span, -np.inf)[active]
         hi = np.where(np.isfinite(upper), upper - margin * span, np.inf)[active]
-        if margin == 0.0:  # again without the margin: the ENOUGH best misses, then new starts
+        if margin < MARGIN_RATIO:  # again nearer the stops: the ENOUGH best misses, new starts
             misses.sort(key=lambda item: item[0])
             starts = [item[1] for item in misses[:ENOUGH]] + [
                 rng.uniform(sample_lower, sample_upper) for _ in range(EXTRA_RESTARTS)
