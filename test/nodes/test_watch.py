@@ -3,6 +3,7 @@ realtime), on a pty (redrawn in place, Ctrl-C exits 0), on a pipe (plain lines) 
 
 import os
 import pty
+import re
 import select
 import signal
 import subprocess
@@ -107,7 +108,11 @@ def test_once_prints_one_snapshot_and_exits_0(run):
     assert len(lines) == 4 and "\x1b" not in result.stdout
     assert lines[0].startswith("t = ") and " V = " in lines[0] and "converged: " in lines[0]
     assert lines[1].startswith("y - Y^f  y1 ") and lines[2].startswith("z - Z^f  z1 ")
-    assert "missed" in lines[3] and "brakes: 0" in lines[3]
+    # the line's fields, not the run's count: the run may brake once (a >50 ms command gap of
+    # a loaded machine: seen in a fresh-clone make test on xdist, "brakes: 1 ... last event:
+    # release"); what watch counts is tested on synthetic events above
+    assert re.search(r"ticks: \d+ states received, \d+ missed \(\d+\.\d+ %\)", lines[3]), lines
+    assert re.search(r"brakes: \d+   braked: (no|YES)", lines[3]), lines
 
 
 def test_on_a_pipe_it_prints_plain_lines_and_sigint_exits_0(run):
