@@ -254,8 +254,7 @@ def robot_setup(name: str, goal: str, params_file: str = "") -> RobotSetup:
     if not source:  # generated: weights the control rate can stabilise on this arm
         controller = within_sampling_limit(robot, controller)
     try:
-        parameters = ControllerParameters.from_dict(robot, controller)
-        model = controller_model(robot, parameters.model_backend)
+        model = controller_model(robot, controller.get("model_backend", "auto"))
         parameters = ControllerParameters.from_dict(model[1], controller)  # tasks parsed once
     except ParameterError as error:
         where = source or f"the generated configuration of {name}"
